@@ -16,7 +16,10 @@
 //! Units are SI throughout the library; conversions (mm, km/h, kN) happen only at the edges and
 //! are named (`_mm`, `_kmh`).
 #![warn(missing_docs)]
+// Index loops over the 4 local DOFs of an element read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod report;
 pub mod simulation;
+pub mod solver;
 pub mod train_track;

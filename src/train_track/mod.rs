@@ -1,3 +1,689 @@
-//! Subsystem (B): the track (beam on a Winkler foundation) and the train running on it.
+//! Subsystem (B): the track (beam on a Winkler foundation, [`beam`]) and the train of 10-DOF
+//! vehicles ([`vehicle`]) running on it in full wheel–rail contact.
+//!
+//! ## The coupled step
+//!
+//! With beam DOFs `q` and the sprung DOFs `y_u` of every unit, the wheelset displacement under
+//! a moving axle at `x(t) = x₀ + v·t` is `z = hᵀ(x)·q`, with `h` the Hermite shape functions at
+//! the contact point, so (complete moving-mass kinematics)
+//! `z' = hᵀq' + v·h_xᵀq` and `z'' = hᵀq'' + 2v·h_xᵀq' + v²·h_xxᵀq`. The beam carries the
+//! contact forces `N_i` (see [`vehicle`]): `M·q'' + C·q' + K·q = Σ_i h_i·N_i`. Newmark's method
+//! at `t_{n+1}` turns the time-varying coupled system `B(t)·q'' + C(t)·q' + K(t)·q = f(t)` into
+//!
+//! ```text
+//!   A·q     = r_b + Σ_i h_i·N_i                     A   = a0·M + a1·C + K       (constant)
+//!   A_v·y_u = r_v + Σ_{i∈u} a_i·(m_iᵀq − c₁·h_iᵀp_v) A_v = a0·M_v + a1·C_v + K_v (constant)
+//!   N_i     = s_i − ℓ_iᵀq + (k₁ + a1·c₁)·a_iᵀy_u
+//! ```
+//!
+//! where `ℓ_i`, `m_i` are local (one element) vectors and `s_i`, `r_b`, `r_v` come from the
+//! state at `t_n`. The matrices of the full system change every step because the contact points
+//! move, but only through the contact forces, so they are never assembled: `A` is factored once,
+//! the unknown contact forces `N` (at most one per wheelset on the section) are found from a
+//! small dense system built from the near-diagonal band of `A⁻¹` ([`inverse_band`]), and then
+//! one banded solve gives `q`. The result is the exact solution of the coupled Newmark equations
+//! (up to the dropped entries of `A⁻¹`, below double precision).
 
+pub mod beam;
+pub mod inverse_band;
 pub mod params;
+pub mod vehicle;
+
+use nalgebra::DMatrix;
+
+use crate::simulation::{BaseMotion, Snapshot, UnitPose, WheelRail};
+use crate::solver::{BandPair, BandedLdlt, Newmark};
+use beam::{BeamPoint, TrackMatrices, TrackMesh};
+use inverse_band::InverseBand;
+use params::TrainTrackParams;
+use vehicle::UnitModel;
+
+/// Errors of subsystem (B).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrainTrackError {
+    /// The Newmark effective matrix could not be factored.
+    #[error(
+        "the track's effective matrix is not positive definite ({0}); check the track parameters"
+    )]
+    Factorisation(#[from] crate::solver::banded::NotPositiveDefinite),
+    /// The vehicle's Newmark effective matrix is singular.
+    #[error("the vehicle's effective matrix is singular; check the vehicle parameters")]
+    SingularVehicle,
+    /// The interface system of the contact forces is singular.
+    #[error("the wheel–rail interface system is singular at t = {time:.6} s")]
+    SingularInterface {
+        /// Simulated time [s].
+        time: f64,
+    },
+    /// The state became NaN or infinite.
+    #[error("non-finite state in subsystem (B) train–track at t = {time:.6} s (step {step})")]
+    NonFinite {
+        /// Simulated time [s].
+        time: f64,
+        /// Step number.
+        step: u64,
+    },
+}
+
+/// The constant part of subsystem (B): mesh, matrices, factorisations, vehicle model, geometry.
+#[derive(Debug, Clone)]
+pub struct TrainTrackModel {
+    params: TrainTrackParams,
+    mesh: TrackMesh,
+    matrices: TrackMatrices,
+    newmark: Newmark,
+    effective: BandedLdlt,
+    inverse: InverseBand,
+    /// `M·p_a + C·p_v`.
+    history_product: BandPair,
+    unit: UnitModel,
+    /// `A_v⁻¹ = (a0·M_v + a1·C_v + K_v)⁻¹`.
+    unit_effective_inv: DMatrix<f64>,
+    /// `W_ik = a_iᵀ·A_v⁻¹·a_k`.
+    unit_interface: DMatrix<f64>,
+    /// Offset of each unit's body centre behind the leading axle: `x_c = x_lead − offset`.
+    body_offsets: Vec<f64>,
+}
+
+/// The state of subsystem (B) at one instant: plain data.
+///
+/// Vehicle quantities are stored flat, unit after unit: DOF `k` of unit `u` is at
+/// `u·dofs + k`, wheelset `i` of unit `u` at `u·wheelsets + i`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainTrackState {
+    /// Step number.
+    pub step: u64,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Beam DOFs (deflection positive downwards, rotation).
+    pub q: Vec<f64>,
+    /// Beam velocities.
+    pub qd: Vec<f64>,
+    /// Beam accelerations.
+    pub qdd: Vec<f64>,
+    /// Sprung DOFs of every unit (see [`vehicle`]), positive downwards.
+    pub y: Vec<f64>,
+    /// Their velocities.
+    pub yd: Vec<f64>,
+    /// Their accelerations.
+    pub ydd: Vec<f64>,
+    /// Wheel–rail contact force of every wheelset, compression positive [N].
+    pub contact_force: Vec<f64>,
+    /// Rail deflection under every wheelset (0 on rigid ground), positive downwards [m].
+    pub wheel_deflection: Vec<f64>,
+}
+
+/// Subsystem (B): model and state.
+#[derive(Debug, Clone)]
+pub struct TrainTrack {
+    model: TrainTrackModel,
+    state: TrainTrackState,
+    scratch: Scratch,
+}
+
+/// Per-step work buffers, kept so the hot loop does not allocate.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// Beam acceleration history `a0·q + a2·q' + a3·q''`, padded for [`BandPair`].
+    pa: Vec<f64>,
+    /// Beam velocity history `a1·q + a4·q' + a5·q''`, padded for [`BandPair`].
+    pv: Vec<f64>,
+    rhs: Vec<f64>,
+    /// Vehicle right-hand sides `b_u`, flat.
+    b: Vec<f64>,
+    /// Vehicle velocity histories, flat.
+    pv_y: Vec<f64>,
+    /// `A_v⁻¹·b_u` before the contact forces are known, flat.
+    y_free: Vec<f64>,
+    /// Work vectors of one unit.
+    tmp_a: Vec<f64>,
+    tmp_b: Vec<f64>,
+    wheels: Vec<ActiveWheel>,
+    matrix: Vec<f64>,
+    forces: Vec<f64>,
+    t_mat: Vec<f64>,
+}
+
+/// A wheelset on the section during one step.
+#[derive(Debug, Clone, Copy)]
+struct ActiveWheel {
+    unit: usize,
+    axle: usize,
+    point: BeamPoint,
+    /// `ℓ` on the element DOFs.
+    ell: [f64; 4],
+    /// `m` on the element DOFs.
+    m: [f64; 4],
+    /// `s_i − ℓᵀx₀`.
+    s_minus: f64,
+}
+
+/// `out = a·x` for a dense square matrix and slices.
+#[inline]
+fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
+    let n = a.nrows();
+    for (r, o) in out.iter_mut().enumerate().take(n) {
+        let mut acc = 0.0;
+        for (c, xc) in x.iter().enumerate().take(n) {
+            acc += a[(r, c)] * xc;
+        }
+        *o = acc;
+    }
+}
+
+use crate::solver::banded::dot;
+
+#[inline]
+fn local_dot(dofs: &[Option<usize>; 4], coef: &[f64; 4], v: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..4 {
+        if let Some(d) = dofs[k] {
+            s += coef[k] * v[d];
+        }
+    }
+    s
+}
+
+impl TrainTrackModel {
+    /// Builds the model of the paper's train of 10-DOF units.
+    pub fn new(params: &TrainTrackParams) -> Result<Self, TrainTrackError> {
+        let unit = UnitModel::ten_dof(&params.train.vehicle, params.train.suspension);
+        Self::with_unit(params, unit)
+    }
+
+    /// Builds the model with another vehicle model (the verification cases: a moving force, a
+    /// sprung mass); `params.train.vehicle.car_length` still spaces the units.
+    pub fn with_unit(params: &TrainTrackParams, unit: UnitModel) -> Result<Self, TrainTrackError> {
+        let mesh = TrackMesh::new(
+            params.track.length,
+            params.track.element_length,
+            params.track.ends,
+        );
+        let matrices = beam::assemble(&params.track, &mesh);
+        let newmark = Newmark::average_acceleration(params.dt);
+        let a = matrices
+            .mass
+            .linear_combination(newmark.a0, &matrices.damping, newmark.a1)
+            .linear_combination(1.0, &matrices.stiffness, 1.0);
+        let effective = a.factor()?;
+        let inverse = InverseBand::new(&a, &effective);
+        let history_product = BandPair::new(&matrices.mass, &matrices.damping);
+        let unit_effective = newmark.a0 * &unit.mass + newmark.a1 * &unit.damping + &unit.stiffness;
+        let unit_effective_inv = if unit.dofs() == 0 {
+            DMatrix::zeros(0, 0)
+        } else {
+            unit_effective
+                .try_inverse()
+                .ok_or(TrainTrackError::SingularVehicle)?
+        };
+        let nw = unit.wheelsets();
+        let unit_interface = DMatrix::from_fn(nw, nw, |i, k| {
+            if unit.dofs() == 0 {
+                0.0
+            } else {
+                unit.attach[i].dot(&(&unit_effective_inv * &unit.attach[k]))
+            }
+        });
+        let lead = unit.axle_offsets[0];
+        let body_offsets = (0..params.train.units)
+            .map(|u| lead + u as f64 * params.train.vehicle.car_length)
+            .collect();
+        Ok(Self {
+            params: params.clone(),
+            mesh,
+            matrices,
+            newmark,
+            effective,
+            inverse,
+            history_product,
+            unit,
+            unit_effective_inv,
+            unit_interface,
+            body_offsets,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &TrainTrackParams {
+        &self.params
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &TrackMesh {
+        &self.mesh
+    }
+
+    /// The assembled track matrices.
+    pub fn matrices(&self) -> &TrackMatrices {
+        &self.matrices
+    }
+
+    /// The unit model.
+    pub fn unit(&self) -> &UnitModel {
+        &self.unit
+    }
+
+    /// Half-width of the band of `A⁻¹` kept for the interface.
+    pub fn inverse_half_width(&self) -> usize {
+        self.inverse.half_width()
+    }
+
+    /// Position of the leading axle at time `t` [m].
+    pub fn leading_axle(&self, t: f64) -> f64 {
+        self.params.train.leading_axle_start + self.params.train.speed * t
+    }
+
+    /// Position of unit `u`'s body centre at time `t` [m].
+    pub fn body_centre(&self, u: usize, t: f64) -> f64 {
+        self.leading_axle(t) - self.body_offsets[u]
+    }
+
+    /// Position of pantograph `p`'s base at time `t` [m].
+    pub fn pantograph_x(&self, p: usize, t: f64) -> f64 {
+        let m = &self.params.train.pantographs[p];
+        self.body_centre(m.unit, t) + m.offset_from_body_centre
+    }
+
+    /// The state at rest in static equilibrium at t = 0 (all dynamic displacements zero, the
+    /// train on rigid ground behind the section entry).
+    pub fn initial_state(&self) -> TrainTrackState {
+        let n = self.mesh.dofs();
+        let units = self.params.train.units;
+        let nv = units * self.unit.dofs();
+        let nw = units * self.unit.wheelsets();
+        TrainTrackState {
+            step: 0,
+            time: 0.0,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            qdd: vec![0.0; n],
+            y: vec![0.0; nv],
+            yd: vec![0.0; nv],
+            ydd: vec![0.0; nv],
+            contact_force: vec![self.unit.static_load; nw],
+            wheel_deflection: vec![0.0; nw],
+        }
+    }
+}
+
+impl TrainTrack {
+    /// Builds subsystem (B) in static equilibrium at t = 0.
+    pub fn new(params: &TrainTrackParams) -> Result<Self, TrainTrackError> {
+        let model = TrainTrackModel::new(params)?;
+        let state = model.initial_state();
+        Ok(Self::from_parts(model, state))
+    }
+
+    /// Builds subsystem (B) from a model and a given state (e.g. a free-vibration test).
+    pub fn from_parts(model: TrainTrackModel, state: TrainTrackState) -> Self {
+        let n = model.mesh.dofs();
+        let units = model.params.train.units;
+        let nd = model.unit.dofs();
+        let wheels = units * model.unit.wheelsets();
+        Self {
+            scratch: Scratch {
+                pa: vec![0.0; model.history_product.padded_len()],
+                pv: vec![0.0; model.history_product.padded_len()],
+                rhs: vec![0.0; n],
+                b: vec![0.0; units * nd],
+                pv_y: vec![0.0; units * nd],
+                y_free: vec![0.0; units * nd],
+                tmp_a: vec![0.0; nd],
+                tmp_b: vec![0.0; nd],
+                wheels: Vec::with_capacity(wheels),
+                matrix: Vec::with_capacity(wheels * wheels),
+                forces: Vec::with_capacity(wheels),
+                t_mat: Vec::with_capacity(wheels * wheels),
+            },
+            model,
+            state,
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &TrainTrackModel {
+        &self.model
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &TrainTrackState {
+        &self.state
+    }
+
+    /// Advances one time step `t_n → t_n + dt`.
+    pub fn step(&mut self) -> Result<(), TrainTrackError> {
+        let m = &self.model;
+        let nm = m.newmark;
+        let s = &mut self.state;
+        let sc = &mut self.scratch;
+        let v = m.params.train.speed;
+        let t1 = s.time + nm.dt;
+        let unit = &m.unit;
+        let (nd, nwu) = (unit.dofs(), unit.wheelsets());
+        let (k1, c1, mw) = (
+            unit.primary_stiffness,
+            unit.primary_damping,
+            unit.wheelset_mass,
+        );
+        let kappa = k1 + nm.a1 * c1;
+        let units = m.params.train.units;
+
+        // Histories of the beam and its right-hand side r_b = M·p_a + C·p_v.
+        let pad = m.history_product.pad();
+        let n = s.q.len();
+        {
+            let (pa, pv) = (&mut sc.pa[pad..pad + n], &mut sc.pv[pad..pad + n]);
+            let state = s.q.iter().zip(&s.qd).zip(&s.qdd);
+            for ((pa, pv), ((q, qd), qdd)) in pa.iter_mut().zip(pv.iter_mut()).zip(state) {
+                *pa = nm.acceleration_history(*q, *qd, *qdd);
+                *pv = nm.velocity_history(*q, *qd, *qdd);
+            }
+        }
+        m.history_product.apply(&sc.pa, &sc.pv, &mut sc.rhs);
+        let (beam_pa, beam_pv) = (&sc.pa[pad..pad + n], &sc.pv[pad..pad + n]);
+
+        // Vehicles: b_u = M_v·p_a + C_v·p_v (the wheel drives are added below).
+        for u in 0..units {
+            let r = u * nd..(u + 1) * nd;
+            for k in 0..nd {
+                let i = u * nd + k;
+                sc.tmp_a[k] = nm.acceleration_history(s.y[i], s.yd[i], s.ydd[i]);
+                sc.pv_y[i] = nm.velocity_history(s.y[i], s.yd[i], s.ydd[i]);
+            }
+            mat_vec(&unit.mass, &sc.tmp_a, &mut sc.b[r.clone()]);
+            mat_vec(&unit.damping, &sc.pv_y[r.clone()], &mut sc.tmp_b);
+            for (bk, ck) in sc.b[r].iter_mut().zip(&sc.tmp_b) {
+                *bk += ck;
+            }
+        }
+
+        // Wheelsets on the section at t_{n+1}.
+        sc.wheels.clear();
+        for u in 0..units {
+            let xc = m.body_centre(u, t1);
+            for (axle, off) in unit.axle_offsets.iter().enumerate() {
+                let Some(point) = m.mesh.point(xc + off) else {
+                    continue;
+                };
+                let sh = &point.shape;
+                let mut ell = [0.0; 4];
+                let mut mv = [0.0; 4];
+                for k in 0..4 {
+                    let acc = nm.a0 * sh.n[k] + 2.0 * v * nm.a1 * sh.dx[k] + v * v * sh.dxx[k];
+                    let vel = nm.a1 * sh.n[k] + v * sh.dx[k];
+                    mv[k] = k1 * sh.n[k] + c1 * vel;
+                    ell[k] = mw * acc + mv[k];
+                }
+                let h_pa = local_dot(&point.dofs, &sh.n, beam_pa);
+                let h_pv = local_dot(&point.dofs, &sh.n, beam_pv);
+                let hx_pv = local_dot(&point.dofs, &sh.dx, beam_pv);
+                let a_i = unit.attach[axle].as_slice();
+                let vr = u * nd..(u + 1) * nd;
+                let s_i = unit.static_load + mw * (h_pa + 2.0 * v * hx_pv) + c1 * h_pv
+                    - c1 * dot(a_i, &sc.pv_y[vr.clone()]);
+                // x₀ = A⁻¹·r_b on the element DOFs.
+                let mut x0 = [0.0; 4];
+                for k in 0..4 {
+                    if let Some(d) = point.dofs[k] {
+                        x0[k] = m.inverse.row_dot(d, &sc.rhs);
+                    }
+                }
+                let ell_x0: f64 = (0..4).map(|k| ell[k] * x0[k]).sum();
+                let m_x0: f64 = (0..4).map(|k| mv[k] * x0[k]).sum();
+                let drive = m_x0 - c1 * h_pv;
+                for (bk, ak) in sc.b[vr].iter_mut().zip(a_i) {
+                    *bk += ak * drive;
+                }
+                sc.wheels.push(ActiveWheel {
+                    unit: u,
+                    axle,
+                    point,
+                    ell,
+                    m: mv,
+                    s_minus: s_i - ell_x0,
+                });
+            }
+        }
+        for u in 0..units {
+            let r = u * nd..(u + 1) * nd;
+            mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.y_free[r]);
+        }
+
+        // The interface system (I + S − κ·W·T)·N = s − ℓᵀx₀ + κ·a_iᵀ·A_v⁻¹·b_u.
+        let na = sc.wheels.len();
+        sc.matrix.clear();
+        sc.matrix.resize(na * na, 0.0);
+        sc.t_mat.clear();
+        sc.t_mat.resize(na * na, 0.0);
+        sc.forces.clear();
+        for wi in &sc.wheels {
+            let vr = wi.unit * nd..(wi.unit + 1) * nd;
+            let a_y = dot(unit.attach[wi.axle].as_slice(), &sc.y_free[vr]);
+            sc.forces.push(wi.s_minus + kappa * a_y);
+        }
+        let reach = m.inverse.half_width() + 4;
+        for (i, wi) in sc.wheels.iter().enumerate() {
+            for (j, wj) in sc.wheels.iter().enumerate() {
+                if 2 * wi.point.element.abs_diff(wj.point.element) > reach {
+                    continue;
+                }
+                // g = A⁻¹[dofs_i, dofs_j]·h_j.
+                let mut g = [0.0; 4];
+                for (r, gr) in g.iter_mut().enumerate() {
+                    let Some(dr) = wi.point.dofs[r] else { continue };
+                    for c in 0..4 {
+                        if let Some(dc) = wj.point.dofs[c] {
+                            *gr += m.inverse.get(dr, dc) * wj.point.shape.n[c];
+                        }
+                    }
+                }
+                sc.matrix[i * na + j] += (0..4).map(|k| wi.ell[k] * g[k]).sum::<f64>();
+                sc.t_mat[i * na + j] = (0..4).map(|k| wi.m[k] * g[k]).sum();
+            }
+            sc.matrix[i * na + i] += 1.0;
+        }
+        if nd > 0 {
+            for (i, wi) in sc.wheels.iter().enumerate() {
+                for (k, wk) in sc.wheels.iter().enumerate() {
+                    if wk.unit != wi.unit {
+                        continue;
+                    }
+                    let w_ik = kappa * m.unit_interface[(wi.axle, wk.axle)];
+                    for j in 0..na {
+                        sc.matrix[i * na + j] -= w_ik * sc.t_mat[k * na + j];
+                    }
+                }
+            }
+        }
+        if !solve_dense_in_place(&mut sc.matrix, &mut sc.forces, na) {
+            return Err(TrainTrackError::SingularInterface { time: t1 });
+        }
+
+        // Vehicles: y_u = A_v⁻¹·(b_u + Σ_{k∈u} a_k·Σ_j T_kj·N_j).
+        for (k, wk) in sc.wheels.iter().enumerate() {
+            let tn = dot(&sc.t_mat[k * na..(k + 1) * na], &sc.forces);
+            let vr = wk.unit * nd..(wk.unit + 1) * nd;
+            for (bk, ak) in sc.b[vr].iter_mut().zip(unit.attach[wk.axle].iter()) {
+                *bk += ak * tn;
+            }
+        }
+
+        // Beam: A·q = r_b + Σ h_i·N_i.
+        for (w, n) in sc.wheels.iter().zip(&sc.forces) {
+            for k in 0..4 {
+                if let Some(d) = w.point.dofs[k] {
+                    sc.rhs[d] += w.point.shape.n[k] * n;
+                }
+            }
+        }
+        m.effective.solve_in_place(&mut sc.rhs);
+
+        // Newmark updates.
+        let mut sum = 0.0;
+        for (((q, qd), qdd), x1) in s.q.iter_mut().zip(&mut s.qd).zip(&mut s.qdd).zip(&sc.rhs) {
+            let (v1, a1) = nm.update(*q, *qd, *qdd, *x1);
+            *q = *x1;
+            *qd = v1;
+            *qdd = a1;
+            sum += a1;
+        }
+        for u in 0..units {
+            let r = u * nd..(u + 1) * nd;
+            mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
+            for (k, i) in r.enumerate() {
+                let (v1, a1) = nm.update(s.y[i], s.yd[i], s.ydd[i], sc.tmp_a[k]);
+                s.y[i] = sc.tmp_a[k];
+                s.yd[i] = v1;
+                s.ydd[i] = a1;
+                sum += a1;
+            }
+        }
+        s.time = t1;
+        s.step += 1;
+
+        // Contact forces and deflections of every wheelset at t_{n+1}.
+        for u in 0..units {
+            let vr = u * nd..(u + 1) * nd;
+            for axle in 0..nwu {
+                let a_i = unit.attach[axle].as_slice();
+                s.contact_force[u * nwu + axle] = unit.static_load
+                    + k1 * dot(a_i, &s.y[vr.clone()])
+                    + c1 * dot(a_i, &s.yd[vr.clone()]);
+                s.wheel_deflection[u * nwu + axle] = 0.0;
+            }
+        }
+        for (w, n) in sc.wheels.iter().zip(&sc.forces) {
+            s.contact_force[w.unit * nwu + w.axle] = *n;
+            s.wheel_deflection[w.unit * nwu + w.axle] =
+                local_dot(&w.point.dofs, &w.point.shape.n, &s.q);
+            sum += n;
+        }
+        if !sum.is_finite() {
+            return Err(TrainTrackError::NonFinite {
+                time: s.time,
+                step: s.step,
+            });
+        }
+        Ok(())
+    }
+
+    /// Vertical motion of pantograph base `p`, positive upwards (body bounce plus pitch times
+    /// the lever arm; the 10-DOF unit's DOFs 0 and 1).
+    pub fn base_motion(&self, p: usize) -> BaseMotion {
+        let mount = &self.model.params.train.pantographs[p];
+        let d = mount.offset_from_body_centre;
+        let i = mount.unit * self.model.unit.dofs();
+        let s = &self.state;
+        BaseMotion {
+            displacement: -(s.y[i] + d * s.y[i + 1]),
+            velocity: -(s.yd[i] + d * s.yd[i + 1]),
+            acceleration: -(s.ydd[i] + d * s.ydd[i + 1]),
+        }
+    }
+
+    /// The wheel–rail contacts of unit `u`.
+    pub fn wheel_rail(&self, u: usize) -> Vec<WheelRail> {
+        let xc = self.model.body_centre(u, self.state.time);
+        let nw = self.model.unit.wheelsets();
+        (0..nw)
+            .map(|axle| WheelRail {
+                unit: u,
+                axle,
+                x: xc + self.model.unit.axle_offsets[axle],
+                contact_force: self.state.contact_force[u * nw + axle],
+                rail_deflection: self.state.wheel_deflection[u * nw + axle],
+            })
+            .collect()
+    }
+
+    /// Rail deflection at every node (positive downwards), supported ends included.
+    pub fn rail_deflection(&self) -> Vec<f64> {
+        let mesh = &self.model.mesh;
+        (0..mesh.nodes())
+            .map(|i| mesh.deflection_dof(i).map_or(0.0, |d| self.state.q[d]))
+            .collect()
+    }
+
+    /// Rail deflection at `x` [m] (positive downwards; 0 off the section).
+    pub fn deflection_at(&self, x: f64) -> f64 {
+        self.model
+            .mesh
+            .point(x)
+            .map_or(0.0, |p| local_dot(&p.dofs, &p.shape.n, &self.state.q))
+    }
+
+    /// The poses of every 10-DOF unit (upward positive, see [`crate::simulation::frame`]).
+    pub fn unit_poses(&self) -> Vec<UnitPose> {
+        let s = &self.state;
+        let (nd, nw) = (self.model.unit.dofs(), self.model.unit.wheelsets());
+        if nd != vehicle::SPRUNG_DOFS || nw != vehicle::WHEELSETS {
+            return Vec::new();
+        }
+        (0..self.model.params.train.units)
+            .map(|u| {
+                let y = &s.y[u * nd..(u + 1) * nd];
+                let w = &s.wheel_deflection[u * nw..(u + 1) * nw];
+                UnitPose {
+                    x: self.model.body_centre(u, s.time),
+                    body_bounce: -y[0],
+                    body_pitch: y[1],
+                    bogie_bounce: [-y[2], -y[4]],
+                    bogie_pitch: [y[3], y[5]],
+                    wheelset_bounce: [-w[0], -w[1], -w[2], -w[3]],
+                }
+            })
+            .collect()
+    }
+
+    /// A spatial snapshot of the current state.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            rail_deflection: self.rail_deflection(),
+            units: self.unit_poses(),
+        }
+    }
+}
+
+/// Solves the dense `n × n` row-major system in place by Gaussian elimination with partial
+/// pivoting, on preallocated buffers (at most four wheelsets per unit: small enough that a
+/// library call's allocation per step would dominate).
+/// Returns false if the matrix is singular.
+fn solve_dense_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    for col in 0..n {
+        let (mut piv, mut best) = (col, a[col * n + col].abs());
+        for r in col + 1..n {
+            let v = a[r * n + col].abs();
+            if v > best {
+                (piv, best) = (r, v);
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        if piv != col {
+            for c in 0..n {
+                a.swap(col * n + c, piv * n + c);
+            }
+            b.swap(col, piv);
+        }
+        let inv = 1.0 / a[col * n + col];
+        for r in col + 1..n {
+            let f = a[r * n + col] * inv;
+            if f == 0.0 {
+                continue;
+            }
+            for c in col..n {
+                a[r * n + c] -= f * a[col * n + c];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    for r in (0..n).rev() {
+        let mut s = b[r];
+        for c in r + 1..n {
+            s -= a[r * n + c] * b[c];
+        }
+        b[r] = s / a[r * n + r];
+    }
+    true
+}

@@ -49,6 +49,15 @@ pub struct FoundationSegment {
     pub damping: f64,
 }
 
+/// How the beam ends are supported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BeamEnds {
+    /// w = w' = 0 at both ends (the paper's GFEM model).
+    Clamped,
+    /// w = 0 at both ends, rotation free (the classical moving-load reference cases).
+    SimplySupported,
+}
+
 /// The track section: a beam of length `length`, clamped at both ends, on piecewise constant
 /// foundation segments, discretised by Hermite elements of (at most) `element_length`.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,6 +71,8 @@ pub struct TrackParams {
     pub rail: RailBeam,
     /// Foundation segments, sorted by `start`, the first starting at 0.
     pub segments: Vec<FoundationSegment>,
+    /// End supports; the paper: clamped.
+    pub ends: BeamEnds,
 }
 
 /// The paper's two kinds of stiffness discontinuity at mid-section.
@@ -91,9 +102,18 @@ impl TrackParams {
             element_length: 0.25,
             rail: RailBeam::default(),
             segments: vec![
-                FoundationSegment { start: 0.0, stiffness: k1, damping: BASIC_FOUNDATION_DAMPING },
-                FoundationSegment { start: 150.0, stiffness: k2, damping: BASIC_FOUNDATION_DAMPING },
+                FoundationSegment {
+                    start: 0.0,
+                    stiffness: k1,
+                    damping: BASIC_FOUNDATION_DAMPING,
+                },
+                FoundationSegment {
+                    start: 150.0,
+                    stiffness: k2,
+                    damping: BASIC_FOUNDATION_DAMPING,
+                },
             ],
+            ends: BeamEnds::Clamped,
         }
     }
 }
@@ -197,6 +217,9 @@ pub struct TrainParams {
     pub suspension: Suspension,
     /// Constant speed [m/s].
     pub speed: f64,
+    /// Position of the leading axle at t = 0 [m]; the paper: 0 (the section entry), the rest of
+    /// the train on rigid ground behind it. Negative values start the train further back.
+    pub leading_axle_start: f64,
     /// Pantographs (at most two).
     pub pantographs: Vec<PantographMount>,
 }
@@ -210,4 +233,35 @@ pub struct TrainTrackParams {
     pub train: TrainParams,
     /// Time step [s].
     pub dt: f64,
+}
+
+impl TrainParams {
+    /// The paper's trainset: 8 Table-1 units at `speed`, one pantograph over the leading bogie
+    /// of the first unit, the leading wheelset at the section entry at t = 0.
+    pub fn paper(speed: f64, suspension: Suspension) -> Self {
+        let vehicle = VehicleParams::default();
+        let offset = vehicle.bogie_half_spacing;
+        Self {
+            units: 8,
+            vehicle,
+            suspension,
+            speed,
+            leading_axle_start: 0.0,
+            pantographs: vec![PantographMount {
+                unit: 0,
+                offset_from_body_centre: offset,
+            }],
+        }
+    }
+}
+
+impl TrainTrackParams {
+    /// One of the paper's step-1 cases at the typical time step 1e-4 s.
+    pub fn paper(kind: DiscontinuityType, speed: f64, suspension: Suspension) -> Self {
+        Self {
+            track: TrackParams::paper(kind),
+            train: TrainParams::paper(speed, suspension),
+            dt: 1e-4,
+        }
+    }
 }

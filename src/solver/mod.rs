@@ -1,0 +1,9 @@
+//! Numerical building blocks shared by the subsystems: the Newmark coefficients and a banded
+//! symmetric solver.
+
+pub mod banded;
+mod kernels;
+pub mod newmark;
+
+pub use banded::{BandPair, BandedLdlt, SymBandMatrix};
+pub use newmark::Newmark;

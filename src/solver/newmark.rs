@@ -1,0 +1,90 @@
+//! Newmark's method in the displacement form (Bathe, *Finite Element Procedures*, §9.2.4).
+//!
+//! With `x''_{n+1} = a0·(x_{n+1} − x_n) − a2·x'_n − a3·x''_n` and
+//! `x'_{n+1} = a1·(x_{n+1} − x_n) − a4·x'_n − a5·x''_n`, the equation of motion at `t_{n+1}`
+//! becomes `(a0·M + a1·C + K)·x_{n+1} = f_{n+1} + M·(a0·x_n + a2·x'_n + a3·x''_n)
+//! + C·(a1·x_n + a4·x'_n + a5·x''_n)`.
+//!
+//! ctsim uses the unconditionally stable average-acceleration variant, γ = ½, β = ¼.
+
+/// The Newmark integration constants for one time step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Newmark {
+    /// Time step [s].
+    pub dt: f64,
+    /// γ.
+    pub gamma: f64,
+    /// β.
+    pub beta: f64,
+    /// 1/(β·dt²).
+    pub a0: f64,
+    /// γ/(β·dt).
+    pub a1: f64,
+    /// 1/(β·dt).
+    pub a2: f64,
+    /// 1/(2β) − 1.
+    pub a3: f64,
+    /// γ/β − 1.
+    pub a4: f64,
+    /// dt·(γ/(2β) − 1).
+    pub a5: f64,
+}
+
+impl Newmark {
+    /// The average-acceleration (trapezoidal) variant, γ = ½, β = ¼.
+    pub fn average_acceleration(dt: f64) -> Self {
+        Self::new(dt, 0.5, 0.25)
+    }
+
+    /// General Newmark constants.
+    pub fn new(dt: f64, gamma: f64, beta: f64) -> Self {
+        Self {
+            dt,
+            gamma,
+            beta,
+            a0: 1.0 / (beta * dt * dt),
+            a1: gamma / (beta * dt),
+            a2: 1.0 / (beta * dt),
+            a3: 1.0 / (2.0 * beta) - 1.0,
+            a4: gamma / beta - 1.0,
+            a5: dt * (gamma / (2.0 * beta) - 1.0),
+        }
+    }
+
+    /// The acceleration predictor `a0·x + a2·x' + a3·x''` (so that `x''_{n+1} = a0·x_{n+1} − it`).
+    #[inline]
+    pub fn acceleration_history(&self, x: f64, v: f64, a: f64) -> f64 {
+        self.a0 * x + self.a2 * v + self.a3 * a
+    }
+
+    /// The velocity predictor `a1·x + a4·x' + a5·x''` (so that `x'_{n+1} = a1·x_{n+1} − it`).
+    #[inline]
+    pub fn velocity_history(&self, x: f64, v: f64, a: f64) -> f64 {
+        self.a1 * x + self.a4 * v + self.a5 * a
+    }
+
+    /// Advances one scalar DOF given its new displacement: returns (velocity, acceleration).
+    #[inline]
+    pub fn update(&self, x_old: f64, v_old: f64, a_old: f64, x_new: f64) -> (f64, f64) {
+        let dx = x_new - x_old;
+        let a_new = self.a0 * dx - self.a2 * v_old - self.a3 * a_old;
+        let v_new = self.a1 * dx - self.a4 * v_old - self.a5 * a_old;
+        (v_new, a_new)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn average_acceleration_update_matches_the_trapezoidal_rule() {
+        let nm = Newmark::average_acceleration(0.01);
+        let (x0, v0, a0) = (0.3, -1.2, 4.0);
+        let x1 = 0.29;
+        let (v1, a1) = nm.update(x0, v0, a0, x1);
+        // Trapezoidal rule: x1 = x0 + dt/2 (v0 + v1), v1 = v0 + dt/2 (a0 + a1).
+        assert!((x1 - (x0 + 0.005 * (v0 + v1))).abs() < 1e-14);
+        assert!((v1 - (v0 + 0.005 * (a0 + a1))).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,108 @@
+//! The entries of the inverse of the track's Newmark effective matrix near its diagonal.
+//!
+//! The effective matrix `A = a0·M + a1·C + K` is dominated by `4M/dt²`, so its inverse is the
+//! Green's function of a beam on a very stiff "inertial foundation": it decays like
+//! `exp(−|x|/ℓ)` with `ℓ = (4EI·dt²/(4m))^¼` (0.18 m at dt = 1e-4 s). The wheel–rail interface
+//! needs `A⁻¹` only between DOFs of elements under the wheels, and only where it is not
+//! negligible, so the band `|r − c| ≤ k` of `A⁻¹` is computed once (column by column from the
+//! LDLᵀ factor), with `k` the largest distance at which any entry, scaled to be dimensionless as
+//! `|A⁻¹_rc|·√(A_rr·A_cc)`, still exceeds [`TRUNCATION`]. Beyond it the entries are below double
+//! precision relative to the diagonal and are treated as zero.
+
+use crate::solver::{BandedLdlt, SymBandMatrix};
+
+/// Dimensionless magnitude below which entries of the inverse are dropped.
+pub const TRUNCATION: f64 = 1e-17;
+
+/// The band `|r − c| ≤ k` of a symmetric matrix inverse.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InverseBand {
+    n: usize,
+    k: usize,
+    /// Row r holds columns `r − k ..= r + k`.
+    data: Vec<f64>,
+}
+
+impl InverseBand {
+    /// Computes the band of `A⁻¹` from `A` and its factor.
+    pub fn new(a: &SymBandMatrix, factor: &BandedLdlt) -> Self {
+        let n = a.n();
+        let diag: Vec<f64> = (0..n).map(|i| a.get(i, i).sqrt()).collect();
+        let mut col = vec![0.0; n];
+        let mut columns: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n);
+        let mut k = 0usize;
+        for c in 0..n {
+            col.iter_mut().for_each(|v| *v = 0.0);
+            col[c] = 1.0;
+            factor.solve_in_place(&mut col);
+            let significant = |r: usize| col[r].abs() * diag[r] * diag[c] > TRUNCATION;
+            let lo = (0..c).find(|&r| significant(r)).unwrap_or(c);
+            let hi = (c..n).rev().find(|&r| significant(r)).unwrap_or(c);
+            k = k.max(c - lo).max(hi - c);
+            let from = lo;
+            columns.push((from, col[lo..=hi].to_vec()));
+        }
+        let w = 2 * k + 1;
+        let mut data = vec![0.0; n * w];
+        for (c, (from, values)) in columns.into_iter().enumerate() {
+            for (off, v) in values.into_iter().enumerate() {
+                let r = from + off;
+                // Entry (r, c) sits in row r at column offset c − r + k.
+                data[r * w + (c + k - r)] = v;
+            }
+        }
+        Self { n, k, data }
+    }
+
+    /// The half-width `k` of the band kept.
+    pub fn half_width(&self) -> usize {
+        self.k
+    }
+
+    /// `A⁻¹_rc`, zero outside the band.
+    #[inline]
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        if r.abs_diff(c) > self.k {
+            0.0
+        } else {
+            self.data[r * (2 * self.k + 1) + (c + self.k - r)]
+        }
+    }
+
+    /// `(A⁻¹·v)_r` from the band of row `r`.
+    #[inline]
+    pub fn row_dot(&self, r: usize, v: &[f64]) -> f64 {
+        let w = 2 * self.k + 1;
+        let c0 = r.saturating_sub(self.k);
+        let c1 = (r + self.k).min(self.n - 1);
+        let row = &self.data[r * w + (c0 + self.k - r)..=r * w + (c1 + self.k - r)];
+        crate::solver::banded::dot(row, &v[c0..=c1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_of_the_inverse_reproduces_a_solve() {
+        // A diagonally dominant band matrix has a rapidly decaying inverse.
+        let n = 60;
+        let mut a = SymBandMatrix::zeros(n, 3);
+        for i in 0..n {
+            a.add(i, i, 10.0);
+            for k in 1..=3.min(i) {
+                a.add(i, i - k, 1.0 / (k as f64 + 1.0));
+            }
+        }
+        let f = a.factor().unwrap();
+        let band = InverseBand::new(&a, &f);
+        let v: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).sin()).collect();
+        let mut x = v.clone();
+        f.solve_in_place(&mut x);
+        for r in 0..n {
+            assert!((band.row_dot(r, &v) - x[r]).abs() < 1e-15, "row {r}");
+        }
+        assert!(band.half_width() < n);
+    }
+}
