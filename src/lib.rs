@@ -17,6 +17,10 @@
 //! are named (`_mm`, `_kmh`).
 #![warn(missing_docs)]
 
+pub mod app;
+pub mod cli;
+pub mod error;
 pub mod report;
+pub mod scenario;
 pub mod simulation;
 pub mod train_track;

@@ -1,0 +1,180 @@
+//! The command line (clap derive). Parsing only: what each command does is in [`crate::app`].
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Where `connect` goes when `--connect` is given without a URL: the Rerun viewer's default
+/// gRPC proxy on this machine.
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
+/// ctsim: catenary–train–track simulator of high-speed railways (Bryja & Hylański 2019).
+///
+/// Runs the train–track model of a high-speed trainset crossing a track stiffness
+/// discontinuity and records the pantograph-base vibrations as a Rerun recording.
+#[derive(Debug, Parser)]
+#[command(name = "ctsim", version, propagate_version = true)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario and record it (with no sink flag: save `<scenario-name>.rrd` here).
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    List,
+    /// Validate a scenario and print its derived quantities and warnings.
+    Check(CheckArgs),
+}
+
+/// `ctsim run`
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Scenario file or built-in name (see `ctsim list`).
+    #[arg(value_name = "SCENARIO", default_value = "default")]
+    pub scenario: String,
+    /// Where the recording goes.
+    #[command(flatten)]
+    pub sink: SinkArgs,
+    /// Write the summary of the results as JSON to this file.
+    #[arg(long, value_name = "PATH")]
+    pub summary_json: Option<PathBuf>,
+    /// Print nothing but warnings and errors (no progress bar, no results table).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// No progress bar (the results table is still printed).
+    #[arg(long)]
+    pub no_progress: bool,
+    /// Stop after this much simulated time [s] instead of the scenario's end condition.
+    #[arg(long, value_name = "SECONDS")]
+    pub duration_s: Option<f64>,
+}
+
+/// The recording sink flags; at most one of them.
+#[derive(Debug, Clone, Default, Args)]
+#[group(multiple = false)]
+pub struct SinkArgs {
+    /// Save the recording to this `.rrd` file.
+    #[arg(long, value_name = "PATH")]
+    pub save: Option<PathBuf>,
+    /// Start a Rerun viewer and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Stream to a running Rerun viewer.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL)]
+    pub connect: Option<String>,
+    /// Write the recording to standard output (pipe it into `rerun -`).
+    #[arg(long)]
+    pub stdout: bool,
+}
+
+/// Where a recording goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// Save to an `.rrd` file.
+    Save(PathBuf),
+    /// Spawn a viewer.
+    Spawn,
+    /// Connect to a viewer at this URL.
+    Connect(String),
+    /// Write to standard output.
+    Stdout,
+}
+
+impl SinkArgs {
+    /// The sink the flags ask for; with none of them, save `<scenario_name>.rrd` in the
+    /// current folder.
+    pub fn sink(&self, scenario_name: &str) -> Sink {
+        if let Some(path) = &self.save {
+            Sink::Save(path.clone())
+        } else if self.spawn {
+            Sink::Spawn
+        } else if let Some(url) = &self.connect {
+            Sink::Connect(url.clone())
+        } else if self.stdout {
+            Sink::Stdout
+        } else {
+            Sink::Save(PathBuf::from(format!("{scenario_name}.rrd")))
+        }
+    }
+}
+
+/// `ctsim check`
+#[derive(Debug, Clone, Args)]
+pub struct CheckArgs {
+    /// Scenario file or built-in name.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    fn run_args(args: &[&str]) -> Result<RunArgs, clap::Error> {
+        let cli = Cli::try_parse_from(std::iter::once("ctsim").chain(args.iter().copied()))?;
+        match cli.command {
+            Command::Run(r) => Ok(r),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn no_sink_flag_saves_scenario_name_rrd() {
+        let r = run_args(&["run"]).unwrap();
+        assert_eq!(r.scenario, "default");
+        assert_eq!(r.sink.sink("default"), Sink::Save("default.rrd".into()));
+    }
+
+    #[test]
+    fn connect_without_url_uses_default_proxy() {
+        let r = run_args(&["run", "--connect"]).unwrap();
+        assert_eq!(r.sink.sink("x"), Sink::Connect(DEFAULT_CONNECT_URL.into()));
+        let r = run_args(&["run", "x", "--connect", "rerun+http://h:1/proxy"]).unwrap();
+        assert_eq!(
+            r.sink.sink("x"),
+            Sink::Connect("rerun+http://h:1/proxy".into())
+        );
+    }
+
+    #[test]
+    fn each_sink_flag_maps_to_its_sink() {
+        assert_eq!(
+            run_args(&["run", "--save", "a.rrd"])
+                .unwrap()
+                .sink
+                .sink("x"),
+            Sink::Save("a.rrd".into())
+        );
+        assert_eq!(
+            run_args(&["run", "--spawn"]).unwrap().sink.sink("x"),
+            Sink::Spawn
+        );
+        assert_eq!(
+            run_args(&["run", "--stdout"]).unwrap().sink.sink("x"),
+            Sink::Stdout
+        );
+    }
+
+    #[test]
+    fn two_sink_flags_are_refused() {
+        assert!(run_args(&["run", "--spawn", "--stdout"]).is_err());
+        assert!(run_args(&["run", "--save", "a.rrd", "--connect"]).is_err());
+    }
+
+    #[test]
+    fn help_shows_ctsim_about() {
+        let help = Cli::command().render_help().to_string();
+        assert!(help.contains("catenary–train–track"), "{help}");
+    }
+}

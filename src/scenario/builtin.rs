@@ -1,0 +1,45 @@
+//! The built-in scenarios: the files of `scenarios/`, embedded in the binary so that
+//! `ctsim run default` works from any folder. A test checks that every file there is listed.
+
+/// One embedded scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Builtin {
+    /// Name, also the file stem in `scenarios/`.
+    pub name: &'static str,
+    /// The TOML text.
+    pub text: &'static str,
+}
+
+macro_rules! builtins {
+    ($($name:literal),* $(,)?) => {
+        /// All built-in scenarios, `default` first.
+        pub const BUILTINS: &[Builtin] = &[
+            $(Builtin {
+                name: $name,
+                text: include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/", $name, ".toml")),
+            }),*
+        ];
+    };
+}
+
+builtins!(
+    "default",
+    "paper_b_type1_v60_two_stage",
+    "paper_b_type1_v60_primary_only",
+    "paper_b_type1_v100_two_stage",
+    "paper_b_type1_v100_primary_only",
+    "paper_b_type2_v60_two_stage",
+    "paper_b_type2_v60_primary_only",
+    "paper_b_type2_v100_two_stage",
+    "paper_b_type2_v100_primary_only",
+);
+
+/// The built-in named `name`.
+pub fn find(name: &str) -> Option<&'static Builtin> {
+    BUILTINS.iter().find(|b| b.name == name)
+}
+
+/// The origin label of a built-in in error messages: `builtin:<name>`.
+pub fn origin(name: &str) -> String {
+    format!("builtin:{name}")
+}

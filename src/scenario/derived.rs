@@ -1,0 +1,278 @@
+//! Quantities derived from valid parameters (what `ctsim check` prints) and the warnings about
+//! parameters that are valid but doubtful. Closed forms only: nothing here runs the physics.
+//!
+//! Formulas (model.md §2 and §5; Frýba, "Vibration of solids and structures under moving loads"):
+//! characteristic length `L = (4EI/k)^¼ = 1/λ`, critical speed `v_cr = (4k·EI/m²)^¼`, static
+//! deflection under one wheel `w₀ = Pλ/(2k)`, steady deflection under a constant moving force on
+//! the undamped infinite beam `w₀/√(1−α²)` with `α = v/v_cr`.
+
+use crate::simulation::{EndCondition, SimulationParams};
+
+/// Largest element length, as a fraction of the smallest characteristic length, before `check`
+/// warns. The deflection of a beam on a Winkler foundation oscillates with wavelength `2πL`;
+/// model.md §2 states that 0.25 m elements on `L = 0.83 m` (`h/L = 0.30`) keep the moving-load
+/// deflection within 0.05 %, and the cubic Hermite error grows like `(h/L)⁴`, so `h ≤ L/3`
+/// (≥ 19 elements per wavelength, error ≲ 0.1 %) is the accepted limit.
+pub const MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH: f64 = 1.0 / 3.0;
+
+/// DOFs of one 10-DOF unit: body bounce and pitch, two bogies' bounce and pitch, four wheelsets.
+pub const VEHICLE_DOFS: usize = 10;
+/// Of these, the four wheelset bounces follow the rail (full contact).
+pub const WHEELSET_DOFS: usize = 4;
+
+/// Derived quantities of one foundation segment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentInfo {
+    /// Start [m].
+    pub start: f64,
+    /// End [m].
+    pub end: f64,
+    /// Foundation stiffness k [N/m²].
+    pub stiffness: f64,
+    /// Foundation damping c [N·s/m²].
+    pub damping: f64,
+    /// Characteristic length (4EI/k)^¼ [m].
+    pub characteristic_length: f64,
+    /// Element length over characteristic length [-].
+    pub element_ratio: f64,
+    /// Critical speed (4k·EI/m²)^¼ [m/s].
+    pub critical_speed: f64,
+    /// Speed over critical speed α [-].
+    pub alpha: f64,
+    /// Static deflection under one wheel load, Pλ/(2k) [m].
+    pub static_deflection: f64,
+    /// Frýba's steady deflection under the wheel load moving at the train speed,
+    /// `w₀/√(1−α²)` [m]; `None` when α ≥ 1 (no steady state).
+    pub moving_deflection: Option<f64>,
+}
+
+/// Everything `ctsim check` reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derived {
+    /// Number of beam elements.
+    pub elements: usize,
+    /// Actual element length (the section divided into equal elements) [m].
+    pub element_length: f64,
+    /// Number of beam nodes.
+    pub beam_nodes: usize,
+    /// Beam DOFs (deflection and rotation per node) without the four clamped ones.
+    pub beam_dofs: usize,
+    /// Vehicle DOFs of the whole train (10 per unit).
+    pub vehicle_dofs: usize,
+    /// Vehicle DOFs that are unknowns: the wheelsets follow the rail (6 per unit).
+    pub independent_vehicle_dofs: usize,
+    /// Unknowns of the coupled system: beam DOFs plus independent vehicle DOFs.
+    pub total_dofs: usize,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// Number of time steps, `ceil(duration / dt)`.
+    pub steps: u64,
+    /// A spatial snapshot every this many steps.
+    pub display_every_steps: u64,
+    /// Effective display rate, `1 / (display_every_steps · dt)` [Hz].
+    pub display_rate: f64,
+    /// Spatial snapshots in the recording, including the one at t = 0.
+    pub display_frames: u64,
+    /// Static load of one wheelset [N].
+    pub static_wheel_load: f64,
+    /// Position of each pantograph base at t = 0 [m] (the leading wheelset at x = 0).
+    pub pantograph_start: Vec<f64>,
+    /// Per foundation segment.
+    pub segments: Vec<SegmentInfo>,
+    /// Warnings about doubtful but valid values.
+    pub warnings: Vec<Warning>,
+}
+
+/// A valid but doubtful parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// The speed is at or above the critical speed of a foundation segment: physically
+    /// meaningful, but the beam has no steady state there and the response grows.
+    SpeedAtOrAboveCritical {
+        /// 1-based segment index.
+        segment: usize,
+        /// Train speed [m/s].
+        speed: f64,
+        /// Critical speed [m/s].
+        critical_speed: f64,
+    },
+    /// Elements longer than [`MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH`] of a characteristic length.
+    ElementTooLong {
+        /// 1-based segment index.
+        segment: usize,
+        /// Element length [m].
+        element_length: f64,
+        /// Characteristic length of the segment [m].
+        characteristic_length: f64,
+    },
+    /// A foundation segment starts inside an element, not at a node.
+    SegmentStartOffNode {
+        /// 1-based segment index.
+        segment: usize,
+        /// Segment start [m].
+        start: f64,
+        /// Element length [m].
+        element_length: f64,
+    },
+    /// The display rate is not a whole number of steps; the effective rate is used.
+    DisplayRateRounded {
+        /// Requested rate [Hz].
+        requested: f64,
+        /// Effective rate [Hz].
+        effective: f64,
+    },
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::SpeedAtOrAboveCritical { segment, speed, critical_speed } => write!(
+                f,
+                "speed {speed:.1} m/s is at or above the critical speed {critical_speed:.1} m/s of \
+                 foundation segment {segment}: the beam has no steady state there"
+            ),
+            Self::ElementTooLong { segment, element_length, characteristic_length } => write!(
+                f,
+                "element length {element_length:.4} m exceeds 1/3 of the characteristic length \
+                 {characteristic_length:.3} m of foundation segment {segment}; use at most {:.4} m",
+                characteristic_length * MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH
+            ),
+            Self::SegmentStartOffNode { segment, start, element_length } => write!(
+                f,
+                "foundation segment {segment} starts at {start} m, not on a node (elements of \
+                 {element_length:.4} m); the step then lies inside an element"
+            ),
+            Self::DisplayRateRounded { requested, effective } => write!(
+                f,
+                "display rate {requested} Hz is not a whole number of steps; using {effective:.4} Hz"
+            ),
+        }
+    }
+}
+
+/// Position of each pantograph base at t = 0: the leading wheelset at x = 0, units coupled
+/// end to end (body centres `car_length` apart) [m].
+pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
+    let train = &p.train_track.train;
+    let v = &train.vehicle;
+    let first_centre = -(v.bogie_half_spacing + v.half_wheelbase);
+    train
+        .pantographs
+        .iter()
+        .map(|m| first_centre - m.unit as f64 * v.car_length + m.offset_from_body_centre)
+        .collect()
+}
+
+/// Simulated duration [s]: the given one, or until the leading pantograph base passes the end
+/// of the section.
+pub fn duration(p: &SimulationParams) -> f64 {
+    match p.end {
+        EndCondition::Duration(d) => d,
+        EndCondition::PantographLeavesSection => {
+            let lead = pantograph_start_positions(p)
+                .into_iter()
+                .fold(f64::NEG_INFINITY, f64::max);
+            (p.train_track.track.length - lead) / p.train_track.train.speed
+        }
+    }
+}
+
+/// `ceil(x)` robust to rounding just above an integer.
+fn ceil_count(x: f64) -> u64 {
+    (x - 1e-9).ceil().max(1.0) as u64
+}
+
+/// Computes the derived quantities and the warnings.
+pub fn derive(p: &SimulationParams) -> Derived {
+    let tt = &p.train_track;
+    let track = &tt.track;
+    let train = &tt.train;
+    let ei = track.rail.bending_stiffness;
+    let m = track.rail.mass_per_length;
+
+    let elements = ceil_count(track.length / track.element_length) as usize;
+    let h = track.length / elements as f64;
+    let beam_nodes = elements + 1;
+    let beam_dofs = 2 * beam_nodes - 4;
+    let vehicle_dofs = VEHICLE_DOFS * train.units;
+    let independent_vehicle_dofs = (VEHICLE_DOFS - WHEELSET_DOFS) * train.units;
+
+    let duration = duration(p);
+    let steps = ceil_count(duration / tt.dt);
+    let display_every_steps = ((1.0 / (p.display_rate * tt.dt)).round() as u64).max(1);
+    let display_rate = 1.0 / (display_every_steps as f64 * tt.dt);
+    let display_frames = steps / display_every_steps + 1;
+    let static_wheel_load = train.vehicle.static_wheel_load();
+
+    let mut warnings = Vec::new();
+    let mut segments = Vec::new();
+    for (i, s) in track.segments.iter().enumerate() {
+        let end = track.segments.get(i + 1).map_or(track.length, |n| n.start);
+        let characteristic_length = (4.0 * ei / s.stiffness).powf(0.25);
+        let critical_speed = (4.0 * s.stiffness * ei / (m * m)).powf(0.25);
+        let alpha = train.speed / critical_speed;
+        let static_deflection = static_wheel_load / (2.0 * s.stiffness * characteristic_length);
+        let moving_deflection =
+            (alpha < 1.0).then(|| static_deflection / (1.0 - alpha * alpha).sqrt());
+        let seg = i + 1;
+        if alpha >= 1.0 {
+            warnings.push(Warning::SpeedAtOrAboveCritical {
+                segment: seg,
+                speed: train.speed,
+                critical_speed,
+            });
+        }
+        if h > MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH * characteristic_length {
+            warnings.push(Warning::ElementTooLong {
+                segment: seg,
+                element_length: h,
+                characteristic_length,
+            });
+        }
+        let nodes_in = s.start / h;
+        if (nodes_in - nodes_in.round()).abs() > 1e-6 {
+            warnings.push(Warning::SegmentStartOffNode {
+                segment: seg,
+                start: s.start,
+                element_length: h,
+            });
+        }
+        segments.push(SegmentInfo {
+            start: s.start,
+            end,
+            stiffness: s.stiffness,
+            damping: s.damping,
+            characteristic_length,
+            element_ratio: h / characteristic_length,
+            critical_speed,
+            alpha,
+            static_deflection,
+            moving_deflection,
+        });
+    }
+    if (display_rate - p.display_rate).abs() > 1e-9 * p.display_rate {
+        warnings.push(Warning::DisplayRateRounded {
+            requested: p.display_rate,
+            effective: display_rate,
+        });
+    }
+
+    Derived {
+        elements,
+        element_length: h,
+        beam_nodes,
+        beam_dofs,
+        vehicle_dofs,
+        independent_vehicle_dofs,
+        total_dofs: beam_dofs + independent_vehicle_dofs,
+        duration,
+        steps,
+        display_every_steps,
+        display_rate,
+        display_frames,
+        static_wheel_load,
+        pantograph_start: pantograph_start_positions(p),
+        segments,
+        warnings,
+    }
+}

@@ -1,0 +1,294 @@
+//! Scenarios: the TOML format, its validation into [`SimulationParams`], the built-ins and the
+//! derived quantities.
+//!
+//! ```text
+//! TOML text --toml + serde (deny_unknown_fields, spans)--> schema::ScenarioFile
+//!           --validate (defaults, ranges, cross-checks)--> SimulationParams (valid by construction)
+//!           --derived::derive--> Derived (DOFs, steps, characteristic lengths, ...) + warnings
+//! ```
+//!
+//! Every error names the origin (a file path, `builtin:<name>`, or a command-line flag), the
+//! line, the dotted key, the value as written and the allowed range ([`ScenarioError`]). The
+//! format is documented key by key in the README ("Scenario format").
+
+pub mod builtin;
+pub mod derived;
+pub mod schema;
+mod validate;
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+pub use builtin::{Builtin, BUILTINS};
+pub use derived::{derive, Derived, SegmentInfo, Warning};
+pub use validate::{
+    DEFAULT_DISPLAY_RATE, DEFAULT_DT, DEFAULT_SPEED, DEFAULT_UNITS, MAX_DT, MAX_DURATION,
+    MAX_PANTOGRAPHS, MAX_UNITS,
+};
+
+use crate::error::ScenarioError;
+use crate::simulation::{EndCondition, SimulationParams};
+
+/// Where a scenario came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Source {
+    /// A built-in scenario, by name.
+    Builtin(&'static str),
+    /// A file, by the path given.
+    File(PathBuf),
+}
+
+impl Source {
+    /// The label used in messages: the path, or `builtin:<name>`.
+    pub fn label(&self) -> String {
+        match self {
+            Self::Builtin(name) => builtin::origin(name),
+            Self::File(path) => path.display().to_string(),
+        }
+    }
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The parameters of the run, valid by construction.
+    pub params: SimulationParams,
+    /// The one-line description (empty when the file has none).
+    pub description: String,
+    /// Where it came from.
+    pub source: Source,
+    /// The TOML text as read (logged into the recording as the `scenario` document).
+    pub text: String,
+    /// Valid but doubtful values (print them before a run).
+    pub warnings: Vec<Warning>,
+}
+
+/// Loads a scenario: `arg` is a path to an existing file, or else the name of a built-in.
+pub fn load(arg: &str) -> Result<Scenario, ScenarioError> {
+    let path = Path::new(arg);
+    if path.is_file() {
+        load_file(path)
+    } else if let Some(b) = builtin::find(arg) {
+        load_builtin(b)
+    } else if arg.ends_with(".toml") || arg.contains(std::path::MAIN_SEPARATOR) || arg.contains('/')
+    {
+        Err(ScenarioError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        })
+    } else {
+        Err(ScenarioError::UnknownScenario {
+            name: arg.to_string(),
+            available: BUILTINS.iter().map(|b| b.name.to_string()).collect(),
+        })
+    }
+}
+
+/// Loads a scenario file; the default name is the file stem.
+pub fn load_file(path: &Path) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("scenario");
+    parse(&text, Source::File(path.to_path_buf()), stem)
+}
+
+/// Loads a built-in scenario.
+pub fn load_builtin(b: &'static Builtin) -> Result<Scenario, ScenarioError> {
+    parse(b.text, Source::Builtin(b.name), b.name)
+}
+
+/// Parses and validates scenario text. `default_name` is used when the text has no `name`.
+pub fn parse(text: &str, source: Source, default_name: &str) -> Result<Scenario, ScenarioError> {
+    let label = source.label();
+    let ctx = validate::Ctx { file: &label, text };
+    let file: schema::ScenarioFile = toml::from_str(text).map_err(|e| de_error(&ctx, &e))?;
+    let params = validate::to_params(&ctx, &file, default_name)?;
+    let description = file.description.map(|d| d.into_inner()).unwrap_or_default();
+    let warnings = derive(&params).warnings;
+    Ok(Scenario {
+        params,
+        description,
+        source,
+        text: text.to_string(),
+        warnings,
+    })
+}
+
+impl Scenario {
+    /// Replaces the end condition by a fixed duration (the `--duration-s` flag), checked like
+    /// `run.duration_s`; the warnings are recomputed.
+    pub fn with_duration(mut self, duration_s: f64, flag: &str) -> Result<Self, ScenarioError> {
+        if !(duration_s.is_finite() && duration_s > 0.0 && duration_s <= MAX_DURATION) {
+            return Err(ScenarioError::OutOfRange {
+                file: "command line".to_string(),
+                line: 1,
+                key: flag.to_string(),
+                value: duration_s.to_string(),
+                allowed: format!("(0, {MAX_DURATION}]"),
+            });
+        }
+        self.params.end = EndCondition::Duration(duration_s);
+        self.warnings = derive(&self.params).warnings;
+        Ok(self)
+    }
+}
+
+/// Turns a toml/serde error into a typed one: unknown keys get their dotted key and the allowed
+/// keys, everything else its line and message.
+fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
+    let span = e.span().unwrap_or(0..0);
+    let line = ctx.line_of(span.start);
+    let message = e.message().trim().to_string();
+    if let Some((key, allowed)) = parse_unknown_field(&message) {
+        let table = enclosing_table(ctx.text, &span);
+        let key = if table.is_empty() {
+            key
+        } else {
+            format!("{table}.{key}")
+        };
+        return ScenarioError::UnknownKey {
+            file: ctx.file.to_string(),
+            line,
+            key,
+            allowed,
+        };
+    }
+    // Name the key when the offending value sits on a `key = value` line.
+    let message = match key_on_line(ctx.text, &span) {
+        Some(key) => {
+            let table = enclosing_table(ctx.text, &span);
+            let key = if table.is_empty() {
+                key
+            } else {
+                format!("{table}.{key}")
+            };
+            format!("`{key}`: {message}")
+        }
+        None => message,
+    };
+    ScenarioError::Parse {
+        file: ctx.file.to_string(),
+        line,
+        message,
+    }
+}
+
+/// The bare key of the `key = value` line that holds `span`, if it is one.
+fn key_on_line(text: &str, span: &Range<usize>) -> Option<String> {
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[line_start..].lines().next()?;
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim();
+    let bare = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    bare.then(|| key.to_string())
+}
+
+/// Reads serde's "unknown field `x`, expected one of `a`, `b`" (or "expected `a`", or "there
+/// are no fields").
+fn parse_unknown_field(message: &str) -> Option<(String, Vec<String>)> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (key, rest) = rest.split_once('`')?;
+    let allowed = rest
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect();
+    Some((key.to_string(), allowed))
+}
+
+/// The dotted name of the table header (`[a.b]` or `[[a.b]]`) above `span`, `""` at the top.
+fn enclosing_table(text: &str, span: &Range<usize>) -> String {
+    let before = text.get(..span.start.min(text.len())).unwrap_or("");
+    for line in before.lines().rev() {
+        let l = line.trim();
+        if let Some(inner) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            return inner.trim().to_string();
+        }
+        if let Some(inner) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            return inner.trim().to_string();
+        }
+    }
+    String::new()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_text(text: &str) -> Result<Scenario, ScenarioError> {
+        parse(text, Source::File("t.toml".into()), "t")
+    }
+
+    #[test]
+    fn empty_text_gives_model_defaults() {
+        let s = parse_text("").unwrap();
+        assert_eq!(s.params.name, "t");
+        assert_eq!(s.params.train_track.dt, DEFAULT_DT);
+        assert_eq!(s.params.end, EndCondition::PantographLeavesSection);
+        assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    }
+
+    #[test]
+    fn unknown_field_message_is_read() {
+        let (k, a) = parse_unknown_field("unknown field `foo`, expected one of `a`, `b`").unwrap();
+        assert_eq!(k, "foo");
+        assert_eq!(a, vec!["a", "b"]);
+        let (_, a) = parse_unknown_field("unknown field `foo`, expected `a`").unwrap();
+        assert_eq!(a, vec!["a"]);
+        let (_, a) = parse_unknown_field("unknown field `foo`, there are no fields").unwrap();
+        assert!(a.is_empty());
+    }
+
+    #[test]
+    fn unknown_key_in_nested_table_is_dotted() {
+        let e = parse_text("[train]\nunits = 2\n\n[train.vehicle]\nbody_mas_kg = 1\n").unwrap_err();
+        match e {
+            ScenarioError::UnknownKey {
+                line, key, allowed, ..
+            } => {
+                assert_eq!(line, 5);
+                assert_eq!(key, "train.vehicle.body_mas_kg");
+                assert!(allowed.contains(&"body_mass_kg".to_string()));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn integer_is_accepted_for_a_real_key() {
+        let s = parse_text("[track]\nlength_m = 200\n").unwrap();
+        assert_eq!(s.params.train_track.track.length, 200.0);
+    }
+
+    #[test]
+    fn wrong_type_is_a_parse_error_with_line() {
+        let e = parse_text("\n[train]\nunits = \"eight\"\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Parse { line: 3, message, .. } if message.contains("`train.units`")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn duration_flag_overrides_end() {
+        let s = parse_text("")
+            .unwrap()
+            .with_duration(0.5, "--duration-s")
+            .unwrap();
+        assert_eq!(s.params.end, EndCondition::Duration(0.5));
+        assert!(parse_text("")
+            .unwrap()
+            .with_duration(-1.0, "--duration-s")
+            .is_err());
+    }
+}

@@ -1,0 +1,784 @@
+//! From the schema ([`super::schema`]) to [`SimulationParams`]: defaults, range checks,
+//! cross-checks. This is the only place where scenario values are checked; what comes out is
+//! valid by construction.
+
+use std::ops::Range;
+
+use toml::Spanned;
+
+use super::schema::{
+    Field, FoundationEntry, PantographEntry, RailSection, RunSection, ScenarioFile, TrackSection,
+    TrainSection, VehicleSection,
+};
+use crate::error::ScenarioError;
+use crate::simulation::{EndCondition, SimulationParams};
+use crate::train_track::params::{
+    FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
+    TrainTrackParams, VehicleParams, BASIC_FOUNDATION_DAMPING, BASIC_FOUNDATION_STIFFNESS,
+    PRIMARY_ONLY_STIFFNESS_FACTOR, STIFFNESS_STEP_RATIO,
+};
+
+/// Default time step [s] (model.md §2: "a time step of 1e-4 s is typical").
+pub const DEFAULT_DT: f64 = 1e-4;
+/// Largest accepted time step [s]: the bogie modes (≈ 5.7 Hz) and the wheel–rail contact
+/// (tens of Hz) need at least a few hundred steps per second.
+pub const MAX_DT: f64 = 1e-2;
+/// Default display rate [Hz] (design.md: 100 frames per simulated second).
+pub const DEFAULT_DISPLAY_RATE: f64 = 100.0;
+/// Default speed [m/s] (the paper's higher speed, the default scenario).
+pub const DEFAULT_SPEED: f64 = 100.0;
+/// Default number of units (the paper's trainset).
+pub const DEFAULT_UNITS: usize = 8;
+/// Largest number of units.
+pub const MAX_UNITS: i64 = 64;
+/// Largest simulated duration [s].
+pub const MAX_DURATION: f64 = 3600.0;
+/// Largest section length [m].
+pub const MAX_LENGTH: f64 = 100_000.0;
+/// Largest speed [m/s] (3600 km/h: far above any critical speed of a real track).
+pub const MAX_SPEED: f64 = 1000.0;
+/// Largest number of pantographs (model.md §2).
+pub const MAX_PANTOGRAPHS: usize = 2;
+
+/// An interval of allowed real values; prints as `(0, 0.01]`, `> 0`, `≥ 0`.
+#[derive(Debug, Clone, Copy)]
+struct Interval {
+    lo: f64,
+    lo_open: bool,
+    hi: f64,
+    hi_open: bool,
+}
+
+impl Interval {
+    const POSITIVE: Self = Self::new(0.0, true, f64::INFINITY, true);
+    const NON_NEGATIVE: Self = Self::new(0.0, false, f64::INFINITY, true);
+
+    const fn new(lo: f64, lo_open: bool, hi: f64, hi_open: bool) -> Self {
+        Self {
+            lo,
+            lo_open,
+            hi,
+            hi_open,
+        }
+    }
+    /// (lo, hi]
+    const fn open_closed(lo: f64, hi: f64) -> Self {
+        Self::new(lo, true, hi, false)
+    }
+    /// [lo, hi]
+    const fn closed(lo: f64, hi: f64) -> Self {
+        Self::new(lo, false, hi, false)
+    }
+    /// (lo, hi)
+    const fn open(lo: f64, hi: f64) -> Self {
+        Self::new(lo, true, hi, true)
+    }
+
+    fn contains(&self, x: f64) -> bool {
+        x.is_finite()
+            && if self.lo_open {
+                x > self.lo
+            } else {
+                x >= self.lo
+            }
+            && if self.hi_open {
+                x < self.hi
+            } else {
+                x <= self.hi
+            }
+    }
+}
+
+impl std::fmt::Display for Interval {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.hi.is_infinite() {
+            let op = if self.lo_open { ">" } else { "≥" };
+            write!(f, "{op} {} (finite)", self.lo)
+        } else {
+            let l = if self.lo_open { '(' } else { '[' };
+            let r = if self.hi_open { ')' } else { ']' };
+            write!(f, "{l}{}, {}{r}", self.lo, self.hi)
+        }
+    }
+}
+
+/// Validation context: the origin and the text, to turn spans into lines and values.
+pub(super) struct Ctx<'a> {
+    pub file: &'a str,
+    pub text: &'a str,
+}
+
+impl Ctx<'_> {
+    /// 1-based line of a byte offset.
+    pub fn line_of(&self, offset: usize) -> usize {
+        let end = offset.min(self.text.len());
+        self.text.as_bytes()[..end]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
+    }
+
+    fn raw(&self, span: &Range<usize>) -> String {
+        self.text
+            .get(span.clone())
+            .unwrap_or("?")
+            .trim()
+            .to_string()
+    }
+
+    fn out_of_range(
+        &self,
+        key: &str,
+        span: &Range<usize>,
+        allowed: impl ToString,
+    ) -> ScenarioError {
+        ScenarioError::OutOfRange {
+            file: self.file.to_string(),
+            line: self.line_of(span.start),
+            key: key.to_string(),
+            value: self.raw(span),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    /// A defaulted value that a cross-check refuses: blame the line of the key that made it so.
+    fn default_out_of_range(
+        &self,
+        key: &str,
+        value: f64,
+        blame: &Range<usize>,
+        allowed: impl ToString,
+    ) -> ScenarioError {
+        ScenarioError::OutOfRange {
+            file: self.file.to_string(),
+            line: self.line_of(blame.start),
+            key: key.to_string(),
+            value: format!("{value} (the default)"),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    fn conflict(&self, key: &str, span: &Range<usize>, reason: impl ToString) -> ScenarioError {
+        ScenarioError::Conflict {
+            file: self.file.to_string(),
+            line: self.line_of(span.start),
+            key: key.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    /// A real value or its default, checked against `allowed`.
+    fn real(
+        &self,
+        field: &Field<f64>,
+        key: &str,
+        default: f64,
+        allowed: Interval,
+    ) -> Result<f64, ScenarioError> {
+        match field {
+            None => Ok(default),
+            Some(s) if allowed.contains(*s.get_ref()) => Ok(*s.get_ref()),
+            Some(s) => Err(self.out_of_range(key, &s.span(), allowed)),
+        }
+    }
+
+    /// An integer or its default, checked against `lo..=hi`.
+    fn integer(
+        &self,
+        field: &Field<i64>,
+        key: &str,
+        default: i64,
+        lo: i64,
+        hi: i64,
+    ) -> Result<i64, ScenarioError> {
+        match field {
+            None => Ok(default),
+            Some(s) if (lo..=hi).contains(s.get_ref()) => Ok(*s.get_ref()),
+            Some(s) => Err(self.out_of_range(key, &s.span(), format!("an integer in {lo}..={hi}"))),
+        }
+    }
+
+    /// One of the given words, or the default.
+    fn word<'w>(
+        &self,
+        field: &Field<String>,
+        key: &str,
+        default: &'w str,
+        words: &[&'w str],
+    ) -> Result<&'w str, ScenarioError> {
+        match field {
+            None => Ok(default),
+            Some(s) => words
+                .iter()
+                .copied()
+                .find(|w| *w == s.get_ref())
+                .ok_or_else(|| {
+                    let list: Vec<String> = words.iter().map(|w| format!("\"{w}\"")).collect();
+                    self.out_of_range(key, &s.span(), format!("one of {}", list.join(", ")))
+                }),
+        }
+    }
+
+    /// A value computed from defaults that a cross-check refuses, or a given one.
+    fn cross_check(
+        &self,
+        field: &Field<f64>,
+        key: &str,
+        value: f64,
+        blame: Option<&Range<usize>>,
+        allowed: Interval,
+    ) -> Result<(), ScenarioError> {
+        if allowed.contains(value) {
+            return Ok(());
+        }
+        Err(match (field, blame) {
+            (Some(s), _) => self.out_of_range(key, &s.span(), allowed),
+            (None, Some(b)) => self.default_out_of_range(key, value, b, allowed),
+            (None, None) => self.default_out_of_range(key, value, &(0..0), allowed),
+        })
+    }
+}
+
+fn span_of<T>(f: &Field<T>) -> Option<Range<usize>> {
+    f.as_ref().map(Spanned::span)
+}
+
+/// Converts a parsed file into valid parameters. `default_name` is used when the file has no
+/// `name` (the file stem or the built-in's name).
+pub(super) fn to_params(
+    ctx: &Ctx<'_>,
+    file: &ScenarioFile,
+    default_name: &str,
+) -> Result<SimulationParams, ScenarioError> {
+    let name = match &file.name {
+        None => default_name.to_string(),
+        Some(s) => {
+            let n = s.get_ref();
+            let ok = !n.is_empty()
+                && n.len() <= 100
+                && !n.starts_with('.')
+                && n.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+            if !ok {
+                return Err(ctx.out_of_range(
+                    "name",
+                    &s.span(),
+                    "1 to 100 characters of A-Z a-z 0-9 _ - . (it names the .rrd file), not starting with '.'",
+                ));
+            }
+            n.clone()
+        }
+    };
+    if let Some(d) = &file.description {
+        if d.get_ref().contains('\n') {
+            return Err(ctx.out_of_range("description", &d.span(), "a single line"));
+        }
+    }
+
+    let default_run = RunSection::default();
+    let run = file.run.as_ref().unwrap_or(&default_run);
+    let default_track = TrackSection::default();
+    let track_s = file.track.as_ref().unwrap_or(&default_track);
+    let default_train = TrainSection::default();
+    let train_s = file.train.as_ref().unwrap_or(&default_train);
+
+    let (dt, end, display_rate) = run_section(ctx, run)?;
+    let track = track_section(ctx, track_s)?;
+    let train = train_section(ctx, train_s, file.pantograph.as_ref())?;
+
+    Ok(SimulationParams {
+        name,
+        train_track: TrainTrackParams { track, train, dt },
+        end,
+        display_rate,
+    })
+}
+
+fn run_section(ctx: &Ctx<'_>, run: &RunSection) -> Result<(f64, EndCondition, f64), ScenarioError> {
+    let dt = ctx.real(
+        &run.dt_s,
+        "run.dt_s",
+        DEFAULT_DT,
+        Interval::open_closed(0.0, MAX_DT),
+    )?;
+    let end_word = ctx.word(
+        &run.end,
+        "run.end",
+        if run.duration_s.is_some() {
+            "duration"
+        } else {
+            "pantograph_leaves_section"
+        },
+        &["pantograph_leaves_section", "duration"],
+    )?;
+    let end = match (end_word, &run.duration_s) {
+        ("duration", Some(_)) => EndCondition::Duration(ctx.real(
+            &run.duration_s,
+            "run.duration_s",
+            0.0,
+            Interval::open_closed(0.0, MAX_DURATION),
+        )?),
+        ("duration", None) => {
+            let span = span_of(&run.end).unwrap_or(0..0);
+            return Err(ctx.conflict("run.end", &span, "= \"duration\" needs `run.duration_s`"));
+        }
+        (_, Some(d)) => {
+            return Err(ctx.conflict(
+                "run.duration_s",
+                &d.span(),
+                "cannot be given with `run.end = \"pantograph_leaves_section\"`",
+            ))
+        }
+        (_, None) => EndCondition::PantographLeavesSection,
+    };
+    let display_rate = ctx.real(
+        &run.display_rate_hz,
+        "run.display_rate_hz",
+        DEFAULT_DISPLAY_RATE,
+        Interval::POSITIVE,
+    )?;
+    // At most one snapshot per step.
+    ctx.cross_check(
+        &run.display_rate_hz,
+        "run.display_rate_hz",
+        display_rate,
+        span_of(&run.dt_s).as_ref(),
+        Interval::open_closed(0.0, 1.0 / dt),
+    )?;
+    Ok((dt, end, display_rate))
+}
+
+fn track_section(ctx: &Ctx<'_>, t: &TrackSection) -> Result<TrackParams, ScenarioError> {
+    let length = ctx.real(
+        &t.length_m,
+        "track.length_m",
+        300.0,
+        Interval::open_closed(0.0, MAX_LENGTH),
+    )?;
+    let element_length = ctx.real(
+        &t.element_length_m,
+        "track.element_length_m",
+        0.25,
+        Interval::POSITIVE,
+    )?;
+    ctx.cross_check(
+        &t.element_length_m,
+        "track.element_length_m",
+        element_length,
+        span_of(&t.length_m).as_ref(),
+        Interval::open_closed(0.0, length),
+    )?;
+    let rail = rail_section(ctx, t.rail.as_ref())?;
+    let segments = match &t.foundation {
+        Some(list) => {
+            let shorthand = [
+                ("track.discontinuity", span_of(&t.discontinuity)),
+                ("track.step_at_m", span_of(&t.step_at_m)),
+                ("track.ratio", span_of(&t.ratio)),
+                ("track.stiffness_n_m2", span_of(&t.stiffness_n_m2)),
+                ("track.damping_ns_m2", span_of(&t.damping_ns_m2)),
+            ];
+            if let Some((key, Some(span))) = shorthand.iter().find(|(_, s)| s.is_some()) {
+                return Err(ctx.conflict(
+                    key,
+                    span,
+                    "is a foundation shorthand and cannot be given together with `[[track.foundation]]` segments",
+                ));
+            }
+            explicit_segments(ctx, list, length)?
+        }
+        None => shorthand_segments(ctx, t, length)?,
+    };
+    Ok(TrackParams {
+        length,
+        element_length,
+        rail,
+        segments,
+    })
+}
+
+fn rail_section(ctx: &Ctx<'_>, r: Option<&RailSection>) -> Result<RailBeam, ScenarioError> {
+    let d = RailBeam::default();
+    let Some(r) = r else { return Ok(d) };
+    Ok(RailBeam {
+        bending_stiffness: ctx.real(
+            &r.bending_stiffness_n_m2,
+            "track.rail.bending_stiffness_n_m2",
+            d.bending_stiffness,
+            Interval::POSITIVE,
+        )?,
+        mass_per_length: ctx.real(
+            &r.mass_kg_m,
+            "track.rail.mass_kg_m",
+            d.mass_per_length,
+            Interval::POSITIVE,
+        )?,
+        retardation_time: ctx.real(
+            &r.retardation_time_s,
+            "track.rail.retardation_time_s",
+            d.retardation_time,
+            Interval::closed(0.0, 1e-2),
+        )?,
+    })
+}
+
+fn shorthand_segments(
+    ctx: &Ctx<'_>,
+    t: &TrackSection,
+    length: f64,
+) -> Result<Vec<FoundationSegment>, ScenarioError> {
+    let kind = ctx.word(
+        &t.discontinuity,
+        "track.discontinuity",
+        "type1",
+        &["type1", "type2", "none"],
+    )?;
+    let stiffness = ctx.real(
+        &t.stiffness_n_m2,
+        "track.stiffness_n_m2",
+        BASIC_FOUNDATION_STIFFNESS,
+        Interval::POSITIVE,
+    )?;
+    let damping = ctx.real(
+        &t.damping_ns_m2,
+        "track.damping_ns_m2",
+        BASIC_FOUNDATION_DAMPING,
+        Interval::NON_NEGATIVE,
+    )?;
+    if kind == "none" {
+        for (key, f) in [("track.step_at_m", &t.step_at_m), ("track.ratio", &t.ratio)] {
+            if let Some(s) = f {
+                return Err(ctx.conflict(
+                    key,
+                    &s.span(),
+                    "needs `track.discontinuity = \"type1\"` or `\"type2\"`",
+                ));
+            }
+        }
+        return Ok(vec![FoundationSegment {
+            start: 0.0,
+            stiffness,
+            damping,
+        }]);
+    }
+    let step = ctx.real(
+        &t.step_at_m,
+        "track.step_at_m",
+        length / 2.0,
+        Interval::POSITIVE,
+    )?;
+    ctx.cross_check(
+        &t.step_at_m,
+        "track.step_at_m",
+        step,
+        span_of(&t.length_m).as_ref(),
+        Interval::open(0.0, length),
+    )?;
+    let ratio = ctx.real(
+        &t.ratio,
+        "track.ratio",
+        STIFFNESS_STEP_RATIO,
+        Interval::closed(1.0, 1e6),
+    )?;
+    let soft = stiffness / ratio;
+    let (k1, k2) = if kind == "type1" {
+        (stiffness, soft)
+    } else {
+        (soft, stiffness)
+    };
+    Ok(vec![
+        FoundationSegment {
+            start: 0.0,
+            stiffness: k1,
+            damping,
+        },
+        FoundationSegment {
+            start: step,
+            stiffness: k2,
+            damping,
+        },
+    ])
+}
+
+fn explicit_segments(
+    ctx: &Ctx<'_>,
+    list: &Spanned<Vec<FoundationEntry>>,
+    length: f64,
+) -> Result<Vec<FoundationSegment>, ScenarioError> {
+    if list.get_ref().is_empty() {
+        return Err(ctx.out_of_range("track.foundation", &list.span(), "at least one segment"));
+    }
+    let mut out: Vec<FoundationSegment> = Vec::new();
+    for (i, e) in list.get_ref().iter().enumerate() {
+        let key = |k: &str| format!("track.foundation[{}].{k}", i + 1);
+        let start = if i == 0 {
+            match &e.start_m {
+                Some(s) if *s.get_ref() != 0.0 => {
+                    return Err(ctx.out_of_range(
+                        &key("start_m"),
+                        &s.span(),
+                        "0 (the first segment starts at the section entry)",
+                    ))
+                }
+                _ => 0.0,
+            }
+        } else {
+            let prev = out[i - 1].start;
+            match &e.start_m {
+                None => {
+                    return Err(ctx.conflict(
+                        &key("start_m"),
+                        &list.span(),
+                        "is missing: every segment after the first needs its start",
+                    ))
+                }
+                Some(_) => ctx.real(
+                    &e.start_m,
+                    &key("start_m"),
+                    0.0,
+                    Interval::open(prev, length),
+                )?,
+            }
+        };
+        let stiffness = ctx.real(
+            &e.stiffness_n_m2,
+            &key("stiffness_n_m2"),
+            BASIC_FOUNDATION_STIFFNESS,
+            Interval::POSITIVE,
+        )?;
+        let damping = ctx.real(
+            &e.damping_ns_m2,
+            &key("damping_ns_m2"),
+            BASIC_FOUNDATION_DAMPING,
+            Interval::NON_NEGATIVE,
+        )?;
+        out.push(FoundationSegment {
+            start,
+            stiffness,
+            damping,
+        });
+    }
+    Ok(out)
+}
+
+fn train_section(
+    ctx: &Ctx<'_>,
+    t: &TrainSection,
+    pantographs: Option<&Spanned<Vec<PantographEntry>>>,
+) -> Result<TrainParams, ScenarioError> {
+    let units = ctx.integer(&t.units, "train.units", DEFAULT_UNITS as i64, 1, MAX_UNITS)? as usize;
+    let speed = match (&t.speed_m_s, &t.speed_kmh) {
+        (Some(_), Some(k)) => {
+            return Err(ctx.conflict(
+                "train.speed_kmh",
+                &k.span(),
+                "cannot be given together with `train.speed_m_s`",
+            ))
+        }
+        (_, Some(_)) => {
+            ctx.real(
+                &t.speed_kmh,
+                "train.speed_kmh",
+                0.0,
+                Interval::open_closed(0.0, MAX_SPEED * 3.6),
+            )? / 3.6
+        }
+        _ => ctx.real(
+            &t.speed_m_s,
+            "train.speed_m_s",
+            DEFAULT_SPEED,
+            Interval::open_closed(0.0, MAX_SPEED),
+        )?,
+    };
+    let suspension = match ctx.word(
+        &t.suspension,
+        "train.suspension",
+        "two_stage",
+        &["two_stage", "primary_only"],
+    )? {
+        "two_stage" => {
+            if let Some(f) = &t.primary_only_stiffness_factor {
+                return Err(ctx.conflict(
+                    "train.primary_only_stiffness_factor",
+                    &f.span(),
+                    "needs `train.suspension = \"primary_only\"`",
+                ));
+            }
+            Suspension::TwoStage
+        }
+        _ => Suspension::PrimaryOnly {
+            stiffness_factor: ctx.real(
+                &t.primary_only_stiffness_factor,
+                "train.primary_only_stiffness_factor",
+                PRIMARY_ONLY_STIFFNESS_FACTOR,
+                Interval::closed(1.0, 1e6),
+            )?,
+        },
+    };
+    let vehicle = vehicle_section(ctx, t.vehicle.as_ref())?;
+    let pantographs = pantograph_list(ctx, pantographs, units, &vehicle)?;
+    Ok(TrainParams {
+        units,
+        vehicle,
+        suspension,
+        speed,
+        pantographs,
+    })
+}
+
+fn vehicle_section(
+    ctx: &Ctx<'_>,
+    v: Option<&VehicleSection>,
+) -> Result<VehicleParams, ScenarioError> {
+    let d = VehicleParams::default();
+    let Some(v) = v else { return Ok(d) };
+    let p = Interval::POSITIVE;
+    let nn = Interval::NON_NEGATIVE;
+    let k = |s: &str| format!("train.vehicle.{s}");
+    let car_length = ctx.real(
+        &v.car_length_m,
+        &k("car_length_m"),
+        d.car_length,
+        Interval::open_closed(0.0, 100.0),
+    )?;
+    let bogie_half_spacing = ctx.real(
+        &v.bogie_half_spacing_m,
+        &k("bogie_half_spacing_m"),
+        d.bogie_half_spacing,
+        p,
+    )?;
+    let half_wheelbase = ctx.real(
+        &v.half_wheelbase_m,
+        &k("half_wheelbase_m"),
+        d.half_wheelbase,
+        p,
+    )?;
+    let blame = span_of(&v.car_length_m).or(span_of(&v.bogie_half_spacing_m));
+    // Both bogies inside the car...
+    ctx.cross_check(
+        &v.bogie_half_spacing_m,
+        &k("bogie_half_spacing_m"),
+        bogie_half_spacing,
+        blame.as_ref(),
+        Interval::open(0.0, car_length / 2.0),
+    )?;
+    // ...the two wheelsets of a bogie on either side of its centre and inside the car, so the
+    // axles of one car stay in order.
+    let max_hw = bogie_half_spacing.min(car_length / 2.0 - bogie_half_spacing);
+    let blame = span_of(&v.bogie_half_spacing_m).or(span_of(&v.car_length_m));
+    ctx.cross_check(
+        &v.half_wheelbase_m,
+        &k("half_wheelbase_m"),
+        half_wheelbase,
+        blame.as_ref(),
+        Interval::open_closed(0.0, max_hw),
+    )?;
+    Ok(VehicleParams {
+        body_mass: ctx.real(&v.body_mass_kg, &k("body_mass_kg"), d.body_mass, p)?,
+        body_pitch_inertia: ctx.real(
+            &v.body_pitch_inertia_kg_m2,
+            &k("body_pitch_inertia_kg_m2"),
+            d.body_pitch_inertia,
+            p,
+        )?,
+        bogie_mass: ctx.real(&v.bogie_mass_kg, &k("bogie_mass_kg"), d.bogie_mass, p)?,
+        bogie_pitch_inertia: ctx.real(
+            &v.bogie_pitch_inertia_kg_m2,
+            &k("bogie_pitch_inertia_kg_m2"),
+            d.bogie_pitch_inertia,
+            p,
+        )?,
+        wheelset_mass: ctx.real(
+            &v.wheelset_mass_kg,
+            &k("wheelset_mass_kg"),
+            d.wheelset_mass,
+            p,
+        )?,
+        primary_stiffness: ctx.real(
+            &v.primary_stiffness_n_m,
+            &k("primary_stiffness_n_m"),
+            d.primary_stiffness,
+            p,
+        )?,
+        primary_damping: ctx.real(
+            &v.primary_damping_ns_m,
+            &k("primary_damping_ns_m"),
+            d.primary_damping,
+            nn,
+        )?,
+        secondary_stiffness: ctx.real(
+            &v.secondary_stiffness_n_m,
+            &k("secondary_stiffness_n_m"),
+            d.secondary_stiffness,
+            p,
+        )?,
+        secondary_damping: ctx.real(
+            &v.secondary_damping_ns_m,
+            &k("secondary_damping_ns_m"),
+            d.secondary_damping,
+            nn,
+        )?,
+        springs_per_point: ctx.integer(
+            &v.springs_per_point,
+            &k("springs_per_point"),
+            d.springs_per_point as i64,
+            1,
+            2,
+        )? as u8,
+        car_length,
+        bogie_half_spacing,
+        half_wheelbase,
+    })
+}
+
+fn pantograph_list(
+    ctx: &Ctx<'_>,
+    list: Option<&Spanned<Vec<PantographEntry>>>,
+    units: usize,
+    vehicle: &VehicleParams,
+) -> Result<Vec<PantographMount>, ScenarioError> {
+    let default_mount = PantographMount {
+        unit: 0,
+        offset_from_body_centre: vehicle.bogie_half_spacing,
+    };
+    let Some(list) = list else {
+        return Ok(vec![default_mount]);
+    };
+    let n = list.get_ref().len();
+    if n == 0 || n > MAX_PANTOGRAPHS {
+        return Err(ctx.out_of_range(
+            "pantograph",
+            &list.span(),
+            format!("1 to {MAX_PANTOGRAPHS} [[pantograph]] entries (found {n})"),
+        ));
+    }
+    let half = vehicle.car_length / 2.0;
+    let mut out: Vec<PantographMount> = Vec::new();
+    for (i, e) in list.get_ref().iter().enumerate() {
+        let key = |k: &str| format!("pantograph[{}].{k}", i + 1);
+        let unit = ctx.integer(&e.unit, &key("unit"), 1, 1, units as i64)? as usize - 1;
+        let offset = ctx.real(
+            &e.offset_from_body_centre_m,
+            &key("offset_from_body_centre_m"),
+            vehicle.bogie_half_spacing,
+            Interval::closed(-half, half),
+        )?;
+        let mount = PantographMount {
+            unit,
+            offset_from_body_centre: offset,
+        };
+        if out.contains(&mount) {
+            let span = span_of(&e.unit)
+                .or(span_of(&e.offset_from_body_centre_m))
+                .unwrap_or(list.span());
+            return Err(ctx.conflict(
+                &key("unit"),
+                &span,
+                "places a second pantograph on the same spot as another one",
+            ));
+        }
+        out.push(mount);
+    }
+    Ok(out)
+}
