@@ -13,6 +13,13 @@
 //!   `B(t)·q'' + C(t)·q' + K(t)·q = f(t)` have time-varying matrices because the contact points
 //!   move; they are integrated by Newmark's average-acceleration method.
 //!
+//! Around the physics:
+//!
+//! * [`scenario`]: the TOML scenario format, validated once into
+//!   [`simulation::SimulationParams`] (valid by construction), the built-in scenarios, and the
+//!   derived quantities `ctsim check` prints; errors are [`error::ScenarioError`].
+//! * [`cli`] (clap definitions) and [`app`] (what the commands do): the command line only.
+//!
 //! Units are SI throughout the library; conversions (mm, km/h, kN) happen only at the edges and
 //! are named (`_mm`, `_kmh`).
 #![warn(missing_docs)]

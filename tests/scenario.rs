@@ -432,3 +432,45 @@ fn derived_quantities_of_the_default_scenario_match_model_md() {
     assert_eq!(d.display_every_steps, 100);
     assert_eq!(d.display_frames, 302);
 }
+
+mod properties {
+    //! Any in-range vehicle and speed written into a file comes back unchanged (the shortest
+    //! round-trip formatting of f64 makes the comparison exact).
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn written_values_come_back_exactly(
+            body in 1e3..1e6f64,
+            inertia in 1e4..1e8f64,
+            k1 in 1e5..1e8f64,
+            c2 in 0.0..1e6f64,
+            speed in 1.0..250.0f64,
+            units in 1usize..=64,
+            springs in 1u8..=2,
+        ) {
+            let text = format!(
+                "[train]\nunits = {units}\nspeed_m_s = {speed:e}\n[train.vehicle]\n\
+                 body_mass_kg = {body:e}\nbody_pitch_inertia_kg_m2 = {inertia:e}\n\
+                 primary_stiffness_n_m = {k1:e}\nsecondary_damping_ns_m = {c2:e}\n\
+                 springs_per_point = {springs}\n"
+            );
+            let p = parse(&text).unwrap().params.train_track.train;
+            prop_assert_eq!(p.units, units);
+            prop_assert_eq!(p.speed, speed);
+            prop_assert_eq!(p.vehicle.body_mass, body);
+            prop_assert_eq!(p.vehicle.body_pitch_inertia, inertia);
+            prop_assert_eq!(p.vehicle.primary_stiffness, k1);
+            prop_assert_eq!(p.vehicle.secondary_damping, c2);
+            prop_assert_eq!(p.vehicle.springs_per_point, springs);
+        }
+
+        #[test]
+        fn any_negative_stiffness_is_out_of_range(k in -1e9..0.0f64) {
+            let e = parse(&format!("[train.vehicle]\nprimary_stiffness_n_m = {k:e}\n")).unwrap_err();
+            let is_out_of_range = matches!(e, ScenarioError::OutOfRange { line: 2, .. });
+            prop_assert!(is_out_of_range);
+        }
+    }
+}

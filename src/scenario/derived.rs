@@ -276,3 +276,66 @@ pub fn derive(p: &SimulationParams) -> Derived {
         warnings,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{parse, Source};
+
+    fn params(text: &str) -> SimulationParams {
+        parse(text, Source::File("t.toml".into()), "t")
+            .unwrap()
+            .params
+    }
+
+    #[test]
+    fn pantograph_on_the_second_unit_starts_one_car_length_further_back() {
+        let p = params("[[pantograph]]\nunit = 1\n[[pantograph]]\nunit = 2\n");
+        let x = pantograph_start_positions(&p);
+        assert!((x[0] + 1.25).abs() < 1e-12);
+        assert!((x[1] - (x[0] - 25.0)).abs() < 1e-12);
+        // The leading pantograph decides the end of the run.
+        assert!((duration(&p) - 301.25 / 100.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fixed_duration_sets_the_step_count() {
+        let d = derive(&params("[run]\nduration_s = 0.5\ndt_s = 2e-4\n"));
+        assert_eq!(d.steps, 2500);
+        assert_eq!(d.display_every_steps, 50);
+        assert_eq!(d.display_frames, 51);
+    }
+
+    #[test]
+    fn element_count_rounds_up_to_equal_elements() {
+        let d = derive(&params(
+            "[track]\nlength_m = 10\nelement_length_m = 0.3\ndiscontinuity = \"none\"\n",
+        ));
+        assert_eq!(d.elements, 34);
+        assert!((d.element_length - 10.0 / 34.0).abs() < 1e-15);
+        assert_eq!(d.beam_dofs, 2 * 35 - 4);
+    }
+
+    #[test]
+    fn moving_deflection_follows_fryba_below_the_critical_speed() {
+        let d = derive(&params(
+            "[track]\ndiscontinuity = \"none\"\n[train]\nspeed_m_s = 394.0\n",
+        ));
+        let s = &d.segments[0];
+        let expected = s.static_deflection / (1.0 - s.alpha * s.alpha).sqrt();
+        assert!((s.moving_deflection.unwrap() - expected).abs() < 1e-15);
+        assert!((s.alpha - 0.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn no_steady_deflection_at_the_critical_speed() {
+        let d = derive(&params(
+            "[track]\ndiscontinuity = \"none\"\n[train]\nspeed_m_s = 800.0\n",
+        ));
+        assert_eq!(d.segments[0].moving_deflection, None);
+        assert!(matches!(
+            d.warnings[0],
+            Warning::SpeedAtOrAboveCritical { segment: 1, .. }
+        ));
+    }
+}

@@ -143,7 +143,13 @@ impl Scenario {
 fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
     let span = e.span().unwrap_or(0..0);
     let line = ctx.line_of(span.start);
-    let message = e.message().trim().to_string();
+    // serde names Rust types; say what the file should hold.
+    let message = e
+        .message()
+        .trim()
+        .replace("expected i64", "expected an integer")
+        .replace("expected f64", "expected a number")
+        .replace("expected a string", "expected a quoted string");
     if let Some((key, allowed)) = parse_unknown_field(&message) {
         let table = enclosing_table(ctx.text, &span);
         let key = if table.is_empty() {

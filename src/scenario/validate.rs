@@ -782,3 +782,37 @@ fn pantograph_list(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_prints_in_interval_notation() {
+        assert_eq!(Interval::open_closed(0.0, 0.01).to_string(), "(0, 0.01]");
+        assert_eq!(Interval::closed(1.0, 2.0).to_string(), "[1, 2]");
+        assert_eq!(Interval::open(0.0, 5.0).to_string(), "(0, 5)");
+        assert_eq!(Interval::POSITIVE.to_string(), "> 0 (finite)");
+        assert_eq!(Interval::NON_NEGATIVE.to_string(), "≥ 0 (finite)");
+    }
+
+    #[test]
+    fn interval_refuses_non_finite_values() {
+        assert!(!Interval::POSITIVE.contains(f64::INFINITY));
+        assert!(!Interval::NON_NEGATIVE.contains(f64::NAN));
+        assert!(Interval::NON_NEGATIVE.contains(0.0));
+        assert!(!Interval::POSITIVE.contains(0.0));
+    }
+
+    #[test]
+    fn line_of_counts_newlines_before_the_offset() {
+        let ctx = Ctx {
+            file: "f",
+            text: "a\nb\nc",
+        };
+        assert_eq!(ctx.line_of(0), 1);
+        assert_eq!(ctx.line_of(2), 2);
+        assert_eq!(ctx.line_of(4), 3);
+        assert_eq!(ctx.line_of(100), 3);
+    }
+}
