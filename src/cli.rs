@@ -49,7 +49,7 @@ pub struct RunArgs {
     /// No progress bar (the results table is still printed).
     #[arg(long)]
     pub no_progress: bool,
-    /// Stop after this much simulated time [s] instead of the scenario's end condition.
+    /// Stop after this many seconds of simulated time instead of the scenario's end condition.
     #[arg(long, value_name = "SECONDS")]
     pub duration_s: Option<f64>,
 }

@@ -23,26 +23,26 @@ pub const WHEELSET_DOFS: usize = 4;
 /// Derived quantities of one foundation segment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SegmentInfo {
-    /// Start [m].
+    /// Start \[m\].
     pub start: f64,
-    /// End [m].
+    /// End \[m\].
     pub end: f64,
-    /// Foundation stiffness k [N/m²].
+    /// Foundation stiffness k \[N/m²\].
     pub stiffness: f64,
-    /// Foundation damping c [N·s/m²].
+    /// Foundation damping c \[N·s/m²\].
     pub damping: f64,
-    /// Characteristic length (4EI/k)^¼ [m].
+    /// Characteristic length (4EI/k)^¼ \[m\].
     pub characteristic_length: f64,
-    /// Element length over characteristic length [-].
+    /// Element length over characteristic length \[-\].
     pub element_ratio: f64,
-    /// Critical speed (4k·EI/m²)^¼ [m/s].
+    /// Critical speed (4k·EI/m²)^¼ \[m/s\].
     pub critical_speed: f64,
-    /// Speed over critical speed α [-].
+    /// Speed over critical speed α \[-\].
     pub alpha: f64,
-    /// Static deflection under one wheel load, Pλ/(2k) [m].
+    /// Static deflection under one wheel load, Pλ/(2k) \[m\].
     pub static_deflection: f64,
     /// Frýba's steady deflection under the wheel load moving at the train speed,
-    /// `w₀/√(1−α²)` [m]; `None` when α ≥ 1 (no steady state).
+    /// `w₀/√(1−α²)` \[m\]; `None` when α ≥ 1 (no steady state).
     pub moving_deflection: Option<f64>,
 }
 
@@ -51,7 +51,7 @@ pub struct SegmentInfo {
 pub struct Derived {
     /// Number of beam elements.
     pub elements: usize,
-    /// Actual element length (the section divided into equal elements) [m].
+    /// Actual element length (the section divided into equal elements) \[m\].
     pub element_length: f64,
     /// Number of beam nodes.
     pub beam_nodes: usize,
@@ -63,19 +63,19 @@ pub struct Derived {
     pub independent_vehicle_dofs: usize,
     /// Unknowns of the coupled system: beam DOFs plus independent vehicle DOFs.
     pub total_dofs: usize,
-    /// Simulated duration [s].
+    /// Simulated duration \[s\].
     pub duration: f64,
     /// Number of time steps, `ceil(duration / dt)`.
     pub steps: u64,
     /// A spatial snapshot every this many steps.
     pub display_every_steps: u64,
-    /// Effective display rate, `1 / (display_every_steps · dt)` [Hz].
+    /// Effective display rate, `1 / (display_every_steps · dt)` \[Hz\].
     pub display_rate: f64,
     /// Spatial snapshots in the recording, including the one at t = 0.
     pub display_frames: u64,
-    /// Static load of one wheelset [N].
+    /// Static load of one wheelset \[N\].
     pub static_wheel_load: f64,
-    /// Position of each pantograph base at t = 0 [m] (the leading wheelset at x = 0).
+    /// Position of each pantograph base at t = 0 \[m\] (the leading wheelset at x = 0).
     pub pantograph_start: Vec<f64>,
     /// Per foundation segment.
     pub segments: Vec<SegmentInfo>,
@@ -91,34 +91,34 @@ pub enum Warning {
     SpeedAtOrAboveCritical {
         /// 1-based segment index.
         segment: usize,
-        /// Train speed [m/s].
+        /// Train speed \[m/s\].
         speed: f64,
-        /// Critical speed [m/s].
+        /// Critical speed \[m/s\].
         critical_speed: f64,
     },
     /// Elements longer than [`MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH`] of a characteristic length.
     ElementTooLong {
         /// 1-based segment index.
         segment: usize,
-        /// Element length [m].
+        /// Element length \[m\].
         element_length: f64,
-        /// Characteristic length of the segment [m].
+        /// Characteristic length of the segment \[m\].
         characteristic_length: f64,
     },
     /// A foundation segment starts inside an element, not at a node.
     SegmentStartOffNode {
         /// 1-based segment index.
         segment: usize,
-        /// Segment start [m].
+        /// Segment start \[m\].
         start: f64,
-        /// Element length [m].
+        /// Element length \[m\].
         element_length: f64,
     },
     /// The display rate is not a whole number of steps; the effective rate is used.
     DisplayRateRounded {
-        /// Requested rate [Hz].
+        /// Requested rate \[Hz\].
         requested: f64,
-        /// Effective rate [Hz].
+        /// Effective rate \[Hz\].
         effective: f64,
     },
 }
@@ -151,7 +151,7 @@ impl std::fmt::Display for Warning {
 }
 
 /// Position of each pantograph base at t = 0: the leading wheelset at x = 0, units coupled
-/// end to end (body centres `car_length` apart) [m].
+/// end to end (body centres `car_length` apart) \[m\].
 pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
     let train = &p.train_track.train;
     let v = &train.vehicle;
@@ -163,7 +163,7 @@ pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
         .collect()
 }
 
-/// Simulated duration [s]: the given one, or until the leading pantograph base passes the end
+/// Simulated duration \[s\]: the given one, or until the leading pantograph base passes the end
 /// of the section.
 pub fn duration(p: &SimulationParams) -> f64 {
     match p.end {

@@ -18,24 +18,24 @@ use crate::train_track::params::{
     PRIMARY_ONLY_STIFFNESS_FACTOR, STIFFNESS_STEP_RATIO,
 };
 
-/// Default time step [s] (model.md §2: "a time step of 1e-4 s is typical").
+/// Default time step \[s\] (model.md §2: "a time step of 1e-4 s is typical").
 pub const DEFAULT_DT: f64 = 1e-4;
-/// Largest accepted time step [s]: the bogie modes (≈ 5.7 Hz) and the wheel–rail contact
+/// Largest accepted time step \[s\]: the bogie modes (≈ 5.7 Hz) and the wheel–rail contact
 /// (tens of Hz) need at least a few hundred steps per second.
 pub const MAX_DT: f64 = 1e-2;
-/// Default display rate [Hz] (design.md: 100 frames per simulated second).
+/// Default display rate \[Hz\] (design.md: 100 frames per simulated second).
 pub const DEFAULT_DISPLAY_RATE: f64 = 100.0;
-/// Default speed [m/s] (the paper's higher speed, the default scenario).
+/// Default speed \[m/s\] (the paper's higher speed, the default scenario).
 pub const DEFAULT_SPEED: f64 = 100.0;
 /// Default number of units (the paper's trainset).
 pub const DEFAULT_UNITS: usize = 8;
 /// Largest number of units.
 pub const MAX_UNITS: i64 = 64;
-/// Largest simulated duration [s].
+/// Largest simulated duration \[s\].
 pub const MAX_DURATION: f64 = 3600.0;
-/// Largest section length [m].
+/// Largest section length \[m\].
 pub const MAX_LENGTH: f64 = 100_000.0;
-/// Largest speed [m/s] (3600 km/h: far above any critical speed of a real track).
+/// Largest speed \[m/s\] (3600 km/h: far above any critical speed of a real track).
 pub const MAX_SPEED: f64 = 1000.0;
 /// Largest number of pantographs (model.md §2).
 pub const MAX_PANTOGRAPHS: usize = 2;
@@ -65,7 +65,7 @@ impl Interval {
     const fn open_closed(lo: f64, hi: f64) -> Self {
         Self::new(lo, true, hi, false)
     }
-    /// [lo, hi]
+    /// \[lo, hi\]
     const fn closed(lo: f64, hi: f64) -> Self {
         Self::new(lo, false, hi, false)
     }
