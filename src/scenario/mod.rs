@@ -198,6 +198,14 @@ fn key_on_line(text: &str, span: &Range<usize>) -> Option<String> {
     bare.then(|| key.to_string())
 }
 
+/// The name inside an array-of-tables header `[[a.b]]`.
+fn array_header(line: &str) -> Option<&str> {
+    line.trim()
+        .strip_prefix("[[")
+        .and_then(|r| r.split("]]").next())
+        .map(str::trim)
+}
+
 /// Reads serde's "unknown field `x`, expected one of `a`, `b`" (or "expected `a`", or "there
 /// are no fields").
 fn parse_unknown_field(message: &str) -> Option<(String, Vec<String>)> {
@@ -212,13 +220,19 @@ fn parse_unknown_field(message: &str) -> Option<(String, Vec<String>)> {
     Some((key.to_string(), allowed))
 }
 
-/// The dotted name of the table header (`[a.b]` or `[[a.b]]`) above `span`, `""` at the top.
+/// The dotted name of the table header above `span`: `a.b` for `[a.b]`, `a.b[n]` for the n-th
+/// `[[a.b]]`, `""` at the top level.
 fn enclosing_table(text: &str, span: &Range<usize>) -> String {
     let before = text.get(..span.start.min(text.len())).unwrap_or("");
     for line in before.lines().rev() {
         let l = line.trim();
-        if let Some(inner) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
-            return inner.trim().to_string();
+        if let Some(inner) = array_header(l) {
+            // The n-th entry of an array of tables: `pantograph[2]`.
+            let n = before
+                .lines()
+                .filter(|l| array_header(l) == Some(inner))
+                .count();
+            return format!("{inner}[{n}]");
         }
         if let Some(inner) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
             return inner.trim().to_string();
@@ -268,6 +282,15 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn unknown_key_in_an_array_of_tables_names_the_entry() {
+        let e = parse_text("[[pantograph]]\nunit = 1\n[[pantograph]]\nunitt = 2\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::UnknownKey { key, line: 4, .. } if key == "pantograph[2].unitt"),
+            "{e:?}"
+        );
     }
 
     #[test]
