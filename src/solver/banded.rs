@@ -60,6 +60,17 @@ impl SymBandMatrix {
         self.lower[r * (self.p + 1) + (r - c)] += v;
     }
 
+    /// The principal sub-matrix of rows and columns `range`.
+    pub fn principal(&self, range: std::ops::Range<usize>) -> Self {
+        let mut out = Self::zeros(range.len(), self.p);
+        for i in range.clone() {
+            for j in i.saturating_sub(self.p).max(range.start)..=i {
+                out.add(i - range.start, j - range.start, self.get(i, j));
+            }
+        }
+        out
+    }
+
     /// `self·α + other·β`, for matrices of the same shape.
     pub fn linear_combination(&self, alpha: f64, other: &Self, beta: f64) -> Self {
         assert_eq!((self.n, self.p), (other.n, other.p));
@@ -281,6 +292,171 @@ impl BandedLdlt {
     }
 }
 
+/// A symmetric positive definite band matrix of half-bandwidth 3 solved as two independent
+/// halves and a separator (one level of nested dissection).
+///
+/// A banded triangular solve is a chain of dependent multiply–adds, so its speed is set by the
+/// latency of one multiply–add per row, not by arithmetic throughput. Ordering the unknowns as
+/// top `T = [0, m)`, bottom `B = [m+3, n)` and separator `S = [m, m+3)` (with half-bandwidth 3,
+/// the three separator rows are all that couple T and B) splits the work into two independent
+/// chains that run interleaved, plus a 3×3 Schur complement:
+///
+/// ```text
+///   u_T = A_TT⁻¹·b_T,  u_B = A_BB⁻¹·b_B                    (interleaved)
+///   x_S = Σ⁻¹·(b_S − A_ST·u_T − A_SB·u_B),  Σ = A_SS − A_ST·G_T − A_SB·G_B
+///   x_T = u_T − G_T·x_S,  x_B = u_B − G_B·x_S,  G_T = A_TT⁻¹·A_TS,  G_B = A_BB⁻¹·A_BS
+/// ```
+///
+/// The columns of `G` decay away from the separator like the inverse itself; entries below
+/// [`SPLIT_TRUNCATION`] (dimensionless, `|G_rs|·√(A_rr/A_ss)`) are dropped, so updating x costs
+/// a few dozen entries instead of three passes over the vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SplitLdlt {
+    n: usize,
+    m: usize,
+    top: BandedLdlt,
+    bottom: BandedLdlt,
+    /// `A[m+s][m−3+c]`.
+    a_st: [[f64; 3]; 3],
+    /// `A[m+s][m+3+c]`.
+    a_sb: [[f64; 3]; 3],
+    /// Column s of `G_T`: its first kept row and the values down to row m − 1.
+    g_top: [(usize, Vec<f64>); 3],
+    /// Column s of `G_B`: the values from the first row of B, and how many are kept.
+    g_bottom: [Vec<f64>; 3],
+    /// `Σ⁻¹`.
+    schur_inv: [[f64; 3]; 3],
+}
+
+/// Dimensionless magnitude below which entries of the separator columns are dropped.
+pub const SPLIT_TRUNCATION: f64 = 1e-17;
+
+impl SplitLdlt {
+    /// Factors `a` (half-bandwidth 3, order at least 16).
+    pub fn new(a: &SymBandMatrix) -> Result<Self, NotPositiveDefinite> {
+        assert!(
+            a.p == 3 && a.n >= 16,
+            "split solve needs half-bandwidth 3 and n >= 16"
+        );
+        let n = a.n;
+        let m = (n - 3) / 2;
+        let top = a.principal(0..m).factor()?;
+        let bottom = a
+            .principal(m + 3..n)
+            .factor()
+            .map_err(|e| NotPositiveDefinite {
+                row: e.row + m + 3,
+                pivot: e.pivot,
+            })?;
+        let mut a_st = [[0.0; 3]; 3];
+        let mut a_sb = [[0.0; 3]; 3];
+        for s in 0..3 {
+            for c in 0..3 {
+                a_st[s][c] = a.get(m + s, m - 3 + c);
+                a_sb[s][c] = a.get(m + s, m + 3 + c);
+            }
+        }
+        let nb = n - m - 3;
+        let diag = |i: usize| a.get(i, i);
+        let mut g_top: [(usize, Vec<f64>); 3] = Default::default();
+        let mut g_bottom: [Vec<f64>; 3] = Default::default();
+        let mut schur = [[0.0; 3]; 3];
+        for s in 0..3 {
+            // G_T column s = A_TT⁻¹·A_T,(m+s).
+            let mut col = vec![0.0; m];
+            for c in 0..3 {
+                col[m - 3 + c] = a_st[s][c];
+            }
+            top.solve_in_place(&mut col);
+            let scale = diag(m + s);
+            let first = (0..m)
+                .find(|&r| col[r].abs() * (diag(r) / scale).sqrt() > SPLIT_TRUNCATION)
+                .unwrap_or(m - 1);
+            g_top[s] = (first, col[first..].to_vec());
+            let mut col = vec![0.0; nb];
+            for c in 0..3 {
+                col[c] = a_sb[s][c];
+            }
+            bottom.solve_in_place(&mut col);
+            let last = (0..nb)
+                .rev()
+                .find(|&r| col[r].abs() * (diag(m + 3 + r) / scale).sqrt() > SPLIT_TRUNCATION)
+                .unwrap_or(0);
+            col.truncate(last + 1);
+            g_bottom[s] = col;
+        }
+        // Σ = A_SS − A_ST·G_T − A_SB·G_B (only G's rows next to the separator meet A_ST, A_SB).
+        for r in 0..3 {
+            for s in 0..3 {
+                let mut v = a.get(m + r, m + s);
+                let (first, g) = &g_top[s];
+                for c in 0..3 {
+                    let row = m - 3 + c;
+                    if row >= *first {
+                        v -= a_st[r][c] * g[row - first];
+                    }
+                    if let Some(gb) = g_bottom[s].get(c) {
+                        v -= a_sb[r][c] * gb;
+                    }
+                }
+                schur[r][s] = v;
+            }
+        }
+        let sm = nalgebra::Matrix3::from_fn(|r, c| schur[r][c]);
+        let inv = sm.try_inverse().ok_or(NotPositiveDefinite {
+            row: m,
+            pivot: sm.determinant(),
+        })?;
+        let schur_inv = std::array::from_fn(|r| std::array::from_fn(|c| inv[(r, c)]));
+        Ok(Self {
+            n,
+            m,
+            top,
+            bottom,
+            a_st,
+            a_sb,
+            g_top,
+            g_bottom,
+            schur_inv,
+        })
+    }
+
+    /// Order of the matrix.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Solves `A·x = b` in place.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        assert_eq!(b.len(), self.n);
+        let m = self.m;
+        let (bt, rest) = b.split_at_mut(m);
+        let (bs, bb) = rest.split_at_mut(3);
+        let (t, u) = (&self.top, &self.bottom);
+        super::kernels::ldlt_p3_pair(&t.l, &t.lt, &t.inv_d, bt, &u.l, &u.lt, &u.inv_d, bb);
+        let mut r = [0.0; 3];
+        for s in 0..3 {
+            let mut v = bs[s];
+            for c in 0..3 {
+                v -= self.a_st[s][c] * bt[m - 3 + c] + self.a_sb[s][c] * bb[c];
+            }
+            r[s] = v;
+        }
+        let xs: [f64; 3] =
+            std::array::from_fn(|s| (0..3).map(|c| self.schur_inv[s][c] * r[c]).sum());
+        for s in 0..3 {
+            let (first, g) = &self.g_top[s];
+            for (x, gv) in bt[*first..].iter_mut().zip(g) {
+                *x -= gv * xs[s];
+            }
+            for (x, gv) in bb.iter_mut().zip(&self.g_bottom[s]) {
+                *x -= gv * xs[s];
+            }
+        }
+        bs.copy_from_slice(&xs);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -359,6 +535,22 @@ mod tests {
         pair.apply(&pad(&x), &pad(&z), &mut y);
         for (u, v) in y.iter().zip(&expected) {
             assert!((u - v).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn split_solve_equals_the_plain_one() {
+        for n in [16, 17, 40, 41] {
+            let a = test_matrix(n, 3);
+            let split = SplitLdlt::new(&a).unwrap();
+            let plain = a.factor().unwrap();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.1).collect();
+            let (mut x1, mut x2) = (b.clone(), b.clone());
+            split.solve_in_place(&mut x1);
+            plain.solve_in_place(&mut x2);
+            for (u, v) in x1.iter().zip(&x2) {
+                assert!((u - v).abs() < 1e-13, "n = {n}: {u} vs {v}");
+            }
         }
     }
 

@@ -101,13 +101,25 @@ fn band_pair_kernel<M: MulAdd>(
     y: &mut [f64],
 ) {
     // Diagonal storage: diagonal k (offset k − p) is da[k·n .. (k+1)·n]; y_i += d_k[i]·x_{i+k}
-    // with x padded by p, so every pass is a unit-stride stream that vectorises.
+    // with x padded by p. Rows go in blocks small enough for y, x and z to stay in L1 while
+    // all the diagonals stream past once: unit-stride loops that vectorise, and each matrix
+    // entry read from memory once.
+    const BLOCK: usize = 256;
+    let w = da.len() / n;
     let y = &mut y[..n];
-    y.iter_mut().for_each(|v| *v = 0.0);
-    for (k, (ra, rb)) in da.chunks_exact(n).zip(db.chunks_exact(n)).enumerate() {
-        let (xs, zs) = (&x[k..k + n], &z[k..k + n]);
-        for ((yi, (a, b)), (xv, zv)) in y.iter_mut().zip(ra.iter().zip(rb)).zip(xs.iter().zip(zs)) {
-            *yi = M::mul_add(*a, *xv, M::mul_add(*b, *zv, *yi));
+    for b0 in (0..n).step_by(BLOCK) {
+        let b1 = (b0 + BLOCK).min(n);
+        let yb = &mut y[b0..b1];
+        yb.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..w {
+            let ra = &da[k * n + b0..k * n + b1];
+            let rb = &db[k * n + b0..k * n + b1];
+            let (xs, zs) = (&x[b0 + k..b1 + k], &z[b0 + k..b1 + k]);
+            for ((yi, (a, b)), (xv, zv)) in
+                yb.iter_mut().zip(ra.iter().zip(rb)).zip(xs.iter().zip(zs))
+            {
+                *yi = M::mul_add(*a, *xv, M::mul_add(*b, *zv, *yi));
+            }
         }
     }
 }
@@ -147,4 +159,115 @@ dispatch! {
     /// Solves `L·D·Lᵀ·x = b` in place for half-bandwidth 3, given `L` by rows (`l`), by
     /// columns (`lt`) and `D⁻¹`.
     pub fn ldlt_p3(l: &[f64], lt: &[f64], inv_d: &[f64], b: &mut [f64]) -> () => ldlt_p3_kernel
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn newmark_kernel<M: MulAdd>(
+    c: &[f64; 6],
+    q: &mut [f64],
+    qd: &mut [f64],
+    qdd: &mut [f64],
+    x_new: &[f64],
+    pa: &mut [f64],
+    pv: &mut [f64],
+) {
+    let [a0, a1, a2, a3, a4, a5] = *c;
+    let state = q.iter_mut().zip(qd.iter_mut()).zip(qdd.iter_mut());
+    let out = x_new.iter().zip(pa.iter_mut().zip(pv.iter_mut()));
+    for (((q, qd), qdd), (x, (pa, pv))) in state.zip(out) {
+        let dx = *x - *q;
+        let a_new = M::mul_add(a0, dx, -M::mul_add(a2, *qd, a3 * *qdd));
+        let v_new = M::mul_add(a1, dx, -M::mul_add(a4, *qd, a5 * *qdd));
+        *q = *x;
+        *qd = v_new;
+        *qdd = a_new;
+        *pa = M::mul_add(a0, *x, M::mul_add(a2, v_new, a3 * a_new));
+        *pv = M::mul_add(a1, *x, M::mul_add(a4, v_new, a5 * a_new));
+    }
+}
+
+dispatch! {
+    /// The Newmark update of a whole vector of DOFs given their new displacements `x_new`
+    /// (coefficients `c = [a0, a1, a2, a3, a4, a5]`), fused with the histories the next step
+    /// needs: `pa = a0·q + a2·q' + a3·q''`, `pv = a1·q + a4·q' + a5·q''` at the new state.
+    pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
+}
+
+/// One forward-substitution row: `y = b − r₃·y₃ − r₂·y₂ − r₁·y₁`, newest term last.
+#[inline(always)]
+fn forward_row<M: MulAdd>(row: &[f64], b: f64, y: (f64, f64, f64)) -> f64 {
+    let partial = M::mul_add(-row[3], y.0, M::mul_add(-row[2], y.1, b));
+    M::mul_add(-row[1], y.2, partial)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn ldlt_p3_pair_kernel<M: MulAdd>(
+    l1: &[f64],
+    lt1: &[f64],
+    d1: &[f64],
+    b1: &mut [f64],
+    l2: &[f64],
+    lt2: &[f64],
+    d2: &[f64],
+    b2: &mut [f64],
+) {
+    // Two independent systems, their recurrences interleaved so the processor overlaps the
+    // latency of one chain with the other.
+    let (n1, n2) = (b1.len(), b2.len());
+    let common = n1.min(n2);
+    let (l1, lt1, d1) = (&l1[..n1 * 4], &lt1[..n1 * 4], &d1[..n1]);
+    let (l2, lt2, d2) = (&l2[..n2 * 4], &lt2[..n2 * 4], &d2[..n2]);
+    let (mut y1, mut y2) = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0));
+    for i in 0..common {
+        let a = forward_row::<M>(&l1[i * 4..i * 4 + 4], b1[i], y1);
+        let b = forward_row::<M>(&l2[i * 4..i * 4 + 4], b2[i], y2);
+        b1[i] = a;
+        b2[i] = b;
+        y1 = (y1.1, y1.2, a);
+        y2 = (y2.1, y2.2, b);
+    }
+    for i in common..n1 {
+        let a = forward_row::<M>(&l1[i * 4..i * 4 + 4], b1[i], y1);
+        b1[i] = a;
+        y1 = (y1.1, y1.2, a);
+    }
+    for i in common..n2 {
+        let b = forward_row::<M>(&l2[i * 4..i * 4 + 4], b2[i], y2);
+        b2[i] = b;
+        y2 = (y2.1, y2.2, b);
+    }
+    for (v, inv) in b1.iter_mut().zip(d1) {
+        *v *= inv;
+    }
+    for (v, inv) in b2.iter_mut().zip(d2) {
+        *v *= inv;
+    }
+    // Backward, from the ends: the longer system first runs alone until both have `common`
+    // rows left.
+    let (mut x1, mut x2) = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0));
+    for i in (common..n1).rev() {
+        let a = forward_row::<M>(&lt1[i * 4..i * 4 + 4], b1[i], x1);
+        b1[i] = a;
+        x1 = (x1.1, x1.2, a);
+    }
+    for i in (common..n2).rev() {
+        let b = forward_row::<M>(&lt2[i * 4..i * 4 + 4], b2[i], x2);
+        b2[i] = b;
+        x2 = (x2.1, x2.2, b);
+    }
+    for i in (0..common).rev() {
+        let a = forward_row::<M>(&lt1[i * 4..i * 4 + 4], b1[i], x1);
+        let b = forward_row::<M>(&lt2[i * 4..i * 4 + 4], b2[i], x2);
+        b1[i] = a;
+        b2[i] = b;
+        x1 = (x1.1, x1.2, a);
+        x2 = (x2.1, x2.2, b);
+    }
+}
+
+dispatch! {
+    /// Solves two independent half-bandwidth-3 LDLᵀ systems at once (see [`ldlt_p3`]).
+    pub fn ldlt_p3_pair(l1: &[f64], lt1: &[f64], d1: &[f64], b1: &mut [f64], l2: &[f64], lt2: &[f64], d2: &[f64], b2: &mut [f64]) -> () => ldlt_p3_pair_kernel
 }

@@ -5,5 +5,5 @@ pub mod banded;
 mod kernels;
 pub mod newmark;
 
-pub use banded::{BandPair, BandedLdlt, SymBandMatrix};
+pub use banded::{BandPair, BandedLdlt, SplitLdlt, SymBandMatrix};
 pub use newmark::Newmark;

@@ -63,6 +63,38 @@ impl Newmark {
         self.a1 * x + self.a4 * v + self.a5 * a
     }
 
+    /// The coefficients `[a0, a1, a2, a3, a4, a5]`.
+    pub fn coefficients(&self) -> [f64; 6] {
+        [self.a0, self.a1, self.a2, self.a3, self.a4, self.a5]
+    }
+
+    /// Advances a whole vector of DOFs given their new displacements, and writes the histories
+    /// `a0·x + a2·x' + a3·x''` and `a1·x + a4·x' + a5·x''` of the new state (what the next step's
+    /// right-hand side needs), in one pass.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_vector(
+        &self,
+        x: &mut [f64],
+        v: &mut [f64],
+        a: &mut [f64],
+        x_new: &[f64],
+        acceleration_history: &mut [f64],
+        velocity_history: &mut [f64],
+    ) {
+        let n = x.len();
+        assert!(v.len() == n && a.len() == n && x_new.len() == n);
+        assert!(acceleration_history.len() == n && velocity_history.len() == n);
+        super::kernels::newmark_update(
+            &self.coefficients(),
+            x,
+            v,
+            a,
+            x_new,
+            acceleration_history,
+            velocity_history,
+        );
+    }
+
     /// Advances one scalar DOF given its new displacement: returns (velocity, acceleration).
     #[inline]
     pub fn update(&self, x_old: f64, v_old: f64, a_old: f64, x_new: f64) -> (f64, f64) {
@@ -76,6 +108,24 @@ impl Newmark {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn vector_update_equals_the_scalar_one_and_gives_the_histories() {
+        let nm = Newmark::average_acceleration(1e-3);
+        let (mut x, mut v, mut a) = (vec![0.1, -0.2], vec![1.0, 2.0], vec![-3.0, 4.0]);
+        let x_new = [0.11, -0.19];
+        let (mut pa, mut pv) = (vec![0.0; 2], vec![0.0; 2]);
+        let expected: Vec<_> = (0..2)
+            .map(|i| nm.update(x[i], v[i], a[i], x_new[i]))
+            .collect();
+        nm.update_vector(&mut x, &mut v, &mut a, &x_new, &mut pa, &mut pv);
+        for i in 0..2 {
+            assert!((v[i] - expected[i].0).abs() < 1e-9 && (a[i] - expected[i].1).abs() < 1e-6);
+            let pa_i = nm.acceleration_history(x[i], v[i], a[i]);
+            assert!((pa[i] - pa_i).abs() < 1e-9 * pa_i.abs());
+            assert!((pv[i] - nm.velocity_history(x[i], v[i], a[i])).abs() < 1e-9);
+        }
+    }
 
     #[test]
     fn average_acceleration_update_matches_the_trapezoidal_rule() {

@@ -29,10 +29,12 @@ pub mod inverse_band;
 pub mod params;
 pub mod vehicle;
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 
 use crate::simulation::{BaseMotion, Snapshot, UnitPose, WheelRail};
-use crate::solver::{BandPair, BandedLdlt, Newmark};
+use crate::solver::{BandPair, BandedLdlt, Newmark, SplitLdlt};
 use beam::{BeamPoint, TrackMatrices, TrackMesh};
 use inverse_band::InverseBand;
 use params::TrainTrackParams;
@@ -65,6 +67,24 @@ pub enum TrainTrackError {
     },
 }
 
+/// The factorised Newmark effective matrix of the track.
+#[derive(Debug, Clone)]
+enum EffectiveSolver {
+    /// Small meshes.
+    Plain(BandedLdlt),
+    /// Two interleaved halves and a separator (see [`SplitLdlt`]).
+    Split(SplitLdlt),
+}
+
+impl EffectiveSolver {
+    fn solve_in_place(&self, b: &mut [f64]) {
+        match self {
+            Self::Plain(f) => f.solve_in_place(b),
+            Self::Split(f) => f.solve_in_place(b),
+        }
+    }
+}
+
 /// The constant part of subsystem (B): mesh, matrices, factorisations, vehicle model, geometry.
 #[derive(Debug, Clone)]
 pub struct TrainTrackModel {
@@ -72,7 +92,7 @@ pub struct TrainTrackModel {
     mesh: TrackMesh,
     matrices: TrackMatrices,
     newmark: Newmark,
-    effective: BandedLdlt,
+    effective: EffectiveSolver,
     inverse: InverseBand,
     /// `M·p_a + C·p_v`.
     history_product: BandPair,
@@ -113,10 +133,11 @@ pub struct TrainTrackState {
     pub wheel_deflection: Vec<f64>,
 }
 
-/// Subsystem (B): model and state.
+/// Subsystem (B): model and state. The model is shared (it never changes once built), so a
+/// clone copies only the state.
 #[derive(Debug, Clone)]
 pub struct TrainTrack {
-    model: TrainTrackModel,
+    model: Arc<TrainTrackModel>,
     state: TrainTrackState,
     scratch: Scratch,
 }
@@ -142,6 +163,10 @@ struct Scratch {
     matrix: Vec<f64>,
     forces: Vec<f64>,
     t_mat: Vec<f64>,
+    /// For each active wheel, the range of active wheels within reach through `A⁻¹`.
+    near: Vec<(usize, usize)>,
+    /// For each row of the interface matrix, its range of columns that may be non-zero.
+    rows: Vec<(usize, usize)>,
 }
 
 /// A wheelset on the section during one step.
@@ -205,8 +230,13 @@ impl TrainTrackModel {
             .mass
             .linear_combination(newmark.a0, &matrices.damping, newmark.a1)
             .linear_combination(1.0, &matrices.stiffness, 1.0);
-        let effective = a.factor()?;
-        let inverse = InverseBand::new(&a, &effective);
+        let factor = a.factor()?;
+        let inverse = InverseBand::new(&a, &factor);
+        let effective = if a.n() >= 16 {
+            EffectiveSolver::Split(SplitLdlt::new(&a)?)
+        } else {
+            EffectiveSolver::Plain(factor)
+        };
         let history_product = BandPair::new(&matrices.mass, &matrices.damping);
         let unit_effective = newmark.a0 * &unit.mass + newmark.a1 * &unit.damping + &unit.stiffness;
         let unit_effective_inv = if unit.dofs() == 0 {
@@ -315,15 +345,24 @@ impl TrainTrack {
     }
 
     /// Builds subsystem (B) from a model and a given state (e.g. a free-vibration test).
-    pub fn from_parts(model: TrainTrackModel, state: TrainTrackState) -> Self {
+    pub fn from_parts(model: impl Into<Arc<TrainTrackModel>>, state: TrainTrackState) -> Self {
+        let model = model.into();
+        let pad = model.history_product.pad();
+        let nm = model.newmark;
+        let mut pa = vec![0.0; model.history_product.padded_len()];
+        let mut pv = pa.clone();
+        for (i, ((q, qd), qdd)) in state.q.iter().zip(&state.qd).zip(&state.qdd).enumerate() {
+            pa[pad + i] = nm.acceleration_history(*q, *qd, *qdd);
+            pv[pad + i] = nm.velocity_history(*q, *qd, *qdd);
+        }
         let n = model.mesh.dofs();
         let units = model.params.train.units;
         let nd = model.unit.dofs();
         let wheels = units * model.unit.wheelsets();
         Self {
             scratch: Scratch {
-                pa: vec![0.0; model.history_product.padded_len()],
-                pv: vec![0.0; model.history_product.padded_len()],
+                pa,
+                pv,
                 rhs: vec![0.0; n],
                 b: vec![0.0; units * nd],
                 pv_y: vec![0.0; units * nd],
@@ -334,6 +373,8 @@ impl TrainTrack {
                 matrix: Vec::with_capacity(wheels * wheels),
                 forces: Vec::with_capacity(wheels),
                 t_mat: Vec::with_capacity(wheels * wheels),
+                near: Vec::with_capacity(wheels),
+                rows: Vec::with_capacity(wheels),
             },
             model,
             state,
@@ -368,17 +409,10 @@ impl TrainTrack {
         let kappa = k1 + nm.a1 * c1;
         let units = m.params.train.units;
 
-        // Histories of the beam and its right-hand side r_b = M·p_a + C·p_v.
+        // The beam's right-hand side r_b = M·p_a + C·p_v (the histories p_a, p_v of the state
+        // at t_n were written by the previous update).
         let pad = m.history_product.pad();
         let n = s.q.len();
-        {
-            let (pa, pv) = (&mut sc.pa[pad..pad + n], &mut sc.pv[pad..pad + n]);
-            let state = s.q.iter().zip(&s.qd).zip(&s.qdd);
-            for ((pa, pv), ((q, qd), qdd)) in pa.iter_mut().zip(pv.iter_mut()).zip(state) {
-                *pa = nm.acceleration_history(*q, *qd, *qdd);
-                *pv = nm.velocity_history(*q, *qd, *qdd);
-            }
-        }
         m.history_product.apply(&sc.pa, &sc.pv, &mut sc.rhs);
         let (beam_pa, beam_pv) = (&sc.pa[pad..pad + n], &sc.pv[pad..pad + n]);
 
@@ -449,7 +483,9 @@ impl TrainTrack {
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.y_free[r]);
         }
 
-        // The interface system (I + S − κ·W·T)·N = s − ℓᵀx₀ + κ·a_iᵀ·A_v⁻¹·b_u.
+        // The interface system (I + S − κ·W·T)·N = s − ℓᵀx₀ + κ·a_iᵀ·A_v⁻¹·b_u. The wheels are
+        // listed front to back, so the ones within reach of each other through A⁻¹ form a
+        // contiguous range, and the system is banded in that order.
         let na = sc.wheels.len();
         sc.matrix.clear();
         sc.matrix.resize(na * na, 0.0);
@@ -462,11 +498,25 @@ impl TrainTrack {
             sc.forces.push(wi.s_minus + kappa * a_y);
         }
         let reach = m.inverse.half_width() + 4;
+        let near = |a: &ActiveWheel, b: &ActiveWheel| {
+            2 * a.point.element.abs_diff(b.point.element) <= reach
+        };
+        sc.near.clear();
+        let mut lo = 0;
         for (i, wi) in sc.wheels.iter().enumerate() {
-            for (j, wj) in sc.wheels.iter().enumerate() {
-                if 2 * wi.point.element.abs_diff(wj.point.element) > reach {
-                    continue;
-                }
+            while !near(&sc.wheels[lo], wi) {
+                lo += 1;
+            }
+            let mut hi = i;
+            while hi + 1 < na && near(&sc.wheels[hi + 1], wi) {
+                hi += 1;
+            }
+            sc.near.push((lo, hi));
+        }
+        for (i, wi) in sc.wheels.iter().enumerate() {
+            let (lo, hi) = sc.near[i];
+            for j in lo..=hi {
+                let wj = &sc.wheels[j];
                 // g = A⁻¹[dofs_i, dofs_j]·h_j.
                 let mut g = [0.0; 4];
                 for (r, gr) in g.iter_mut().enumerate() {
@@ -482,26 +532,53 @@ impl TrainTrack {
             }
             sc.matrix[i * na + i] += 1.0;
         }
+        // − κ·Σ_{k ∈ unit(i)} W_ik·T_kj; the wheels of a unit are contiguous in the list.
+        sc.rows.clear();
+        sc.rows.extend(sc.near.iter().copied());
         if nd > 0 {
-            for (i, wi) in sc.wheels.iter().enumerate() {
-                for (k, wk) in sc.wheels.iter().enumerate() {
-                    if wk.unit != wi.unit {
-                        continue;
-                    }
-                    let w_ik = kappa * m.unit_interface[(wi.axle, wk.axle)];
-                    for j in 0..na {
-                        sc.matrix[i * na + j] -= w_ik * sc.t_mat[k * na + j];
+            let mut start = 0;
+            while start < na {
+                let u = sc.wheels[start].unit;
+                let end = start
+                    + sc.wheels[start..]
+                        .iter()
+                        .take_while(|w| w.unit == u)
+                        .count();
+                for i in start..end {
+                    for k in start..end {
+                        let w_ik = kappa * m.unit_interface[(sc.wheels[i].axle, sc.wheels[k].axle)];
+                        let (lo, hi) = sc.near[k];
+                        for jj in lo..=hi {
+                            sc.matrix[i * na + jj] -= w_ik * sc.t_mat[k * na + jj];
+                        }
+                        sc.rows[i] = (sc.rows[i].0.min(lo), sc.rows[i].1.max(hi));
                     }
                 }
+                start = end;
             }
         }
-        if !solve_dense_in_place(&mut sc.matrix, &mut sc.forces, na) {
+        let lower = sc
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| i - r.0)
+            .max()
+            .unwrap_or(0);
+        let upper = sc
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| r.1 - i)
+            .max()
+            .unwrap_or(0);
+        if !solve_banded_in_place(&mut sc.matrix, &mut sc.forces, na, lower, upper) {
             return Err(TrainTrackError::SingularInterface { time: t1 });
         }
 
         // Vehicles: y_u = A_v⁻¹·(b_u + Σ_{k∈u} a_k·Σ_j T_kj·N_j).
         for (k, wk) in sc.wheels.iter().enumerate() {
-            let tn = dot(&sc.t_mat[k * na..(k + 1) * na], &sc.forces);
+            let (lo, hi) = sc.near[k];
+            let tn = dot(&sc.t_mat[k * na + lo..=k * na + hi], &sc.forces[lo..=hi]);
             let vr = wk.unit * nd..(wk.unit + 1) * nd;
             for (bk, ak) in sc.b[vr].iter_mut().zip(unit.attach[wk.axle].iter()) {
                 *bk += ak * tn;
@@ -518,15 +595,19 @@ impl TrainTrack {
         }
         m.effective.solve_in_place(&mut sc.rhs);
 
-        // Newmark updates.
-        let mut sum = 0.0;
-        for (((q, qd), qdd), x1) in s.q.iter_mut().zip(&mut s.qd).zip(&mut s.qdd).zip(&sc.rhs) {
-            let (v1, a1) = nm.update(*q, *qd, *qdd, *x1);
-            *q = *x1;
-            *qd = v1;
-            *qdd = a1;
-            sum += a1;
-        }
+        // Newmark updates, and the histories of the new state for the next step.
+        nm.update_vector(
+            &mut s.q,
+            &mut s.qd,
+            &mut s.qdd,
+            &sc.rhs,
+            &mut sc.pa[pad..pad + n],
+            &mut sc.pv[pad..pad + n],
+        );
+        // A NaN or infinity anywhere in the right-hand side reaches every entry of the solution
+        // (the forward substitution carries it to the last row, the backward one from there to
+        // the first), so the ends of q stand for the whole beam.
+        let mut sum = s.q[0] + s.q[n - 1] + s.qdd[0] + s.qdd[n - 1];
         for u in 0..units {
             let r = u * nd..(u + 1) * nd;
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
@@ -644,14 +725,24 @@ impl TrainTrack {
     }
 }
 
-/// Solves the dense `n × n` row-major system in place by Gaussian elimination with partial
-/// pivoting, on preallocated buffers (at most four wheelsets per unit: small enough that a
-/// library call's allocation per step would dominate).
-/// Returns false if the matrix is singular.
-fn solve_dense_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+/// Solves the row-major `n × n` system in place by Gaussian elimination with partial pivoting
+/// for a band matrix of `lower` sub- and `upper` super-diagonals (LAPACK's `gbsv` scheme: row
+/// interchanges widen the upper band to `lower + upper`). Hand-written because it runs on
+/// preallocated buffers every step (at most four wheelsets per unit, a few dozen unknowns),
+/// where a library call's allocation would dominate. Returns false if the matrix is singular.
+fn solve_banded_in_place(
+    a: &mut [f64],
+    b: &mut [f64],
+    n: usize,
+    lower: usize,
+    upper: usize,
+) -> bool {
+    let width = lower + upper;
     for col in 0..n {
+        let rows = (col + lower + 1).min(n);
+        let cols = (col + width + 1).min(n);
         let (mut piv, mut best) = (col, a[col * n + col].abs());
-        for r in col + 1..n {
+        for r in col + 1..rows {
             let v = a[r * n + col].abs();
             if v > best {
                 (piv, best) = (r, v);
@@ -661,29 +752,58 @@ fn solve_dense_in_place(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
             return false;
         }
         if piv != col {
-            for c in 0..n {
+            for c in col..cols {
                 a.swap(col * n + c, piv * n + c);
             }
             b.swap(col, piv);
         }
         let inv = 1.0 / a[col * n + col];
-        for r in col + 1..n {
+        for r in col + 1..rows {
             let f = a[r * n + col] * inv;
             if f == 0.0 {
                 continue;
             }
-            for c in col..n {
+            for c in col + 1..cols {
                 a[r * n + c] -= f * a[col * n + c];
             }
             b[r] -= f * b[col];
         }
     }
     for r in (0..n).rev() {
+        let cols = (r + width + 1).min(n);
         let mut s = b[r];
-        for c in r + 1..n {
+        for c in r + 1..cols {
             s -= a[r * n + c] * b[c];
         }
         b[r] = s / a[r * n + r];
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn banded_solve_with_pivoting_solves_a_band_system() {
+        // A tridiagonal system whose first pivot is zero forces a row interchange.
+        let n = 6;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            a[i * n + i] = if i == 0 { 0.0 } else { 4.0 };
+            if i + 1 < n {
+                a[i * n + i + 1] = 1.0 + i as f64;
+                a[(i + 1) * n + i] = 2.0;
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| i as f64 - 2.5).collect();
+        let mut b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[i * n + j] * x[j]).sum())
+            .collect();
+        let mut work = a.clone();
+        assert!(solve_banded_in_place(&mut work, &mut b, n, 1, 1));
+        for (u, v) in b.iter().zip(&x) {
+            assert!((u - v).abs() < 1e-12, "{u} vs {v}");
+        }
+    }
 }
