@@ -374,9 +374,7 @@ impl SplitLdlt {
                 .unwrap_or(m - 1);
             g_top[s] = (first, col[first..].to_vec());
             let mut col = vec![0.0; nb];
-            for c in 0..3 {
-                col[c] = a_sb[s][c];
-            }
+            col[..3].copy_from_slice(&a_sb[s]);
             bottom.solve_in_place(&mut col);
             let last = (0..nb)
                 .rev()

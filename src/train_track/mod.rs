@@ -73,7 +73,7 @@ enum EffectiveSolver {
     /// Small meshes.
     Plain(BandedLdlt),
     /// Two interleaved halves and a separator (see [`SplitLdlt`]).
-    Split(SplitLdlt),
+    Split(Box<SplitLdlt>),
 }
 
 impl EffectiveSolver {
@@ -233,7 +233,7 @@ impl TrainTrackModel {
         let factor = a.factor()?;
         let inverse = InverseBand::new(&a, &factor);
         let effective = if a.n() >= 16 {
-            EffectiveSolver::Split(SplitLdlt::new(&a)?)
+            EffectiveSolver::Split(Box::new(SplitLdlt::new(&a)?))
         } else {
             EffectiveSolver::Plain(factor)
         };
