@@ -107,6 +107,12 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
             d.vehicle_dofs, d.independent_vehicle_dofs
         )?;
         writeln!(o, "  static wheel load {:.1} kN", d.static_wheel_load / 1e3)?;
+        let f: Vec<String> = d
+            .rigid_track_frequencies
+            .iter()
+            .map(|f| format!("{f:.2}"))
+            .collect();
+        writeln!(o, "  rigid-track frequencies {} Hz", f.join(", "))?;
         for (i, (m, x0)) in tr.pantographs.iter().zip(&d.pantograph_start).enumerate() {
             writeln!(
                 o,

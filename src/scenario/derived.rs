@@ -75,6 +75,8 @@ pub struct Derived {
     pub display_frames: u64,
     /// Static load of one wheelset \[N\].
     pub static_wheel_load: f64,
+    /// Undamped natural frequencies of one unit on a rigid track, ascending \[Hz\].
+    pub rigid_track_frequencies: Vec<f64>,
     /// Position of each pantograph base at t = 0 \[m\] (the leading wheelset at x = 0).
     pub pantograph_start: Vec<f64>,
     /// Per foundation segment.
@@ -271,6 +273,11 @@ pub fn derive(p: &SimulationParams) -> Derived {
         display_rate,
         display_frames,
         static_wheel_load,
+        rigid_track_frequencies: crate::train_track::vehicle::UnitModel::ten_dof(
+            &p.train_track.train.vehicle,
+            p.train_track.train.suspension,
+        )
+        .rigid_track_frequencies(),
         pantograph_start: pantograph_start_positions(p),
         segments,
         warnings,

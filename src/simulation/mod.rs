@@ -281,3 +281,32 @@ pub fn run(
         error: None,
     }
 }
+
+/// Progress of a run on another thread: the last step emitted (read by the main thread's
+/// progress display).
+pub type Progress = std::sync::Arc<std::sync::atomic::AtomicU64>;
+
+/// What the simulation thread hands back: the simulation in its final state, how the run
+/// ended, and the wall time of the loop.
+pub type ThreadResult = (Simulation, RunOutcome, std::time::Duration);
+
+/// Runs `sim` with [`run`] on a new thread named `ctsim-simulation`, storing the step of each
+/// emitted frame in `progress`. The thread owns `emit` (e.g. the sending end of the recorder's
+/// channel), so the consumer sees the channel close when the run ends.
+pub fn spawn(
+    mut sim: Simulation,
+    stop: std::sync::Arc<AtomicBool>,
+    progress: Progress,
+    mut emit: impl FnMut(Frame) -> bool + Send + 'static,
+) -> std::io::Result<std::thread::JoinHandle<ThreadResult>> {
+    std::thread::Builder::new()
+        .name("ctsim-simulation".into())
+        .spawn(move || {
+            let start = std::time::Instant::now();
+            let outcome = run(&mut sim, &stop, |frame| {
+                progress.store(frame.step, Ordering::Relaxed);
+                emit(frame)
+            });
+            (sim, outcome, start.elapsed())
+        })
+}
