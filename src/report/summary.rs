@@ -57,3 +57,103 @@ pub struct Summary {
     /// Per-pantograph results.
     pub pantographs: Vec<PantographSummary>,
 }
+
+impl Summary {
+    /// The results table printed at the end of a run.
+    pub fn table(&self) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::new();
+        let stop = match self.stop_reason {
+            StopReason::Completed => "completed",
+            StopReason::Interrupted => "interrupted",
+            StopReason::NumericalError => "stopped on a numerical error",
+        };
+        let _ = writeln!(o, "scenario        {} ({stop})", self.scenario);
+        let _ = writeln!(
+            o,
+            "simulated       {:.4} s in {} steps of {} s",
+            self.simulated_time_s, self.steps, self.dt_s
+        );
+        let _ = writeln!(
+            o,
+            "wall time       {:.2} s ({:.2}× real time)",
+            self.wall_time_s, self.real_time_factor
+        );
+        if !self.pantographs.is_empty() {
+            let _ = writeln!(o);
+            let _ = writeln!(o, "pantograph  unit  max|W| mm  max|W'| m/s  max|W''| m/s²");
+            for p in &self.pantographs {
+                let _ = writeln!(
+                    o,
+                    "{:>10}  {:>4}  {:>9.3}  {:>11.4}  {:>14.3}",
+                    p.id,
+                    p.unit,
+                    p.base.max_abs_displacement_mm,
+                    p.base.max_abs_velocity_m_s,
+                    p.base.max_abs_acceleration_m_s2
+                );
+            }
+        }
+        o
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary() -> Summary {
+        Summary {
+            scenario: "s".into(),
+            stop_reason: StopReason::Completed,
+            simulated_time_s: 1.5,
+            steps: 15000,
+            dt_s: 1e-4,
+            wall_time_s: 0.5,
+            real_time_factor: 3.0,
+            pantographs: vec![PantographSummary {
+                id: 1,
+                unit: 1,
+                base: BaseSummary {
+                    max_abs_displacement_mm: 6.5,
+                    max_abs_velocity_m_s: 0.02,
+                    max_abs_acceleration_m_s2: 1.25,
+                },
+            }],
+        }
+    }
+
+    #[test]
+    fn json_has_the_contract_keys() {
+        let v = serde_json::to_value(summary()).unwrap();
+        for key in [
+            "scenario",
+            "simulated_time_s",
+            "steps",
+            "dt_s",
+            "wall_time_s",
+            "real_time_factor",
+        ] {
+            assert!(v.get(key).is_some(), "{key}");
+        }
+        let base = &v["pantographs"][0]["base"];
+        for key in [
+            "max_abs_displacement_mm",
+            "max_abs_velocity_m_s",
+            "max_abs_acceleration_m_s2",
+        ] {
+            assert!(base.get(key).is_some(), "{key}");
+        }
+        assert_eq!(v["pantographs"][0]["id"], 1);
+        assert_eq!(v["pantographs"][0]["unit"], 1);
+    }
+
+    #[test]
+    fn table_shows_the_peaks() {
+        let t = summary().table();
+        assert!(
+            t.contains("6.500") && t.contains("1.250") && t.contains("3.00× real time"),
+            "{t}"
+        );
+    }
+}
