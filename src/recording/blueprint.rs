@@ -1,0 +1,192 @@
+//! The default blueprint embedded in every recording: the 3D scene large on the left with the
+//! summary and the scenario in tabs below it, the time series on the right, `sim_time` selected
+//! and the time cursor following the newest data.
+//!
+//! Views of time series list their entities explicitly because entity-path filters of Rerun
+//! 0.36 only support a `/**` suffix, not a wildcard in the middle of a path; hence the blueprint
+//! is built from a [`PlotLayout`] that says which series exist.
+
+use rerun::blueprint::components::{PanelState, PlayState};
+use rerun::blueprint::{
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs,
+    TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+};
+
+use super::paths::{self, BaseQuantity, WheelRailQuantity};
+use crate::simulation::Scene;
+
+/// Axles of one unit (the 10-DOF vehicle has two bogies of two wheelsets).
+pub const AXLES_PER_UNIT: usize = 4;
+
+/// Which plot groups exist in a recording, and their members (0-based indices).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlotLayout {
+    /// Number of pantographs with base-motion series (`plots/pantograph_base/pantograph_<p>`).
+    pub pantographs: usize,
+    /// (unit, axle) of every wheel–rail series (`plots/wheel_rail/unit_<u>_axle_<a>`).
+    pub wheel_rail: Vec<(usize, usize)>,
+    /// Whether `plots/contact_force/**` exists (subsystem (A)).
+    pub contact_force: bool,
+    /// Whether `plots/uplift/**` exists (subsystem (A)).
+    pub uplift: bool,
+}
+
+impl PlotLayout {
+    /// The layout of a train–track run: base motion of every pantograph, and the wheel–rail
+    /// series of every axle of the units that carry pantographs (in unit order).
+    pub fn from_scene(scene: &Scene) -> Self {
+        let mut units: Vec<usize> = scene.pantographs.iter().map(|p| p.unit).collect();
+        units.sort_unstable();
+        units.dedup();
+        Self {
+            pantographs: scene.pantographs.len(),
+            wheel_rail: units
+                .into_iter()
+                .flat_map(|u| (0..AXLES_PER_UNIT).map(move |a| (u, a)))
+                .collect(),
+            contact_force: false,
+            uplift: false,
+        }
+    }
+}
+
+fn base_view(layout: &PlotLayout, quantity: BaseQuantity) -> TimeSeriesView {
+    let title = match quantity {
+        BaseQuantity::Displacement => "Pantograph base displacement",
+        BaseQuantity::Velocity => "Pantograph base velocity",
+        BaseQuantity::Acceleration => "Pantograph base acceleration",
+    };
+    TimeSeriesView::new(format!("{title} [{}]", quantity.unit()))
+        .with_origin(paths::PLOTS_PANTOGRAPH_BASE)
+        .with_contents((0..layout.pantographs).map(|p| paths::pantograph_base(p, quantity)))
+}
+
+fn wheel_rail_view(layout: &PlotLayout, quantity: WheelRailQuantity) -> TimeSeriesView {
+    let title = match quantity {
+        WheelRailQuantity::ContactForce => "Wheel–rail contact force",
+        WheelRailQuantity::RailDeflection => "Rail deflection under the axles (down)",
+    };
+    TimeSeriesView::new(format!("{title} [{}]", quantity.unit()))
+        .with_origin(paths::PLOTS_WHEEL_RAIL)
+        .with_contents(
+            layout
+                .wheel_rail
+                .iter()
+                .map(|&(u, a)| paths::wheel_rail(u, a, quantity)),
+        )
+}
+
+/// The default blueprint for a recording with the given plot groups.
+///
+/// Left (60 %): the 3D view of `world` over tabs with the summary and the scenario. Right: the
+/// contact force and the uplift when they exist, then the base displacement, the base velocity
+/// and acceleration (tabs), and the wheel–rail force and rail deflection (tabs). The time panel
+/// shows `sim_time` and follows the newest data; the blueprint and selection panels start
+/// collapsed to leave room for the views.
+pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
+    let scene = Spatial3DView::new("Train and track")
+        .with_origin(paths::WORLD)
+        .with_contents(["$origin/**"]);
+    let texts = Tabs::new([
+        TextDocumentView::new("Summary")
+            .with_origin(paths::SUMMARY)
+            .with_contents(["$origin"])
+            .into(),
+        TextDocumentView::new("Scenario")
+            .with_origin(paths::SCENARIO)
+            .with_contents(["$origin"])
+            .into(),
+    ]);
+    let left = Vertical::new([scene.into(), texts.into()]).with_row_shares([3.0, 1.0]);
+
+    let mut right: Vec<ContainerLike> = Vec::new();
+    if layout.contact_force {
+        right.push(
+            TimeSeriesView::new("Contact force [N]")
+                .with_origin(paths::PLOTS_CONTACT_FORCE)
+                .with_contents(["$origin/**"])
+                .into(),
+        );
+    }
+    if layout.uplift {
+        right.push(
+            TimeSeriesView::new("Uplift at the steady arms [mm]")
+                .with_origin(paths::PLOTS_UPLIFT)
+                .with_contents(["$origin/**"])
+                .into(),
+        );
+    }
+    if layout.pantographs > 0 {
+        right.push(base_view(layout, BaseQuantity::Displacement).into());
+        right.push(
+            Tabs::new([
+                base_view(layout, BaseQuantity::Velocity).into(),
+                base_view(layout, BaseQuantity::Acceleration).into(),
+            ])
+            .into(),
+        );
+    }
+    if !layout.wheel_rail.is_empty() {
+        right.push(
+            Tabs::new([
+                wheel_rail_view(layout, WheelRailQuantity::ContactForce).into(),
+                wheel_rail_view(layout, WheelRailQuantity::RailDeflection).into(),
+            ])
+            .into(),
+        );
+    }
+
+    let root: ContainerLike = if right.is_empty() {
+        left.into()
+    } else {
+        Horizontal::new([left.into(), Vertical::new(right).into()])
+            .with_column_shares([3.0, 2.0])
+            .into()
+    };
+
+    Blueprint::new(root)
+        .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(paths::SIM_TIME)
+                .with_play_state(PlayState::Following),
+        )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulation::ScenePantograph;
+
+    #[test]
+    fn layout_lists_the_axles_of_pantograph_units_once() {
+        let scene = Scene {
+            name: "t".into(),
+            dt: 1e-4,
+            speed: 100.0,
+            track_length: 300.0,
+            rail_x: vec![0.0, 300.0],
+            segments: vec![],
+            units: 8,
+            car_length: 25.0,
+            bogie_half_spacing: 8.75,
+            half_wheelbase: 1.25,
+            pantographs: vec![
+                ScenePantograph {
+                    unit: 2,
+                    offset_from_body_centre: 8.75,
+                },
+                ScenePantograph {
+                    unit: 2,
+                    offset_from_body_centre: -8.75,
+                },
+            ],
+            snapshot_every: 100,
+        };
+        let layout = PlotLayout::from_scene(&scene);
+        assert_eq!(layout.pantographs, 2);
+        assert_eq!(layout.wheel_rail, vec![(2, 0), (2, 1), (2, 2), (2, 3)]);
+    }
+}

@@ -1,0 +1,226 @@
+//! The recording: the only module that imports `rerun` (pinned 0.36.3).
+//!
+//! A run opens a [`rerun::RecordingStream`] for a [`Sink`] with [`open_stream`] (application id
+//! `ctsim`, recording name = scenario name, the [default blueprint](blueprint::default_blueprint)
+//! embedded and active, no `log_time` timeline so that two runs give the same data), then hands
+//! it to the recorder thread with [`spawn_recorder`]. The simulation sends
+//! [`RecorderMsg::Frame`]s through the bounded channel of [`recorder_channel`] and a
+//! [`RecorderMsg::Finish`] with the summary at the end; dropping the sender instead (Ctrl-C, a
+//! numerical error) also ends the recording cleanly. [`RecorderHandle::join`] returns when the
+//! stream is closed and a saved file is complete (footer written).
+//!
+//! ```no_run
+//! # fn demo(scene: ctsim::simulation::Scene, toml: String,
+//! #         frames: Vec<ctsim::simulation::Frame>, summary: ctsim::report::Summary)
+//! #         -> Result<(), ctsim::recording::RecordingError> {
+//! use ctsim::recording::*;
+//! let rec = open_stream(&Sink::Save("run.rrd".into()), &scene)?;
+//! let (tx, rx) = recorder_channel();
+//! let recorder = spawn_recorder(rec, scene, toml, RecorderConfig::default(), rx)?;
+//! for frame in frames {
+//!     if tx.send(RecorderMsg::Frame(frame)).is_err() {
+//!         break; // the recorder stopped on an error; join() says which
+//!     }
+//! }
+//! tx.send(RecorderMsg::Finish(summary)).ok();
+//! let stats = recorder.join()?;
+//! # Ok(()) }
+//! ```
+//!
+//! # What a recording holds (the contract of design.md)
+//!
+//! * Timelines `sim_time` (duration), `step` (sequence) and `position` (sequence, the leading
+//!   pantograph's position along the section in mm) on every temporal row.
+//! * Static: `world` (view coordinates, z up), `scenario` (the TOML text), `summary` (markdown
+//!   results, at the end), the recording properties `inputs` and `results`.
+//! * Every step: `plots/pantograph_base/pantograph_<p>/{displacement [mm], velocity [m/s],
+//!   acceleration [m/s²]}` and `plots/wheel_rail/unit_<u>_axle_<a>/{contact_force [kN],
+//!   rail_deflection [mm]}`, each with a static `SeriesLines` naming it with its unit.
+//! * Every snapshot: `world/track/rail` and the poses of `world/train/unit_<u>/{body,
+//!   bogie_<b>, wheelset_<w>}` and `world/pantograph_<p>/frame`; static
+//!   `world/track/foundation` coloured by stiffness. Dynamic motion is exaggerated by
+//!   [`RecorderConfig::exaggeration`].
+
+pub mod blueprint;
+pub mod paths;
+pub mod recorder;
+pub mod scene3d;
+mod series;
+pub mod text;
+
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+
+use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamError};
+
+pub use blueprint::{default_blueprint, PlotLayout};
+pub use recorder::{
+    record, recorder_channel, spawn_recorder, RecorderHandle, RecorderMsg, RecorderStats,
+    CHANNEL_CAPACITY,
+};
+pub use scene3d::TrainDrawing;
+pub use series::{position_mm, sim_time_nanos};
+
+use crate::simulation::Scene;
+
+/// Where the recording goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Sink {
+    /// Save to an `.rrd` file (created or truncated).
+    Save(PathBuf),
+    /// Spawn a Rerun viewer (the `rerun` 0.36.x binary on `PATH`) and stream to it.
+    Spawn,
+    /// Stream to a running viewer or server at this gRPC `/proxy` URL, e.g.
+    /// `rerun+http://127.0.0.1:9876/proxy`.
+    Connect(String),
+    /// Write the `.rrd` stream to standard output (to pipe into `rerun -` or a file).
+    Stdout,
+}
+
+/// Options of the recorder that are not part of the simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecorderConfig {
+    /// Factor applied to every dynamic displacement in the 3D scene (rail deflection, bounce and
+    /// pitch of bodies, bogies and wheelsets); [`DEFAULT_EXAGGERATION`]. The plots are not
+    /// exaggerated.
+    pub exaggeration: f64,
+    /// Rows of the time series buffered before they are sent as one chunk per series;
+    /// [`DEFAULT_SCALAR_BLOCK`].
+    pub scalar_block: usize,
+    /// Dimensions of the drawn train.
+    pub drawing: TrainDrawing,
+}
+
+/// Default exaggeration of dynamic displacements in the 3D scene: ×100 turns a 1 mm rail
+/// deflection into 10 cm, visible at the scale of a 25 m car.
+pub const DEFAULT_EXAGGERATION: f64 = 100.0;
+
+/// Default block of buffered time-series rows: 1000 steps (0.1 s at dt = 1e-4 s), so a live
+/// viewer's plots lag by at most that much.
+pub const DEFAULT_SCALAR_BLOCK: usize = 1000;
+
+impl Default for RecorderConfig {
+    fn default() -> Self {
+        Self {
+            exaggeration: DEFAULT_EXAGGERATION,
+            scalar_block: DEFAULT_SCALAR_BLOCK,
+            drawing: TrainDrawing::default(),
+        }
+    }
+}
+
+/// Errors of the recording layer.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    /// The `.rrd` file cannot be created.
+    #[error("cannot create the recording file {}: {source}", path.display())]
+    Save {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: RecordingStreamError,
+    },
+    /// No viewer could be spawned.
+    #[error(
+        "cannot spawn a Rerun viewer (a `rerun` 0.36.x binary must be on PATH; \
+         or save the recording with --save): {0}"
+    )]
+    Spawn(#[source] RecordingStreamError),
+    /// The connect URL is not usable.
+    #[error("cannot connect to the Rerun viewer at {url}: {source}")]
+    Connect {
+        /// The URL given.
+        url: String,
+        /// Why.
+        source: RecordingStreamError,
+    },
+    /// `Sink::Stdout` while stdout is a terminal (Rerun would silently buffer everything in RAM).
+    #[error("stdout is a terminal: pipe the recording into a file or `rerun -`")]
+    StdoutIsTerminal,
+    /// Standard output cannot carry the recording.
+    #[error("cannot write the recording to stdout: {0}")]
+    Stdout(#[source] RecordingStreamError),
+    /// Logging to the stream failed.
+    #[error("logging to the recording failed: {0}")]
+    Stream(#[from] RecordingStreamError),
+    /// An archetype could not be serialised.
+    #[error("cannot serialise recording data: {0}")]
+    Serialization(#[from] rerun::SerializationError),
+    /// The sink did not take all data (e.g. a viewer that cannot be reached).
+    #[error("the recording sink did not take all data: {0}")]
+    Flush(#[source] rerun::sink::SinkFlushError),
+    /// A frame does not have the pantographs and wheel–rail contacts of the first frame.
+    #[error("frame of step {step} has a different layout: expected {expected}, found {found}")]
+    FrameLayout {
+        /// Step of the frame.
+        step: u64,
+        /// Layout of the first frame.
+        expected: String,
+        /// Layout of this frame.
+        found: String,
+    },
+    /// A snapshot does not fit the scene.
+    #[error("snapshot of step {step} does not fit the scene: {what}")]
+    SnapshotLayout {
+        /// Step of the frame.
+        step: u64,
+        /// What does not fit.
+        what: String,
+    },
+    /// The recorder thread could not be started.
+    #[error("cannot start the recorder thread: {0}")]
+    SpawnThread(#[source] std::io::Error),
+    /// The recorder thread panicked (the stream was dropped while unwinding).
+    #[error("the recorder thread panicked")]
+    RecorderPanicked,
+}
+
+/// Opens the stream of a run with the default blueprint for the scene's plots
+/// ([`PlotLayout::from_scene`]). See [`open_stream_with_blueprint`].
+pub fn open_stream(sink: &Sink, scene: &Scene) -> Result<RecordingStream, RecordingError> {
+    open_stream_with_blueprint(
+        sink,
+        &scene.name,
+        default_blueprint(&PlotLayout::from_scene(scene)),
+    )
+}
+
+/// Opens a stream for `sink`: application id `ctsim`, recording name `recording_name`, the
+/// blueprint embedded and made active (so it replaces a layout the viewer remembers for
+/// `ctsim`), the `log_time` timeline disabled.
+///
+/// The stream is always enabled: the `RERUN` environment variable that can switch the SDK off
+/// is ignored, since a ctsim run exists to produce the recording.
+pub fn open_stream_with_blueprint(
+    sink: &Sink,
+    recording_name: &str,
+    blueprint: rerun::blueprint::Blueprint,
+) -> Result<RecordingStream, RecordingError> {
+    let builder = RecordingStreamBuilder::new(paths::APPLICATION_ID)
+        .recording_name(recording_name)
+        .enabled(true)
+        .with_blueprint(blueprint);
+    let rec = match sink {
+        Sink::Save(path) => builder.save(path).map_err(|source| RecordingError::Save {
+            path: path.clone(),
+            source,
+        })?,
+        Sink::Spawn => builder.spawn().map_err(RecordingError::Spawn)?,
+        Sink::Connect(url) => {
+            builder
+                .connect_grpc_opts(url.as_str())
+                .map_err(|source| RecordingError::Connect {
+                    url: url.clone(),
+                    source,
+                })?
+        }
+        Sink::Stdout => {
+            if std::io::stdout().is_terminal() {
+                return Err(RecordingError::StdoutIsTerminal);
+            }
+            builder.stdout().map_err(RecordingError::Stdout)?
+        }
+    };
+    rec.set_log_time_enabled(false);
+    Ok(rec)
+}

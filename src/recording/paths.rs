@@ -1,0 +1,176 @@
+//! The names of the recording contract (design.md, "Recording contract"): application id,
+//! timelines and entity paths. Users and their scripts depend on these strings; change them only
+//! together with the README.
+//!
+//! Helpers take **0-based** indices (as in [`crate::simulation::Frame`]) and produce the
+//! **1-based** names of the contract (`pantograph_1`, `unit_1_axle_1`, …).
+
+/// Application id of every ctsim recording (and of its blueprint).
+pub const APPLICATION_ID: &str = "ctsim";
+
+/// Timeline of simulated time (duration, seconds).
+pub const SIM_TIME: &str = "sim_time";
+/// Timeline of the step number (sequence).
+pub const STEP: &str = "step";
+/// Timeline of the leading pantograph's position along the section (sequence, millimetres).
+pub const POSITION: &str = "position";
+
+/// Root of the 3D scene (x along the track, z up, metres).
+pub const WORLD: &str = "world";
+/// The rail (both rails as one beam), deflection exaggerated.
+pub const RAIL: &str = "world/track/rail";
+/// The foundation segments, coloured by stiffness (static).
+pub const FOUNDATION: &str = "world/track/foundation";
+/// Rigid ground before and after the section (static; not part of the contract's list, an
+/// addition so that units approaching from x < 0 do not float in the void).
+pub const RIGID_GROUND: &str = "world/track/rigid_ground";
+/// Root of the train.
+pub const TRAIN: &str = "world/train";
+/// The scenario TOML text (static).
+pub const SCENARIO: &str = "scenario";
+/// The markdown results table, logged when the run ends (static).
+pub const SUMMARY: &str = "summary";
+
+/// Root of all time series.
+pub const PLOTS: &str = "plots";
+/// Root of the pantograph-base time series.
+pub const PLOTS_PANTOGRAPH_BASE: &str = "plots/pantograph_base";
+/// Root of the wheel–rail time series.
+pub const PLOTS_WHEEL_RAIL: &str = "plots/wheel_rail";
+/// Root of the contact-force time series of subsystem (A) (`plots/contact_force/pantograph_<p>`).
+pub const PLOTS_CONTACT_FORCE: &str = "plots/contact_force";
+/// Root of the steady-arm uplift time series of subsystem (A) (`plots/uplift/steady_arm_<x>m`).
+pub const PLOTS_UPLIFT: &str = "plots/uplift";
+
+/// Property (under `/__properties`) holding the key inputs.
+pub const PROPERTY_INPUTS: &str = "inputs";
+/// Property (under `/__properties`) holding the key results, sent when the run ends.
+pub const PROPERTY_RESULTS: &str = "results";
+
+/// One of the three pantograph-base quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseQuantity {
+    /// Displacement W, plotted in mm.
+    Displacement,
+    /// Velocity W', plotted in m/s.
+    Velocity,
+    /// Acceleration W'', plotted in m/s².
+    Acceleration,
+}
+
+impl BaseQuantity {
+    /// All three, in plotting order.
+    pub const ALL: [Self; 3] = [Self::Displacement, Self::Velocity, Self::Acceleration];
+
+    /// The last entity-path segment.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Displacement => "displacement",
+            Self::Velocity => "velocity",
+            Self::Acceleration => "acceleration",
+        }
+    }
+
+    /// The plotted unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Displacement => "mm",
+            Self::Velocity => "m/s",
+            Self::Acceleration => "m/s²",
+        }
+    }
+}
+
+/// One of the two wheel–rail quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WheelRailQuantity {
+    /// Total wheel–rail contact force, compression positive, plotted in kN.
+    ContactForce,
+    /// Rail deflection under the axle, positive downwards, plotted in mm.
+    RailDeflection,
+}
+
+impl WheelRailQuantity {
+    /// Both, in plotting order.
+    pub const ALL: [Self; 2] = [Self::ContactForce, Self::RailDeflection];
+
+    /// The last entity-path segment.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ContactForce => "contact_force",
+            Self::RailDeflection => "rail_deflection",
+        }
+    }
+
+    /// The plotted unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::ContactForce => "kN",
+            Self::RailDeflection => "mm",
+        }
+    }
+}
+
+/// `plots/pantograph_base/pantograph_<p+1>/<quantity>`.
+pub fn pantograph_base(pantograph: usize, quantity: BaseQuantity) -> String {
+    format!(
+        "{PLOTS_PANTOGRAPH_BASE}/pantograph_{}/{}",
+        pantograph + 1,
+        quantity.name()
+    )
+}
+
+/// `plots/wheel_rail/unit_<u+1>_axle_<a+1>/<quantity>`.
+pub fn wheel_rail(unit: usize, axle: usize, quantity: WheelRailQuantity) -> String {
+    format!(
+        "{PLOTS_WHEEL_RAIL}/unit_{}_axle_{}/{}",
+        unit + 1,
+        axle + 1,
+        quantity.name()
+    )
+}
+
+/// `world/train/unit_<u+1>`.
+pub fn unit(unit: usize) -> String {
+    format!("{TRAIN}/unit_{}", unit + 1)
+}
+
+/// `world/train/unit_<u+1>/body`.
+pub fn body(unit_index: usize) -> String {
+    format!("{}/body", unit(unit_index))
+}
+
+/// `world/train/unit_<u+1>/bogie_<b+1>` (b = 0 leading).
+pub fn bogie(unit_index: usize, bogie: usize) -> String {
+    format!("{}/bogie_{}", unit(unit_index), bogie + 1)
+}
+
+/// `world/train/unit_<u+1>/wheelset_<w+1>` (w = 0 leading).
+pub fn wheelset(unit_index: usize, wheelset: usize) -> String {
+    format!("{}/wheelset_{}", unit(unit_index), wheelset + 1)
+}
+
+/// `world/pantograph_<p+1>/frame`.
+pub fn pantograph_frame(pantograph: usize) -> String {
+    format!("{WORLD}/pantograph_{}/frame", pantograph + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_one_based() {
+        assert_eq!(
+            pantograph_base(0, BaseQuantity::Acceleration),
+            "plots/pantograph_base/pantograph_1/acceleration"
+        );
+        assert_eq!(
+            wheel_rail(0, 3, WheelRailQuantity::RailDeflection),
+            "plots/wheel_rail/unit_1_axle_4/rail_deflection"
+        );
+        assert_eq!(wheelset(7, 3), "world/train/unit_8/wheelset_4");
+        assert_eq!(bogie(0, 1), "world/train/unit_1/bogie_2");
+        assert_eq!(pantograph_frame(1), "world/pantograph_2/frame");
+    }
+}

@@ -1,0 +1,171 @@
+//! The text documents of a recording: the scenario as a fenced markdown block and the results as
+//! markdown tables.
+
+use crate::report::{StopReason, Summary};
+
+/// Wraps `text` in a fenced markdown code block with the info string `lang`. The fence is one
+/// backtick longer than the longest run of backticks in `text` (at least three), so the text
+/// cannot close it early.
+pub fn fenced(text: &str, lang: &str) -> String {
+    let mut longest = 0;
+    let mut run = 0;
+    for c in text.chars() {
+        if c == '`' {
+            run += 1;
+            longest = longest.max(run);
+        } else {
+            run = 0;
+        }
+    }
+    let fence = "`".repeat((longest + 1).max(3));
+    let newline = if text.ends_with('\n') { "" } else { "\n" };
+    format!("{fence}{lang}\n{text}{newline}{fence}\n")
+}
+
+/// The scenario document: a title and the TOML text in a fenced block.
+pub fn scenario_markdown(name: &str, toml_text: &str, exaggeration: f64) -> String {
+    format!(
+        "# Scenario `{name}`\n\nDynamic displacements in the 3D view are exaggerated ×{}.\n\n{}",
+        format_number(exaggeration),
+        fenced(toml_text, "toml")
+    )
+}
+
+/// Human-readable stop reason.
+pub fn stop_reason_text(reason: StopReason) -> &'static str {
+    match reason {
+        StopReason::Completed => "completed",
+        StopReason::Interrupted => "interrupted (Ctrl-C)",
+        StopReason::NumericalError => "numerical error (non-finite state)",
+    }
+}
+
+/// The results of a run as markdown: a table of the run and one of the pantograph-base peaks.
+pub fn summary_markdown(summary: &Summary) -> String {
+    let mut md = format!("# Results of `{}`\n\n", summary.scenario);
+    md.push_str("| quantity | value |\n|---|---|\n");
+    let rows = [
+        ("stop reason", stop_reason_text(summary.stop_reason).to_owned()),
+        (
+            "simulated time",
+            format!("{} s", format_number(summary.simulated_time_s)),
+        ),
+        ("steps", summary.steps.to_string()),
+        ("time step", format!("{} s", format_number(summary.dt_s))),
+        (
+            "wall time",
+            format!("{} s", format_number(summary.wall_time_s)),
+        ),
+        (
+            "real-time factor",
+            format!("{} × real time", format_number(summary.real_time_factor)),
+        ),
+    ];
+    for (quantity, value) in rows {
+        md.push_str(&format!("| {quantity} | {value} |\n"));
+    }
+    if !summary.pantographs.is_empty() {
+        md.push_str(
+            "\n## Pantograph base\n\n\
+             | pantograph | unit | max abs W [mm] | max abs W' [m/s] | max abs W'' [m/s²] |\n\
+             |---|---|---|---|---|\n",
+        );
+        for p in &summary.pantographs {
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                p.id,
+                p.unit,
+                format_number(p.base.max_abs_displacement_mm),
+                format_number(p.base.max_abs_velocity_m_s),
+                format_number(p.base.max_abs_acceleration_m_s2),
+            ));
+        }
+    }
+    md
+}
+
+/// Four significant digits, switching to scientific notation outside 1e-3..1e6.
+pub fn format_number(x: f64) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    if x == 0.0 {
+        return "0".to_owned();
+    }
+    let magnitude = x.abs();
+    if !(1e-3..1e6).contains(&magnitude) {
+        return format!("{x:.3e}");
+    }
+    let digits_before_point = magnitude.log10().floor() as i32 + 1;
+    let decimals = (4 - digits_before_point).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::{BaseSummary, PantographSummary};
+
+    fn summary() -> Summary {
+        Summary {
+            scenario: "seed".into(),
+            stop_reason: StopReason::Completed,
+            simulated_time_s: 3.0,
+            steps: 30_000,
+            dt_s: 1e-4,
+            wall_time_s: 12.5,
+            real_time_factor: 0.24,
+            pantographs: vec![
+                PantographSummary {
+                    id: 1,
+                    unit: 1,
+                    base: BaseSummary {
+                        max_abs_displacement_mm: 1.23456,
+                        max_abs_velocity_m_s: 0.0123,
+                        max_abs_acceleration_m_s2: 2.5,
+                    },
+                },
+                PantographSummary {
+                    id: 2,
+                    unit: 1,
+                    base: BaseSummary::default(),
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn summary_table_has_one_row_per_pantograph() {
+        let md = summary_markdown(&summary());
+        assert!(md.contains("| steps | 30000 |"), "{md}");
+        assert!(md.contains("| time step | 1.000e-4 s |"), "{md}");
+        assert!(md.contains("| 1 | 1 | 1.235 | 0.0123 | 2.5 |"), "{md}");
+        assert!(md.contains("| 2 | 1 | 0 | 0 | 0 |"), "{md}");
+        // Every table line has the same number of cells as its header.
+        for line in md.lines().filter(|l| l.starts_with('|')) {
+            let cells = line.matches('|').count();
+            assert!(cells == 3 || cells == 6, "{line}");
+        }
+    }
+
+    #[test]
+    fn fence_is_longer_than_backticks_in_text() {
+        assert_eq!(fenced("a = 1", "toml"), "```toml\na = 1\n```\n");
+        let tricky = "s = \"````\"\n";
+        assert!(fenced(tricky, "toml").starts_with("`````toml\n"));
+    }
+
+    #[test]
+    fn numbers_have_four_significant_digits() {
+        assert_eq!(format_number(300.0), "300");
+        assert_eq!(format_number(83.33333), "83.33");
+        assert_eq!(format_number(0.012346), "0.01235");
+        assert_eq!(format_number(1.1e8), "1.100e8");
+        assert_eq!(format_number(-2.5), "-2.5");
+    }
+}
