@@ -1,0 +1,270 @@
+//! Recording tests: run the recorder on synthetic frames into a saved `.rrd`, decode the file
+//! with Rerun's own decoder (`re_log_encoding`, as the viewer does) and check the recording
+//! contract of design.md: stores, application id, entity paths, timelines, row counts, footer.
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use ctsim::recording::{
+    open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, RecordingError,
+    Sink,
+};
+use rerun::external::re_log_encoding::rrd::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+
+/// What a decoded `.rrd` holds, reduced to what the tests check.
+#[derive(Debug, Default)]
+struct Decoded {
+    /// (kind, application id) of every SetStoreInfo.
+    stores: Vec<(StoreKind, String)>,
+    /// make_active of every blueprint activation command.
+    activations: Vec<bool>,
+    /// Number of RRD footers/manifests found.
+    manifests: usize,
+    /// Entity paths (without the leading slash) of recording-store chunks.
+    entities: BTreeSet<String>,
+    /// Entities with static data.
+    static_entities: BTreeSet<String>,
+    /// Timelines of the temporal chunks of the recording store.
+    timelines: BTreeSet<String>,
+    /// Temporal rows per (entity, component) of the recording store.
+    rows: BTreeMap<(String, String), usize>,
+    /// Raw `step` values per (entity, component), in file order.
+    steps: BTreeMap<(String, String), Vec<i64>>,
+    /// Entity paths of the blueprint store.
+    blueprint_entities: BTreeSet<String>,
+}
+
+fn decode(path: &Path) -> Decoded {
+    let file = std::fs::File::open(path).expect("the recording file exists");
+    let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
+    let mut out = Decoded::default();
+    for msg in messages.by_ref() {
+        match msg.expect("every message decodes") {
+            LogMsg::SetStoreInfo(info) => out.stores.push((
+                info.info.store_id.kind(),
+                info.info.store_id.application_id().to_string(),
+            )),
+            LogMsg::BlueprintActivationCommand(cmd) => out.activations.push(cmd.make_active),
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk decodes");
+                let entity = chunk.entity_path().to_string();
+                let entity = entity.trim_start_matches('/').to_owned();
+                if store_id.kind() == StoreKind::Blueprint {
+                    out.blueprint_entities.insert(entity);
+                    continue;
+                }
+                out.entities.insert(entity.clone());
+                if chunk.is_static() {
+                    out.static_entities.insert(entity);
+                    continue;
+                }
+                for name in chunk.timelines().keys() {
+                    out.timelines.insert(name.as_str().to_owned());
+                }
+                for descriptor in chunk.component_descriptors() {
+                    let key = (entity.clone(), descriptor.component.as_str().to_owned());
+                    *out.rows.entry(key.clone()).or_default() += chunk.num_rows();
+                    if let Some(col) = chunk.timelines().get(&"step".into()) {
+                        out.steps
+                            .entry(key)
+                            .or_default()
+                            .extend_from_slice(col.times_raw());
+                    }
+                }
+            }
+        }
+    }
+    out.manifests = messages.rrd_manifests().expect("manifests decode").len();
+    out
+}
+
+fn rrd_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ctsim-recording-{name}.rrd"))
+}
+
+/// Runs the recorder on `steps` synthetic frames; with `finish`, ends with the summary,
+/// otherwise just drops the sender (as on Ctrl-C or a numerical error).
+fn run(name: &str, steps: u64, finish: bool) -> (PathBuf, ctsim::recording::RecorderStats) {
+    let path = rrd_path(name);
+    let scene = common::scene(name, common::SMALL);
+    let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
+    let (tx, rx) = recorder_channel();
+    let recorder = spawn_recorder(
+        rec,
+        scene.clone(),
+        common::SCENARIO_TOML.to_owned(),
+        RecorderConfig::default(),
+        rx,
+    )
+    .expect("recorder starts");
+    for step in 0..steps {
+        tx.send(RecorderMsg::Frame(common::frame(&scene, step)))
+            .expect("recorder alive");
+    }
+    if finish {
+        tx.send(RecorderMsg::Finish(common::summary(&scene, steps)))
+            .expect("recorder alive");
+    }
+    drop(tx);
+    let stats = recorder.join().expect("recorder succeeds");
+    (path, stats)
+}
+
+const SERIES: [&str; 6] = [
+    "plots/pantograph_base/pantograph_1/displacement",
+    "plots/pantograph_base/pantograph_1/velocity",
+    "plots/pantograph_base/pantograph_2/acceleration",
+    "plots/wheel_rail/unit_1_axle_1/contact_force",
+    "plots/wheel_rail/unit_1_axle_4/contact_force",
+    "plots/wheel_rail/unit_1_axle_4/rail_deflection",
+];
+
+const SCENE_ENTITIES: [&str; 7] = [
+    "world/track/rail",
+    "world/train/unit_1/body",
+    "world/train/unit_2/body",
+    "world/train/unit_1/bogie_2",
+    "world/train/unit_2/wheelset_4",
+    "world/pantograph_1/frame",
+    "world/pantograph_2/frame",
+];
+
+/// The full contract on a finished run of 400 steps with a snapshot every 20 steps: both
+/// stores, app id `ctsim`, an active blueprint, the footer, every contract entity, the three
+/// timelines (and no `log_time`), one row per frame and series, one per snapshot and body.
+#[test]
+fn saved_recording_holds_the_contract() {
+    let steps = 400;
+    let (path, stats) = run("contract", steps, true);
+    assert!(stats.finished);
+    assert_eq!(stats.frames, steps);
+    assert_eq!(stats.snapshots, steps / 20);
+    assert_eq!(stats.series, 2 * 3 + 4 * 2);
+    assert_eq!(stats.rows_per_series, steps);
+
+    let d = decode(&path);
+    assert!(d.manifests >= 1, "the footer is written when the stream is dropped");
+    assert!(d
+        .stores
+        .contains(&(StoreKind::Recording, "ctsim".to_owned())));
+    assert!(d
+        .stores
+        .contains(&(StoreKind::Blueprint, "ctsim".to_owned())));
+    assert!(d.stores.iter().all(|(_, app)| app == "ctsim"), "{:?}", d.stores);
+    assert_eq!(d.activations, vec![true], "the blueprint is made active");
+    assert!(
+        d.blueprint_entities.iter().any(|e| e.starts_with("view/")),
+        "blueprint has views: {:?}",
+        d.blueprint_entities
+    );
+    assert!(d.blueprint_entities.contains("time_panel"));
+
+    for entity in ["world", "scenario", "summary", "world/track/foundation"] {
+        assert!(d.static_entities.contains(entity), "static {entity} missing");
+    }
+    assert!(
+        d.static_entities.iter().any(|e| e.contains("__properties/inputs")),
+        "inputs property missing: {:?}",
+        d.static_entities
+    );
+    assert!(d
+        .static_entities
+        .iter()
+        .any(|e| e.contains("__properties/results")));
+
+    for timeline in ["sim_time", "step", "position"] {
+        assert!(d.timelines.contains(timeline), "timeline {timeline} missing");
+    }
+    assert!(!d.timelines.contains("log_time"), "{:?}", d.timelines);
+
+    for series in SERIES {
+        assert!(d.static_entities.contains(series), "SeriesLines of {series}");
+        let key = (series.to_owned(), "Scalars:scalars".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
+        let mut seen = d.steps[&key].clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>(), "{series}");
+    }
+    for entity in SCENE_ENTITIES {
+        assert!(d.entities.contains(entity), "{entity} missing");
+    }
+    let rail = ("world/track/rail".to_owned(), "LineStrips3D:strips".to_owned());
+    assert_eq!(d.rows[&rail], (steps / 20) as usize);
+    let rail_steps: BTreeSet<i64> = d.steps[&rail].iter().copied().collect();
+    assert_eq!(rail_steps, (0..steps as i64).step_by(20).collect());
+    let body = (
+        "world/train/unit_2/body".to_owned(),
+        "Transform3D:translation".to_owned(),
+    );
+    assert_eq!(d.rows[&body], (steps / 20) as usize);
+}
+
+/// An early end (the sender dropped without a Finish, as on Ctrl-C or a numerical error)
+/// still gives a complete file: decodable, with its footer, every frame sent, and a summary
+/// document saying that the run ended early.
+#[test]
+fn early_end_still_gives_a_complete_file() {
+    let steps = 137;
+    let (path, stats) = run("early_end", steps, false);
+    assert!(!stats.finished);
+    assert_eq!(stats.rows_per_series, steps);
+
+    let d = decode(&path);
+    assert!(d.manifests >= 1);
+    assert!(d.static_entities.contains("summary"));
+    let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
+    assert_eq!(d.rows[&key], steps as usize);
+}
+
+/// A frame whose layout differs from the first one stops the recorder with a typed error,
+/// and what was recorded before it is still a complete file.
+#[test]
+fn inconsistent_frame_is_an_error_and_keeps_the_file() {
+    let path = rrd_path("bad_frame");
+    let scene = common::scene("bad_frame", common::SMALL);
+    let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
+    let (tx, rx) = recorder_channel();
+    let recorder = spawn_recorder(
+        rec,
+        scene.clone(),
+        String::new(),
+        RecorderConfig::default(),
+        rx,
+    )
+    .expect("recorder starts");
+    for step in 0..50 {
+        tx.send(RecorderMsg::Frame(common::frame(&scene, step)))
+            .expect("recorder alive");
+    }
+    let mut bad = common::frame(&scene, 50);
+    bad.pantographs.pop();
+    tx.send(RecorderMsg::Frame(bad)).expect("recorder alive");
+    drop(tx);
+    let err = recorder.join().expect_err("layout change is refused");
+    assert!(
+        matches!(err, RecordingError::FrameLayout { step: 50, .. }),
+        "{err}"
+    );
+    let d = decode(&path);
+    assert!(d.manifests >= 1);
+    let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
+    assert_eq!(d.rows[&key], 50);
+}
+
+/// A file that cannot be created gives an error that names the path.
+#[test]
+fn unwritable_path_is_reported_with_the_path() {
+    let scene = common::scene("nowhere", common::SMALL);
+    let path = PathBuf::from("/nonexistent-ctsim-dir/sub/run.rrd");
+    let err = open_stream(&Sink::Save(path), &scene).expect_err("cannot create");
+    assert!(matches!(err, RecordingError::Save { .. }));
+    assert!(
+        err.to_string().contains("/nonexistent-ctsim-dir/sub/run.rrd"),
+        "{err}"
+    );
+}
