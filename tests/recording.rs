@@ -148,14 +148,21 @@ fn saved_recording_holds_the_contract() {
     assert_eq!(stats.rows_per_series, steps);
 
     let d = decode(&path);
-    assert!(d.manifests >= 1, "the footer is written when the stream is dropped");
+    assert!(
+        d.manifests >= 1,
+        "the footer is written when the stream is dropped"
+    );
     assert!(d
         .stores
         .contains(&(StoreKind::Recording, "ctsim".to_owned())));
     assert!(d
         .stores
         .contains(&(StoreKind::Blueprint, "ctsim".to_owned())));
-    assert!(d.stores.iter().all(|(_, app)| app == "ctsim"), "{:?}", d.stores);
+    assert!(
+        d.stores.iter().all(|(_, app)| app == "ctsim"),
+        "{:?}",
+        d.stores
+    );
     assert_eq!(d.activations, vec![true], "the blueprint is made active");
     assert!(
         d.blueprint_entities.iter().any(|e| e.starts_with("view/")),
@@ -165,10 +172,15 @@ fn saved_recording_holds_the_contract() {
     assert!(d.blueprint_entities.contains("time_panel"));
 
     for entity in ["world", "scenario", "summary", "world/track/foundation"] {
-        assert!(d.static_entities.contains(entity), "static {entity} missing");
+        assert!(
+            d.static_entities.contains(entity),
+            "static {entity} missing"
+        );
     }
     assert!(
-        d.static_entities.iter().any(|e| e.contains("__properties/inputs")),
+        d.static_entities
+            .iter()
+            .any(|e| e.contains("__properties/inputs")),
         "inputs property missing: {:?}",
         d.static_entities
     );
@@ -178,12 +190,18 @@ fn saved_recording_holds_the_contract() {
         .any(|e| e.contains("__properties/results")));
 
     for timeline in ["sim_time", "step", "position"] {
-        assert!(d.timelines.contains(timeline), "timeline {timeline} missing");
+        assert!(
+            d.timelines.contains(timeline),
+            "timeline {timeline} missing"
+        );
     }
     assert!(!d.timelines.contains("log_time"), "{:?}", d.timelines);
 
     for series in SERIES {
-        assert!(d.static_entities.contains(series), "SeriesLines of {series}");
+        assert!(
+            d.static_entities.contains(series),
+            "SeriesLines of {series}"
+        );
         let key = (series.to_owned(), "Scalars:scalars".to_owned());
         assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
         let mut seen = d.steps[&key].clone();
@@ -193,7 +211,10 @@ fn saved_recording_holds_the_contract() {
     for entity in SCENE_ENTITIES {
         assert!(d.entities.contains(entity), "{entity} missing");
     }
-    let rail = ("world/track/rail".to_owned(), "LineStrips3D:strips".to_owned());
+    let rail = (
+        "world/track/rail".to_owned(),
+        "LineStrips3D:strips".to_owned(),
+    );
     assert_eq!(d.rows[&rail], (steps / 20) as usize);
     let rail_steps: BTreeSet<i64> = d.steps[&rail].iter().copied().collect();
     assert_eq!(rail_steps, (0..steps as i64).step_by(20).collect());
@@ -264,7 +285,8 @@ fn unwritable_path_is_reported_with_the_path() {
     let err = open_stream(&Sink::Save(path), &scene).expect_err("cannot create");
     assert!(matches!(err, RecordingError::Save { .. }));
     assert!(
-        err.to_string().contains("/nonexistent-ctsim-dir/sub/run.rrd"),
+        err.to_string()
+            .contains("/nonexistent-ctsim-dir/sub/run.rrd"),
         "{err}"
     );
 }

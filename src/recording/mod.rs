@@ -200,27 +200,26 @@ pub fn open_stream_with_blueprint(
         .recording_name(recording_name)
         .enabled(true)
         .with_blueprint(blueprint);
-    let rec = match sink {
-        Sink::Save(path) => builder.save(path).map_err(|source| RecordingError::Save {
-            path: path.clone(),
-            source,
-        })?,
-        Sink::Spawn => builder.spawn().map_err(RecordingError::Spawn)?,
-        Sink::Connect(url) => {
-            builder
-                .connect_grpc_opts(url.as_str())
-                .map_err(|source| RecordingError::Connect {
+    let rec =
+        match sink {
+            Sink::Save(path) => builder.save(path).map_err(|source| RecordingError::Save {
+                path: path.clone(),
+                source,
+            })?,
+            Sink::Spawn => builder.spawn().map_err(RecordingError::Spawn)?,
+            Sink::Connect(url) => builder.connect_grpc_opts(url.as_str()).map_err(|source| {
+                RecordingError::Connect {
                     url: url.clone(),
                     source,
-                })?
-        }
-        Sink::Stdout => {
-            if std::io::stdout().is_terminal() {
-                return Err(RecordingError::StdoutIsTerminal);
+                }
+            })?,
+            Sink::Stdout => {
+                if std::io::stdout().is_terminal() {
+                    return Err(RecordingError::StdoutIsTerminal);
+                }
+                builder.stdout().map_err(RecordingError::Stdout)?
             }
-            builder.stdout().map_err(RecordingError::Stdout)?
-        }
-    };
+        };
     rec.set_log_time_enabled(false);
     Ok(rec)
 }

@@ -191,7 +191,11 @@ pub(crate) fn log_static_scene(
         [0.135_f32, 0.135, (d.gauge + 0.3) as f32],
         [d.wheel_radius as f32, d.wheel_radius as f32, 0.08],
     )
-    .with_centers([p3(0.0, wheel_y, 0.0), p3(0.0, -wheel_y, 0.0), p3(0.0, 0.0, 0.0)])
+    .with_centers([
+        p3(0.0, wheel_y, 0.0),
+        p3(0.0, -wheel_y, 0.0),
+        p3(0.0, 0.0, 0.0),
+    ])
     .with_rotation_axis_angles([axle_rotation; 3])
     .with_colors([WHEEL_COLOUR])
     .with_fill_mode(FillMode::Solid);
@@ -226,7 +230,11 @@ pub(crate) fn log_static_scene(
             p3(-0.8, 0.6, 0.0),
             p3(-0.8, -0.6, 0.0),
         ],
-        vec![p3(-0.6, 0.0, 0.05), p3(0.7, 0.0, 0.55 * h), p3(-0.1, 0.0, h)],
+        vec![
+            p3(-0.6, 0.0, 0.05),
+            p3(0.7, 0.0, 0.55 * h),
+            p3(-0.1, 0.0, h),
+        ],
     ])
     .with_radii([0.03])
     .with_colors([PANTOGRAPH_COLOUR]);

@@ -146,7 +146,8 @@ impl SeriesBuffer {
                 found: format!("{layout:?}"),
             });
         }
-        self.steps.push(i64::try_from(frame.step).unwrap_or(i64::MAX));
+        self.steps
+            .push(i64::try_from(frame.step).unwrap_or(i64::MAX));
         self.nanos.push(sim_time_nanos(frame.time));
         self.positions.push(position_mm(frame.position));
         let mut series = self.values.iter_mut();

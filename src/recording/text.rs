@@ -45,7 +45,10 @@ pub fn summary_markdown(summary: &Summary) -> String {
     let mut md = format!("# Results of `{}`\n\n", summary.scenario);
     md.push_str("| quantity | value |\n|---|---|\n");
     let rows = [
-        ("stop reason", stop_reason_text(summary.stop_reason).to_owned()),
+        (
+            "stop reason",
+            stop_reason_text(summary.stop_reason).to_owned(),
+        ),
         (
             "simulated time",
             format!("{} s", format_number(summary.simulated_time_s)),

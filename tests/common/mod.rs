@@ -4,9 +4,7 @@
 #![allow(dead_code)] // each test binary uses a different part
 
 use ctsim::report::{BaseSummary, PantographSummary, StopReason, Summary};
-use ctsim::simulation::{
-    BaseMotion, Frame, Scene, ScenePantograph, Snapshot, UnitPose, WheelRail,
-};
+use ctsim::simulation::{BaseMotion, Frame, Scene, ScenePantograph, Snapshot, UnitPose, WheelRail};
 use ctsim::train_track::params::FoundationSegment;
 
 /// Size of a synthetic run.
@@ -99,7 +97,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
             }
         })
         .collect();
-    let snapshot = (step % scene.snapshot_every == 0).then(|| Snapshot {
+    let snapshot = step.is_multiple_of(scene.snapshot_every).then(|| Snapshot {
         rail_deflection: scene
             .rail_x
             .iter()

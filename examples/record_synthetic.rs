@@ -1,0 +1,82 @@
+//! Measures the recorder on a synthetic run the size of the seed scenario: 30 000 frames
+//! (3 s at dt = 1e-4 s), a snapshot every 100 steps (300 snapshots), 8 units, a 300 m section
+//! with 0.25 m elements (1201 rail nodes), two pantographs on unit 1.
+//!
+//! ```text
+//! cargo run --release --example record_synthetic -- [OUT.rrd] [SCALAR_BLOCK]
+//! ```
+//! Prints the wall time of sending the frames, of closing the stream, and the file size.
+//! `SCALAR_BLOCK` = 1 sends every step as its own chunk (the cost of per-step logging).
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::Instant;
+
+use ctsim::recording::{
+    open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, Sink,
+};
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let path = args
+        .next()
+        .unwrap_or_else(|| "/tmp/ctsim-synthetic.rrd".to_owned());
+    let block: usize = match args.next() {
+        Some(b) => b.parse()?,
+        None => ctsim::recording::DEFAULT_SCALAR_BLOCK,
+    };
+    let size = common::Size {
+        units: 8,
+        track_length: 300.0,
+        node_spacing: 0.25,
+        snapshot_every: 100,
+        pantographs: 2,
+    };
+    let steps = 30_000;
+    let scene = common::scene("synthetic_seed_size", size);
+
+    let start = Instant::now();
+    let rec = open_stream(&Sink::Save(path.clone().into()), &scene)?;
+    let (tx, rx) = recorder_channel();
+    let config = RecorderConfig {
+        scalar_block: block,
+        ..RecorderConfig::default()
+    };
+    let recorder = spawn_recorder(
+        rec,
+        scene.clone(),
+        common::SCENARIO_TOML.to_owned(),
+        config,
+        rx,
+    )?;
+    let frames: Vec<_> = (0..steps).map(|s| common::frame(&scene, s)).collect();
+    let generated = start.elapsed();
+    let send_start = Instant::now();
+    for frame in frames {
+        tx.send(RecorderMsg::Frame(frame))?;
+    }
+    let sent = send_start.elapsed();
+    tx.send(RecorderMsg::Finish(common::summary(&scene, steps)))?;
+    drop(tx);
+    let stats = recorder.join()?;
+    let total = send_start.elapsed();
+    let bytes = std::fs::metadata(&path)?.len();
+    println!(
+        "{} frames, {} snapshots, {} series, scalar block {block}",
+        stats.frames, stats.snapshots, stats.series
+    );
+    println!(
+        "frames generated in {:.2} s; sent in {:.2} s; recorder done (stream closed) after {:.2} s",
+        generated.as_secs_f64(),
+        sent.as_secs_f64(),
+        total.as_secs_f64()
+    );
+    println!(
+        "recorder wall time {:.2} s = {:.1} µs per frame",
+        stats.wall_time.as_secs_f64(),
+        stats.wall_time.as_secs_f64() * 1e6 / stats.frames as f64
+    );
+    println!("{path}: {:.2} MB", bytes as f64 / 1e6);
+    Ok(())
+}
