@@ -170,6 +170,12 @@ fn saved_recording_holds_the_contract() {
         d.blueprint_entities
     );
     assert!(d.blueprint_entities.contains("time_panel"));
+    assert!(
+        d.blueprint_entities
+            .iter()
+            .any(|e| e.ends_with("/EyeControls3D")),
+        "the 3D camera follows the train"
+    );
 
     for entity in ["world", "scenario", "summary", "world/track/foundation"] {
         assert!(

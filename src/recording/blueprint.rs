@@ -8,11 +8,16 @@
 
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs,
+    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView, Tabs,
     TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
 
+use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
+use rerun::log::LogMsg;
+use rerun::{EntityPath, RecordingStream, RecordingStreamBuilder, StoreKind};
+
 use super::paths::{self, BaseQuantity, WheelRailQuantity};
+use super::RecordingError;
 use crate::simulation::Scene;
 
 /// Axles of one unit (the 10-DOF vehicle has two bogies of two wheelsets).
@@ -84,9 +89,19 @@ fn wheel_rail_view(layout: &PlotLayout, quantity: WheelRailQuantity) -> TimeSeri
 /// shows `sim_time` and follows the newest data; the blueprint and selection panels start
 /// collapsed to leave room for the views.
 pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
-    let scene = Spatial3DView::new("Train and track")
+    build(layout).0
+}
+
+/// The default blueprint and the blueprint path of its 3D view.
+fn build(layout: &PlotLayout) -> (Blueprint, EntityPath) {
+    let scene: ContainerLike = Spatial3DView::new("Train and track")
         .with_origin(paths::WORLD)
-        .with_contents(["$origin/**"]);
+        .with_contents(["$origin/**"])
+        .into();
+    let scene_view_path = match &scene {
+        ContainerLike::View(view) => view.blueprint_path(),
+        _ => EntityPath::root(),
+    };
     let texts = Tabs::new([
         TextDocumentView::new("Summary")
             .with_origin(paths::SUMMARY)
@@ -97,7 +112,7 @@ pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
             .with_contents(["$origin"])
             .into(),
     ]);
-    let left = Vertical::new([scene.into(), texts.into()]).with_row_shares([3.0, 1.0]);
+    let left = Vertical::new([scene, texts.into()]).with_row_shares([3.0, 1.0]);
 
     let mut right: Vec<ContainerLike> = Vec::new();
     if layout.contact_force {
@@ -144,15 +159,88 @@ pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
             .into()
     };
 
-    Blueprint::new(root)
+    let blueprint = Blueprint::new(root)
         .with_auto_views(false)
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
         .with_time_panel(
             TimePanel::new()
                 .with_timeline(paths::SIM_TIME)
-                .with_play_state(PlayState::Following),
-        )
+                .with_play_state(PlayState::Following)
+                .with_state(PanelState::Collapsed),
+        );
+    (blueprint, scene_view_path)
+}
+
+/// Offset of the 3D camera from the entity it follows [m]: behind (−x) and to the right (−y)
+/// of the leading car, looking down at about 20°, so that the first two cars, their bogies and
+/// the rail under them fill the view. (The viewer keeps the initial offset between the eye
+/// position and its look target while it tracks the entity.)
+pub const CAMERA_OFFSET: [f32; 3] = [-28.0, -36.0, 16.0];
+
+/// Sends the default blueprint for `layout` to `rec` and makes it active (and the default for
+/// `ctsim`), with the 3D camera following the entity `follow` (e.g. the leading car body).
+///
+/// The camera is a view property (`EyeControls3D`) that the 0.36 Rust blueprint builder cannot
+/// set, so it is added here to the builder's blueprint messages, at the path the viewer and
+/// the Python SDK use (`view/<id>/EyeControls3D`). This relies on the blueprint's storage
+/// layout, an experimental API of Rerun: re-check it when upgrading.
+pub fn send_default_blueprint(
+    rec: &RecordingStream,
+    layout: &PlotLayout,
+    follow: Option<&str>,
+) -> Result<(), RecordingError> {
+    let (blueprint, scene_view_path) = build(layout);
+    let Some(follow) = follow else {
+        blueprint.send(rec, BlueprintActivation::default())?;
+        return Ok(());
+    };
+
+    // Render the builder's blueprint into memory, then append the camera.
+    let (memory, storage) = RecordingStreamBuilder::new(paths::APPLICATION_ID)
+        .send_properties(false)
+        .enabled(true)
+        .memory()?;
+    blueprint.send(
+        &memory,
+        BlueprintActivation {
+            make_active: true,
+            make_default: true,
+        },
+    )?;
+    let mut messages = Vec::new();
+    let mut activation = None;
+    for msg in storage.take() {
+        match msg {
+            LogMsg::BlueprintActivationCommand(cmd) => activation = Some(cmd),
+            msg if msg.store_id().kind() == StoreKind::Blueprint => messages.push(msg),
+            _ => {}
+        }
+    }
+    let Some(activation) = activation else {
+        return Err(RecordingError::Blueprint);
+    };
+
+    let (camera, camera_storage) = RecordingStreamBuilder::from_store_id(&activation.blueprint_id)
+        .send_properties(false)
+        .enabled(true)
+        .memory()?;
+    camera.set_time_sequence("blueprint", 0);
+    camera.log(
+        scene_view_path.join(&EntityPath::from_single_string("EyeControls3D")),
+        &EyeControls3D::new()
+            .with_tracking_entity(follow)
+            .with_position(CAMERA_OFFSET)
+            .with_look_target([0.0, 0.0, 0.0]),
+    )?;
+    messages.extend(
+        camera_storage
+            .take()
+            .into_iter()
+            .filter(|msg| matches!(msg, LogMsg::ArrowMsg(..))),
+    );
+    rec.send_blueprint(messages, activation);
+    Ok(())
 }
 
 #[cfg(test)]

@@ -53,7 +53,7 @@ use std::path::PathBuf;
 
 use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamError};
 
-pub use blueprint::{default_blueprint, PlotLayout};
+pub use blueprint::{default_blueprint, send_default_blueprint, PlotLayout};
 pub use recorder::{
     record, recorder_channel, spawn_recorder, RecorderHandle, RecorderMsg, RecorderStats,
     CHANNEL_CAPACITY,
@@ -170,36 +170,41 @@ pub enum RecordingError {
     /// The recorder thread could not be started.
     #[error("cannot start the recorder thread: {0}")]
     SpawnThread(#[source] std::io::Error),
+    /// The blueprint builder produced no activation command (a change in Rerun's blueprint API).
+    #[error("the Rerun blueprint builder produced no activation command")]
+    Blueprint,
     /// The recorder thread panicked (the stream was dropped while unwinding).
     #[error("the recorder thread panicked")]
     RecorderPanicked,
 }
 
 /// Opens the stream of a run with the default blueprint for the scene's plots
-/// ([`PlotLayout::from_scene`]). See [`open_stream_with_blueprint`].
+/// ([`PlotLayout::from_scene`]), its 3D camera following the leading car body. Otherwise as
+/// [`open_stream_with_blueprint`].
 pub fn open_stream(sink: &Sink, scene: &Scene) -> Result<RecordingStream, RecordingError> {
-    open_stream_with_blueprint(
-        sink,
-        &scene.name,
-        default_blueprint(&PlotLayout::from_scene(scene)),
-    )
+    let rec = open_stream_with_blueprint(sink, &scene.name, None)?;
+    let follow = (scene.units > 0).then(|| paths::body(0));
+    send_default_blueprint(&rec, &PlotLayout::from_scene(scene), follow.as_deref())?;
+    Ok(rec)
 }
 
 /// Opens a stream for `sink`: application id `ctsim`, recording name `recording_name`, the
-/// blueprint embedded and made active (so it replaces a layout the viewer remembers for
-/// `ctsim`), the `log_time` timeline disabled.
+/// blueprint (if any) embedded and made active (so it replaces a layout the viewer remembers
+/// for `ctsim`), the `log_time` timeline disabled.
 ///
 /// The stream is always enabled: the `RERUN` environment variable that can switch the SDK off
 /// is ignored, since a ctsim run exists to produce the recording.
 pub fn open_stream_with_blueprint(
     sink: &Sink,
     recording_name: &str,
-    blueprint: rerun::blueprint::Blueprint,
+    blueprint: Option<rerun::blueprint::Blueprint>,
 ) -> Result<RecordingStream, RecordingError> {
-    let builder = RecordingStreamBuilder::new(paths::APPLICATION_ID)
+    let mut builder = RecordingStreamBuilder::new(paths::APPLICATION_ID)
         .recording_name(recording_name)
-        .enabled(true)
-        .with_blueprint(blueprint);
+        .enabled(true);
+    if let Some(blueprint) = blueprint {
+        builder = builder.with_blueprint(blueprint);
+    }
     let rec =
         match sink {
             Sink::Save(path) => builder.save(path).map_err(|source| RecordingError::Save {
