@@ -50,7 +50,9 @@ pub mod text;
 
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
+use std::time::Duration;
 
+use rerun::log::ChunkBatcherConfig;
 use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamError};
 
 pub use blueprint::{default_blueprint, send_default_blueprint, PlotLayout};
@@ -188,9 +190,22 @@ pub fn open_stream(sink: &Sink, scene: &Scene) -> Result<RecordingStream, Record
     Ok(rec)
 }
 
+/// Micro-batching of the file sinks (save, stdout): an entity's rows are cut into a chunk every
+/// 128 rows (e.g. 128 rail snapshots, ~2 MB), never by Rerun's 200 ms wall-clock tick or its
+/// byte estimate, so the chunking of a file depends only on the data and two runs of the same
+/// scenario give files that `rerun rrd compare` finds equal. Live sinks (spawn, connect) keep
+/// Rerun's low-latency default so the viewer updates smoothly. Setting a config explicitly also
+/// makes the `RERUN_FLUSH_*` environment variables ineffective.
+pub const FILE_BATCHER: ChunkBatcherConfig = ChunkBatcherConfig {
+    flush_tick: Duration::from_secs(86_400),
+    flush_num_bytes: u64::MAX,
+    flush_num_rows: 128,
+    ..ChunkBatcherConfig::DEFAULT
+};
+
 /// Opens a stream for `sink`: application id `ctsim`, recording name `recording_name`, the
 /// blueprint (if any) embedded and made active (so it replaces a layout the viewer remembers
-/// for `ctsim`), the `log_time` timeline disabled.
+/// for `ctsim`), the `log_time` timeline disabled, [`FILE_BATCHER`] for the file sinks.
 ///
 /// The stream is always enabled: the `RERUN` environment variable that can switch the SDK off
 /// is ignored, since a ctsim run exists to produce the recording.
@@ -204,6 +219,9 @@ pub fn open_stream_with_blueprint(
         .enabled(true);
     if let Some(blueprint) = blueprint {
         builder = builder.with_blueprint(blueprint);
+    }
+    if matches!(sink, Sink::Save(_) | Sink::Stdout) {
+        builder = builder.batcher_config(FILE_BATCHER);
     }
     let rec =
         match sink {
