@@ -3,7 +3,7 @@
 //! with 0.25 m elements (1201 rail nodes), two pantographs on unit 1.
 //!
 //! ```text
-//! cargo run --release --example record_synthetic -- [OUT.rrd] [SCALAR_BLOCK]
+//! cargo run --release --example record_synthetic -- [OUT.rrd] [SCALAR_BLOCK] [SERIES_EVERY]
 //! ```
 //! Prints the wall time of sending the frames, of closing the stream, and the file size.
 //! `SCALAR_BLOCK` = 1 sends every step as its own chunk (the cost of per-step logging).
@@ -26,6 +26,10 @@ fn main() -> anyhow::Result<()> {
         Some(b) => b.parse()?,
         None => ctsim::recording::DEFAULT_SCALAR_BLOCK,
     };
+    let series_every: u64 = match args.next() {
+        Some(n) => n.parse()?,
+        None => 1,
+    };
     let size = common::Size {
         units: 8,
         track_length: 300.0,
@@ -41,6 +45,7 @@ fn main() -> anyhow::Result<()> {
     let (tx, rx) = recorder_channel();
     let config = RecorderConfig {
         scalar_block: block,
+        series_every,
         ..RecorderConfig::default()
     };
     let recorder = spawn_recorder(

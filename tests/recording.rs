@@ -90,6 +90,15 @@ fn rrd_path(name: &str) -> PathBuf {
 /// Runs the recorder on `steps` synthetic frames; with `finish`, ends with the summary,
 /// otherwise just drops the sender (as on Ctrl-C or a numerical error).
 fn run(name: &str, steps: u64, finish: bool) -> (PathBuf, ctsim::recording::RecorderStats) {
+    run_with(name, steps, finish, RecorderConfig::default())
+}
+
+fn run_with(
+    name: &str,
+    steps: u64,
+    finish: bool,
+    config: RecorderConfig,
+) -> (PathBuf, ctsim::recording::RecorderStats) {
     let path = rrd_path(name);
     let scene = common::scene(name, common::SMALL);
     let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
@@ -98,7 +107,7 @@ fn run(name: &str, steps: u64, finish: bool) -> (PathBuf, ctsim::recording::Reco
         rec,
         scene.clone(),
         common::SCENARIO_TOML.to_owned(),
-        RecorderConfig::default(),
+        config,
         rx,
     )
     .expect("recorder starts");
@@ -246,6 +255,27 @@ fn early_end_still_gives_a_complete_file() {
     assert!(d.static_entities.contains("summary"));
     let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
     assert_eq!(d.rows[&key], steps as usize);
+}
+
+/// With `series_every = 3` (and small blocks, so that a block boundary falls between kept
+/// steps) the time series hold exactly the steps 0, 3, 6, …; snapshots are unaffected.
+#[test]
+fn decimated_series_keep_every_nth_step() {
+    let steps = 100;
+    let config = RecorderConfig {
+        series_every: 3,
+        scalar_block: 7,
+        ..RecorderConfig::default()
+    };
+    let (path, stats) = run_with("decimated", steps, true, config);
+    assert_eq!(stats.rows_per_series, 34);
+    let d = decode(&path);
+    let key = (SERIES[3].to_owned(), "Scalars:scalars".to_owned());
+    let mut seen = d.steps[&key].clone();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..steps as i64).step_by(3).collect::<Vec<_>>());
+    let rail = ("world/track/rail".to_owned(), "LineStrips3D:strips".to_owned());
+    assert_eq!(d.rows[&rail], 5);
 }
 
 /// A frame whose layout differs from the first one stops the recorder with a typed error,

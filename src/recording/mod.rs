@@ -89,6 +89,10 @@ pub struct RecorderConfig {
     /// Rows of the time series buffered before they are sent as one chunk per series;
     /// [`DEFAULT_SCALAR_BLOCK`].
     pub scalar_block: usize,
+    /// Record the time series at every `series_every`-th step only (1 = every step, the
+    /// contract's default). About 90 % of a train–track recording is time-series rows (~30 B per
+    /// row and series on disk); 2 halves that part of the file.
+    pub series_every: u64,
     /// Dimensions of the drawn train.
     pub drawing: TrainDrawing,
 }
@@ -106,6 +110,7 @@ impl Default for RecorderConfig {
         Self {
             exaggeration: DEFAULT_EXAGGERATION,
             scalar_block: DEFAULT_SCALAR_BLOCK,
+            series_every: 1,
             drawing: TrainDrawing::default(),
         }
     }

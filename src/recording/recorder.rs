@@ -48,7 +48,7 @@ pub struct RecorderStats {
     pub snapshots: u64,
     /// Number of time series.
     pub series: usize,
-    /// Rows written to each time series (equals `frames`).
+    /// Rows written to each time series (equals `frames` when every step is recorded).
     pub rows_per_series: u64,
     /// Whether a [`RecorderMsg::Finish`] with the summary arrived (false: the channel closed
     /// first, e.g. on Ctrl-C or a numerical error).
@@ -214,7 +214,9 @@ impl Recorder<'_> {
             self.series = Some(SeriesBuffer::new(&self.rec, frame)?);
         }
         if let Some(series) = self.series.as_mut() {
-            series.push(frame)?;
+            if frame.step.is_multiple_of(self.config.series_every.max(1)) {
+                series.push(frame)?;
+            }
         }
         self.frames += 1;
         if let Some(snapshot) = &frame.snapshot {
