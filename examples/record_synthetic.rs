@@ -6,7 +6,8 @@
 //! cargo run --release --example record_synthetic -- [OUT.rrd] [SCALAR_BLOCK] [SERIES_EVERY]
 //! ```
 //! Prints the wall time of sending the frames, of closing the stream, and the file size.
-//! `SCALAR_BLOCK` = 1 sends every step as its own chunk (the cost of per-step logging).
+//! `SCALAR_BLOCK` = 1 sends every step as its own chunk; with the environment variable
+//! `CTSIM_LOG_PER_STEP` set it instead measures one `log` call per series and step.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -17,8 +18,66 @@ use ctsim::recording::{
     open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, Sink,
 };
 
+/// The alternative the recorder avoids: one `log` call per series and step (through Rerun's
+/// micro-batcher), for the same 14 series and 30 000 steps; returns the wall time.
+fn log_per_step(path: &str, scene: &ctsim::simulation::Scene, steps: u64) -> anyhow::Result<f64> {
+    let rec = open_stream(&Sink::Save(path.into()), scene)?;
+    let start = Instant::now();
+    for step in 0..steps {
+        let frame = common::frame(scene, step);
+        rec.set_time_sequence("step", step as i64);
+        rec.set_duration_secs("sim_time", frame.time);
+        rec.set_time_sequence("position", ctsim::recording::position_mm(frame.position));
+        for (p, b) in frame.pantographs.iter().enumerate() {
+            let base = format!("plots/pantograph_base/pantograph_{}", p + 1);
+            rec.log(
+                format!("{base}/displacement"),
+                &rerun::Scalars::single(b.displacement * 1e3),
+            )?;
+            rec.log(
+                format!("{base}/velocity"),
+                &rerun::Scalars::single(b.velocity),
+            )?;
+            rec.log(
+                format!("{base}/acceleration"),
+                &rerun::Scalars::single(b.acceleration),
+            )?;
+        }
+        for w in &frame.wheel_rail {
+            let base = format!("plots/wheel_rail/unit_{}_axle_{}", w.unit + 1, w.axle + 1);
+            rec.log(
+                format!("{base}/contact_force"),
+                &rerun::Scalars::single(w.contact_force * 1e-3),
+            )?;
+            rec.log(
+                format!("{base}/rail_deflection"),
+                &rerun::Scalars::single(w.rail_deflection * 1e3),
+            )?;
+        }
+    }
+    drop(rec);
+    Ok(start.elapsed().as_secs_f64())
+}
+
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
+    if std::env::var_os("CTSIM_LOG_PER_STEP").is_some() {
+        let scene = common::scene(
+            "log_per_step",
+            common::Size {
+                units: 8,
+                track_length: 300.0,
+                node_spacing: 0.25,
+                snapshot_every: 100,
+                pantographs: 2,
+            },
+        );
+        let path = "/tmp/ctsim-log-per-step.rrd";
+        let secs = log_per_step(path, &scene, 30_000)?;
+        let mb = std::fs::metadata(path)?.len() as f64 / 1e6;
+        println!("log() per series and step: 30000 steps x 14 series in {secs:.2} s, {path}: {mb:.2} MB (scalars only)");
+        return Ok(());
+    }
     let path = args
         .next()
         .unwrap_or_else(|| "/tmp/ctsim-synthetic.rrd".to_owned());

@@ -274,7 +274,10 @@ fn decimated_series_keep_every_nth_step() {
     let mut seen = d.steps[&key].clone();
     seen.sort_unstable();
     assert_eq!(seen, (0..steps as i64).step_by(3).collect::<Vec<_>>());
-    let rail = ("world/track/rail".to_owned(), "LineStrips3D:strips".to_owned());
+    let rail = (
+        "world/track/rail".to_owned(),
+        "LineStrips3D:strips".to_owned(),
+    );
     assert_eq!(d.rows[&rail], 5);
 }
 
