@@ -124,23 +124,47 @@ fn run_with(
     (path, stats)
 }
 
-const SERIES: [&str; 6] = [
+/// Every time series of the synthetic run (2 pantographs, 4 axles of unit 1), as the contract
+/// names them.
+fn all_series() -> Vec<String> {
+    let mut series = Vec::new();
+    for p in 1..=2 {
+        for q in ["displacement", "velocity", "acceleration"] {
+            series.push(format!("plots/pantograph_base/pantograph_{p}/{q}"));
+        }
+    }
+    for a in 1..=4 {
+        for q in ["contact_force", "rail_deflection"] {
+            series.push(format!("plots/wheel_rail/unit_1_axle_{a}/{q}"));
+        }
+    }
+    series
+}
+
+/// Every entity of the 3D scene of the synthetic run (2 units, 2 pantographs).
+fn all_scene_entities() -> Vec<String> {
+    let mut entities = vec![
+        "world/track/rail".to_owned(),
+        "world/pantograph_1/frame".to_owned(),
+        "world/pantograph_2/frame".to_owned(),
+    ];
+    for u in 1..=2 {
+        entities.push(format!("world/train/unit_{u}/body"));
+        for b in 1..=2 {
+            entities.push(format!("world/train/unit_{u}/bogie_{b}"));
+        }
+        for w in 1..=4 {
+            entities.push(format!("world/train/unit_{u}/wheelset_{w}"));
+        }
+    }
+    entities
+}
+
+const SERIES: [&str; 4] = [
     "plots/pantograph_base/pantograph_1/displacement",
-    "plots/pantograph_base/pantograph_1/velocity",
     "plots/pantograph_base/pantograph_2/acceleration",
     "plots/wheel_rail/unit_1_axle_1/contact_force",
-    "plots/wheel_rail/unit_1_axle_4/contact_force",
     "plots/wheel_rail/unit_1_axle_4/rail_deflection",
-];
-
-const SCENE_ENTITIES: [&str; 7] = [
-    "world/track/rail",
-    "world/train/unit_1/body",
-    "world/train/unit_2/body",
-    "world/train/unit_1/bogie_2",
-    "world/train/unit_2/wheelset_4",
-    "world/pantograph_1/frame",
-    "world/pantograph_2/frame",
 ];
 
 /// The full contract on a finished run of 400 steps with a snapshot every 20 steps: both
@@ -212,19 +236,28 @@ fn saved_recording_holds_the_contract() {
     }
     assert!(!d.timelines.contains("log_time"), "{:?}", d.timelines);
 
-    for series in SERIES {
+    for series in all_series() {
         assert!(
-            d.static_entities.contains(series),
+            d.static_entities.contains(&series),
             "SeriesLines of {series}"
         );
-        let key = (series.to_owned(), "Scalars:scalars".to_owned());
+        let key = (series.clone(), "Scalars:scalars".to_owned());
         assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
         let mut seen = d.steps[&key].clone();
         seen.sort_unstable();
         assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>(), "{series}");
     }
-    for entity in SCENE_ENTITIES {
-        assert!(d.entities.contains(entity), "{entity} missing");
+    for entity in all_scene_entities() {
+        assert!(d.entities.contains(&entity), "{entity} missing");
+    }
+    // Every rigid body: a static shape and one pose per snapshot (the rail, first, has neither).
+    for entity in all_scene_entities().iter().skip(1) {
+        assert!(
+            d.static_entities.contains(entity),
+            "static shape of {entity}"
+        );
+        let key = (entity.clone(), "Transform3D:translation".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&((steps / 20) as usize)), "{entity}");
     }
     let rail = (
         "world/track/rail".to_owned(),
@@ -233,11 +266,6 @@ fn saved_recording_holds_the_contract() {
     assert_eq!(d.rows[&rail], (steps / 20) as usize);
     let rail_steps: BTreeSet<i64> = d.steps[&rail].iter().copied().collect();
     assert_eq!(rail_steps, (0..steps as i64).step_by(20).collect());
-    let body = (
-        "world/train/unit_2/body".to_owned(),
-        "Transform3D:translation".to_owned(),
-    );
-    assert_eq!(d.rows[&body], (steps / 20) as usize);
 }
 
 /// An early end (the sender dropped without a Finish, as on Ctrl-C or a numerical error)
@@ -270,7 +298,7 @@ fn decimated_series_keep_every_nth_step() {
     let (path, stats) = run_with("decimated", steps, true, config);
     assert_eq!(stats.rows_per_series, 34);
     let d = decode(&path);
-    let key = (SERIES[3].to_owned(), "Scalars:scalars".to_owned());
+    let key = (SERIES[2].to_owned(), "Scalars:scalars".to_owned());
     let mut seen = d.steps[&key].clone();
     seen.sort_unstable();
     assert_eq!(seen, (0..steps as i64).step_by(3).collect::<Vec<_>>());

@@ -185,13 +185,29 @@ pub enum RecordingError {
     RecorderPanicked,
 }
 
-/// Opens the stream of a run with the default blueprint for the scene's plots
-/// ([`PlotLayout::from_scene`]), its 3D camera following the leading car body. Otherwise as
-/// [`open_stream_with_blueprint`].
+/// Opens the stream of a train–track run: the default blueprint for the scene's plots
+/// ([`PlotLayout::from_scene`]). See [`open_stream_with_layout`].
 pub fn open_stream(sink: &Sink, scene: &Scene) -> Result<RecordingStream, RecordingError> {
-    let rec = open_stream_with_blueprint(sink, &scene.name, None)?;
-    let follow = (scene.units > 0).then(|| paths::body(0));
-    send_default_blueprint(&rec, &PlotLayout::from_scene(scene), follow.as_deref())?;
+    open_stream_with_layout(
+        sink,
+        &scene.name,
+        &PlotLayout::from_scene(scene),
+        scene.units > 0,
+    )
+}
+
+/// Opens a stream as [`open_stream_with_blueprint`] and sends the default blueprint for
+/// `layout` (e.g. with the contact-force and uplift groups of subsystem (A) switched on), its
+/// 3D camera following the leading car body `world/train/unit_1/body` if `follow_train`.
+pub fn open_stream_with_layout(
+    sink: &Sink,
+    recording_name: &str,
+    layout: &PlotLayout,
+    follow_train: bool,
+) -> Result<RecordingStream, RecordingError> {
+    let rec = open_stream_with_blueprint(sink, recording_name, None)?;
+    let follow = follow_train.then(|| paths::body(0));
+    send_default_blueprint(&rec, layout, follow.as_deref())?;
     Ok(rec)
 }
 
