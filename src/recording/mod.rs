@@ -144,6 +144,14 @@ pub enum RecordingError {
     /// `Sink::Stdout` while stdout is a terminal (Rerun would silently buffer everything in RAM).
     #[error("stdout is a terminal: pipe the recording into a file or `rerun -`")]
     StdoutIsTerminal,
+    /// The viewer does not accept data.
+    #[error("no Rerun viewer accepts data at {target} (is a 0.36.x viewer running?): {source}")]
+    Unreachable {
+        /// The URL, or "the spawned viewer".
+        target: String,
+        /// What the gRPC client said.
+        source: rerun::sink::SinkFlushError,
+    },
     /// Standard output cannot carry the recording.
     #[error("cannot write the recording to stdout: {0}")]
     Stdout(#[source] RecordingStreamError),
@@ -153,7 +161,8 @@ pub enum RecordingError {
     /// An archetype could not be serialised.
     #[error("cannot serialise recording data: {0}")]
     Serialization(#[from] rerun::SerializationError),
-    /// The sink did not take all data (e.g. a viewer that cannot be reached).
+    /// The sink did not take all data (e.g. a viewer that went away). The stream is then leaked
+    /// rather than dropped, since dropping a stuck gRPC stream blocks forever.
     #[error("the recording sink did not take all data: {0}")]
     Flush(#[source] rerun::sink::SinkFlushError),
     /// A frame does not have the pantographs and wheel–rail contacts of the first frame.
@@ -211,6 +220,11 @@ pub fn open_stream_with_layout(
     Ok(rec)
 }
 
+/// How long a live sink (spawn, connect) may take to accept the first data before
+/// [`open_stream_with_blueprint`] gives up with [`RecordingError::Unreachable`]; Rerun's gRPC
+/// client itself reports a failed connection after 5 s.
+pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
+
 /// Micro-batching of the file sinks (save, stdout): an entity's rows are cut into a chunk every
 /// 128 rows (e.g. 128 rail snapshots, ~2 MB), never by Rerun's 200 ms wall-clock tick or its
 /// byte estimate, so the chunking of a file depends only on the data and two runs of the same
@@ -265,5 +279,19 @@ pub fn open_stream_with_blueprint(
             }
         };
     rec.set_log_time_enabled(false);
+    if let Sink::Spawn | Sink::Connect(_) = sink {
+        // A gRPC sink that never connects fills up and then blocks the stream for good, even
+        // its drop; find out now, while nothing depends on it.
+        if let Err(source) = rec.flush_with_timeout(CONNECT_TIMEOUT) {
+            std::mem::forget(rec); // dropping it would wait forever for the viewer
+            return Err(RecordingError::Unreachable {
+                target: match sink {
+                    Sink::Connect(url) => url.clone(),
+                    _ => "the spawned viewer".to_owned(),
+                },
+                source,
+            });
+        }
+    }
     Ok(rec)
 }

@@ -6,7 +6,8 @@
 //!
 //! Whatever ends the run (a [`RecorderMsg::Finish`], the channel closing on Ctrl-C or a
 //! numerical error, an error of the recorder itself, even a panic that unwinds), the stream is
-//! owned by [`record`] and dropped when it returns, which writes the `.rrd` footer.
+//! owned by [`record`] and dropped when it returns, which writes the `.rrd` footer. (The one
+//! exception: a live viewer that stops taking data, see [`RecordingError::Flush`].)
 
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -133,7 +134,13 @@ pub fn record(
         finished: false,
         wall_time: Duration::ZERO,
     };
-    drop(recorder); // closes the stream: the file sink writes its footer.
+    let Recorder { rec, .. } = recorder;
+    if matches!(result, Err(RecordingError::Flush(_))) {
+        // Only a live sink fails to flush; dropping its stuck stream would block forever.
+        std::mem::forget(rec);
+    } else {
+        drop(rec); // closes the stream: the file sink writes its footer.
+    }
     let finished = result?;
     Ok(RecorderStats {
         finished,
