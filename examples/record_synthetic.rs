@@ -142,5 +142,8 @@ fn main() -> anyhow::Result<()> {
         stats.wall_time.as_secs_f64() * 1e6 / stats.frames as f64
     );
     println!("{path}: {:.2} MB", bytes as f64 / 1e6);
+    if let Ok(tasks) = std::fs::read_dir("/proc/self/task") {
+        println!("threads alive after the recorder ended: {}", tasks.count());
+    }
     Ok(())
 }

@@ -208,9 +208,13 @@ pub fn send_default_blueprint(
             make_default: true,
         },
     )?;
+    let taken = storage.take();
+    // A memory stream and its storage hold each other; dropping the sink breaks the cycle so
+    // that the stream's threads end.
+    memory.disconnect();
     let mut messages = Vec::new();
     let mut activation = None;
-    for msg in storage.take() {
+    for msg in taken {
         match msg {
             LogMsg::BlueprintActivationCommand(cmd) => activation = Some(cmd),
             msg if msg.store_id().kind() == StoreKind::Blueprint => messages.push(msg),
@@ -233,9 +237,10 @@ pub fn send_default_blueprint(
             .with_position(CAMERA_OFFSET)
             .with_look_target([0.0, 0.0, 0.0]),
     )?;
+    let taken = camera_storage.take();
+    camera.disconnect();
     messages.extend(
-        camera_storage
-            .take()
+        taken
             .into_iter()
             .filter(|msg| matches!(msg, LogMsg::ArrowMsg(..))),
     );
