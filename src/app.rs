@@ -4,7 +4,17 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use crate::cli::{CheckArgs, RunArgs};
+use std::io::IsTerminal as _;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::cli::{CheckArgs, RunArgs, Sink};
+use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
+use crate::report::{StopReason, Summary};
+use crate::simulation::{self, Progress, Simulation, SimulationError};
 use crate::scenario::{self, Derived, Scenario, BUILTINS};
 use crate::simulation::EndCondition;
 use crate::train_track::params::Suspension;
@@ -34,21 +44,155 @@ pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `ctsim run`: loads and validates the scenario and prints its warnings.
+/// `ctsim run`: loads and validates the scenario, runs it with the recording going to the
+/// chosen sink, prints the results table, writes the summary JSON if asked.
 ///
-/// The simulation and the recording are not wired into the command line on this branch yet:
-/// after validation this returns an error saying so. The body is replaced at integration.
+/// Exit codes: 0 when the run completed, 1 when it was interrupted (Ctrl-C) or stopped on a
+/// numerical error (the recording then holds everything up to that point and is finalised).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let mut s = scenario::load(&args.scenario)?;
     if let Some(d) = args.duration_s {
         s = s.with_duration(d, "--duration-s")?;
     }
     print_warnings(&s);
-    let _sink = args.sink.sink(&s.params.name);
-    anyhow::bail!(
-        "the run command is not wired yet (scenario `{}` is valid)",
-        s.params.name
-    )
+    let sink = args.sink.sink(&s.params.name);
+    let sim = Simulation::new(&s.params)
+        .with_context(|| format!("cannot build the model of scenario `{}`", s.params.name))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second Ctrl-C while the recording is being finalised ends the process the default
+        // way; the handler only asks the simulation to stop after its current step.
+        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
+            eprintln!("warning: Ctrl-C will not finalise the recording: {e}");
+        }
+    }
+    let show_progress = !args.quiet && !args.no_progress && std::io::stderr().is_terminal();
+    let options = RunOptions {
+        progress: show_progress,
+        recorder: RecorderConfig::default(),
+    };
+    let report = execute(sim, &s.text, &sink, stop, &options)?;
+    let summary = &report.summary;
+    if !args.quiet {
+        print!("{}", summary.table());
+        match &sink {
+            Sink::Save(path) => println!(
+                "\nrecording    {} (open it with a Rerun 0.36 viewer: rerun {})",
+                path.display(),
+                path.display()
+            ),
+            Sink::Spawn | Sink::Connect(_) => println!("\nrecording    streamed to the viewer"),
+            Sink::Stdout => {}
+        }
+    }
+    if let Some(path) = &args.summary_json {
+        let json = serde_json::to_string_pretty(summary)?;
+        std::fs::write(path, json + "\n")
+            .with_context(|| format!("cannot write the summary JSON {}", path.display()))?;
+    }
+    if let Some(err) = &report.error {
+        eprintln!("error: {err}; the recording holds the run up to t = {:.6} s", summary.simulated_time_s);
+        return Ok(ExitCode::from(1));
+    }
+    if summary.stop_reason == StopReason::Interrupted {
+        eprintln!(
+            "interrupted at t = {:.6} s; the recording holds the run so far",
+            summary.simulated_time_s
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// How [`execute`] runs.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Show a progress bar on standard error.
+    pub progress: bool,
+    /// Recorder options.
+    pub recorder: RecorderConfig,
+}
+
+/// What [`execute`] produced.
+#[derive(Debug)]
+pub struct RunReport {
+    /// The results.
+    pub summary: Summary,
+    /// The numerical error the run stopped on, if any.
+    pub error: Option<SimulationError>,
+    /// What the recorder wrote.
+    pub recorder: RecorderStats,
+}
+
+/// Runs `sim` to its end on a simulation thread, the frames going through the bounded channel
+/// to the recorder thread, which alone writes to `sink`; the calling thread shows the progress.
+/// Raising `stop` ends the run after the current step. Whatever ends the run, the summary is
+/// sent and the recording closed (its footer written) before this returns.
+pub fn execute(
+    sim: Simulation,
+    scenario_text: &str,
+    sink: &Sink,
+    stop: Arc<AtomicBool>,
+    options: &RunOptions,
+) -> anyhow::Result<RunReport> {
+    let scene = sim.scene();
+    let total = sim.total_steps();
+    let dt = sim.params().train_track.dt;
+    let rec = recording::open_stream(sink, &scene)?;
+    let (tx, rx) = recording::recorder_channel();
+    let recorder = recording::spawn_recorder(
+        rec,
+        scene,
+        scenario_text.to_owned(),
+        options.recorder.clone(),
+        rx,
+    )?;
+    let progress: Progress = Arc::new(AtomicU64::new(0));
+    let frames = tx.clone();
+    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| {
+        frames.send(RecorderMsg::Frame(frame)).is_ok()
+    })?;
+    let bar = options.progress.then(|| {
+        let bar = ProgressBar::new(total);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {msg} [{elapsed_precise}, {eta} left]",
+            )
+            .expect("valid template"),
+        );
+        bar
+    });
+    let start = std::time::Instant::now();
+    while !handle.is_finished() {
+        if let Some(bar) = &bar {
+            let step = progress.load(Ordering::Relaxed);
+            let t = step as f64 * dt;
+            let speed = t / start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_position(step);
+            bar.set_message(format!(
+                "t = {t:.3} / {:.3} s, {speed:.2}× real time",
+                total as f64 * dt
+            ));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let (sim, outcome, wall) = handle
+        .join()
+        .map_err(|_| anyhow::anyhow!("the simulation thread panicked"))?;
+    let summary = sim.summary(outcome.stop_reason, wall.as_secs_f64());
+    // The recorder may have stopped on its own error; then the send fails and join reports it.
+    let _ = tx.send(RecorderMsg::Finish(summary.clone()));
+    drop(tx);
+    let stats = recorder.join()?;
+    Ok(RunReport {
+        summary,
+        error: outcome.error,
+        recorder: stats,
+    })
 }
 
 /// Prints the scenario's warnings to standard error.

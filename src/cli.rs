@@ -72,18 +72,7 @@ pub struct SinkArgs {
     pub stdout: bool,
 }
 
-/// Where a recording goes.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Sink {
-    /// Save to an `.rrd` file.
-    Save(PathBuf),
-    /// Spawn a viewer.
-    Spawn,
-    /// Connect to a viewer at this URL.
-    Connect(String),
-    /// Write to standard output.
-    Stdout,
-}
+pub use crate::recording::Sink;
 
 impl SinkArgs {
     /// The sink the flags ask for; with none of them, save `<scenario_name>.rrd` in the

@@ -29,6 +29,7 @@
 pub mod app;
 pub mod cli;
 pub mod error;
+pub mod recording;
 pub mod report;
 pub mod scenario;
 pub mod simulation;

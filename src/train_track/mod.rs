@@ -398,7 +398,8 @@ impl TrainTrack {
         let s = &mut self.state;
         let sc = &mut self.scratch;
         let v = m.params.train.speed;
-        let t1 = s.time + nm.dt;
+        // Time from the step count, so it does not drift by repeated addition.
+        let t1 = (s.step + 1) as f64 * nm.dt;
         let unit = &m.unit;
         let (nd, nwu) = (unit.dofs(), unit.wheelsets());
         let (k1, c1, mw) = (

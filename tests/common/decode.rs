@@ -1,0 +1,78 @@
+//! Decoding of a saved `.rrd` with Rerun's own decoder (`re_log_encoding`, as the viewer
+//! does), reduced to what the tests check.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::BufReader;
+use std::path::Path;
+
+use rerun::external::re_log_encoding::rrd::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+
+/// What a decoded `.rrd` holds, reduced to what the tests check.
+#[derive(Debug, Default)]
+pub struct Decoded {
+    /// (kind, application id) of every SetStoreInfo.
+    pub stores: Vec<(StoreKind, String)>,
+    /// make_active of every blueprint activation command.
+    pub activations: Vec<bool>,
+    /// Number of RRD footers/manifests found.
+    pub manifests: usize,
+    /// Entity paths (without the leading slash) of recording-store chunks.
+    pub entities: BTreeSet<String>,
+    /// Entities with static data.
+    pub static_entities: BTreeSet<String>,
+    /// Timelines of the temporal chunks of the recording store.
+    pub timelines: BTreeSet<String>,
+    /// Temporal rows per (entity, component) of the recording store.
+    pub rows: BTreeMap<(String, String), usize>,
+    /// Raw `step` values per (entity, component), in file order.
+    pub steps: BTreeMap<(String, String), Vec<i64>>,
+    /// Entity paths of the blueprint store.
+    pub blueprint_entities: BTreeSet<String>,
+}
+
+pub fn decode(path: &Path) -> Decoded {
+    let file = std::fs::File::open(path).expect("the recording file exists");
+    let mut messages = DecoderApp::decode_lazy(BufReader::new(file));
+    let mut out = Decoded::default();
+    for msg in messages.by_ref() {
+        match msg.expect("every message decodes") {
+            LogMsg::SetStoreInfo(info) => out.stores.push((
+                info.info.store_id.kind(),
+                info.info.store_id.application_id().to_string(),
+            )),
+            LogMsg::BlueprintActivationCommand(cmd) => out.activations.push(cmd.make_active),
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk decodes");
+                let entity = chunk.entity_path().to_string();
+                let entity = entity.trim_start_matches('/').to_owned();
+                if store_id.kind() == StoreKind::Blueprint {
+                    out.blueprint_entities.insert(entity);
+                    continue;
+                }
+                out.entities.insert(entity.clone());
+                if chunk.is_static() {
+                    out.static_entities.insert(entity);
+                    continue;
+                }
+                for name in chunk.timelines().keys() {
+                    out.timelines.insert(name.as_str().to_owned());
+                }
+                for descriptor in chunk.component_descriptors() {
+                    let key = (entity.clone(), descriptor.component.as_str().to_owned());
+                    *out.rows.entry(key.clone()).or_default() += chunk.num_rows();
+                    if let Some(col) = chunk.timelines().get(&"step".into()) {
+                        out.steps
+                            .entry(key)
+                            .or_default()
+                            .extend_from_slice(col.times_raw());
+                    }
+                }
+            }
+        }
+    }
+    out.manifests = messages.rrd_manifests().expect("manifests decode").len();
+    out
+}
+
