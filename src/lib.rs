@@ -17,6 +17,7 @@
 //! are named (`_mm`, `_kmh`).
 #![warn(missing_docs)]
 
+pub mod catenary;
 pub mod report;
 pub mod simulation;
 pub mod train_track;

@@ -1,5 +1,7 @@
 //! Results of a run: peak values, statistics and the summary written at the end.
 
+pub mod statistics;
 pub mod summary;
 
+pub use statistics::{contact_force_statistics, lowpass_zero_phase, ContactForceStatistics};
 pub use summary::{BaseSummary, PantographSummary, StopReason, Summary};

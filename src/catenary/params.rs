@@ -1,0 +1,264 @@
+//! Parameters of subsystem (A), the catenary and its pantographs, with sourced defaults.
+//!
+//! All values are SI. Sources: Table 2 of Bryja & Hylański 2019 (doi 10.2478/sgem-2019-0035,
+//! "the paper"), which coincides with the EN 50318:2002 reference catenary and pantograph; the
+//! dropper positions are those of the EN 50318 reference model as reproduced in the literature
+//! (`shared/docs/model.md` §3). Values our sources leave open (system height, steady arm,
+//! pre-sag, how the material damping is applied) are marked **open** with the value chosen and
+//! why.
+
+/// Standard gravity [m/s²].
+pub const GRAVITY: f64 = 9.81;
+
+/// A tensioned wire of the catenary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wire {
+    /// Mass per unit length ρ [kg/m].
+    pub mass_per_length: f64,
+    /// Static horizontal tension T [N].
+    pub tension: f64,
+    /// Material damping as a modal damping ratio ζ [-] (0.005 = 0.5 %, Table 2). It is applied
+    /// to the eigenmodes of the linear catenary (wires + taut droppers + steady arms): each mode
+    /// gets the kinetic-energy-weighted mean of the two wires' ratios (open: the paper gives the
+    /// coefficient, not its application).
+    pub damping_ratio: f64,
+}
+
+/// The droppers of one span.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Droppers {
+    /// Tensile stiffness k [N/m]; Table 2 / EN 50318: 100 kN/m.
+    pub stiffness: f64,
+    /// Residual compressive stiffness factor κ [-]: a compressed dropper has stiffness κ·k.
+    /// Default 0 (a slack dropper carries nothing).
+    pub compressive_factor: f64,
+    /// Positions measured from the left support of each span [m]; EN 50318 reference model:
+    /// 5.0, 10.5, 17.0, 23.5, 30.0, 36.5, 43.0, 49.5, 55.0.
+    pub positions: Vec<f64>,
+}
+
+impl Default for Droppers {
+    fn default() -> Self {
+        Self {
+            stiffness: 100e3,
+            compressive_factor: 0.0,
+            positions: vec![5.0, 10.5, 17.0, 23.5, 30.0, 36.5, 43.0, 49.5, 55.0],
+        }
+    }
+}
+
+/// The steady arm that registers the contact wire at every interior support, modelled as a lumped
+/// mass on the contact wire and a vertical spring to the (rigid) support.
+///
+/// **Open** in our sources. Defaults: mass 1.0 kg, the order of a light aluminium steady arm
+/// reduced to the contact point (values of 0.2–1.5 kg are common in EN 50318 models); vertical
+/// stiffness 200 N/m, the restoring effect of a hinged arm of about 1 m under a radial pull-off
+/// of about 200 N (a hinged arm gives almost no vertical support: the uplift at the support is
+/// governed by the wires and the neighbouring droppers).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyArm {
+    /// Lumped mass at the contact wire [kg].
+    pub mass: f64,
+    /// Vertical stiffness to the support [N/m].
+    pub stiffness: f64,
+}
+
+impl Default for SteadyArm {
+    fn default() -> Self {
+        Self {
+            mass: 1.0,
+            stiffness: 200.0,
+        }
+    }
+}
+
+/// The catenary section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenaryParams {
+    /// Number of spans; the paper: 5, EN 50318: 10 (the default).
+    pub spans: usize,
+    /// Span length l [m]; Table 2: 60.
+    pub span_length: f64,
+    /// Messenger wire; Table 2: 1.07 kg/m, 16 kN, 0.5 %.
+    pub messenger: Wire,
+    /// Messenger axial stiffness EA [N]; Table 2: 12 MN.
+    pub messenger_axial_stiffness: f64,
+    /// Contact wire; Table 2: 1.35 kg/m, 20 kN, 0.5 %.
+    pub contact_wire: Wire,
+    /// Droppers (same in every span).
+    pub droppers: Droppers,
+    /// Steady arms at the interior supports.
+    pub steady_arm: SteadyArm,
+    /// System height (encumbrance): messenger above the contact wire at the supports [m].
+    /// **Open**; 1.2 m, the EN 50318 reference catenary as usually reproduced. It only sets the
+    /// dropper lengths of the drawn geometry: the dynamics is linearised about the static state.
+    pub system_height: f64,
+    /// Contact wire pre-sag at mid-span [m] (contact wire heights at the droppers follow
+    /// `-presag·4ξ(1-ξ)`, ξ = position / span). **Open**; default 0 (wire level at the droppers),
+    /// as in the EN 50318 reference catenary.
+    pub presag: f64,
+    /// Ritz terms per span: the messenger has this many sine terms in each span, the contact wire
+    /// `spans ×` this many over the whole section (both wires then resolve the same wavelength,
+    /// 2·l / terms). Default chosen by the convergence study of `tests/ritz_convergence.rs`.
+    pub terms_per_span: usize,
+    /// Messenger sine terms per span (see [`CatenaryParams::terms_per_span`]); default equal.
+    pub messenger_terms_per_span: usize,
+    /// Which droppers are re-judged in every step (a numerical option).
+    pub dropper_check: DropperCheck,
+}
+
+/// Which droppers the per-step iteration re-judges.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DropperCheck {
+    /// Every dropper in every iteration of every step (exact; costs O(N) per dropper).
+    All,
+    /// Every iteration judges the droppers from `behind` metres behind to `ahead` metres ahead
+    /// of each pantograph and every slack dropper; the others are judged in a round robin,
+    /// each every `sweep_every` steps (so a dropper far from the pantographs is found slack at
+    /// most `sweep_every` steps late). `tests/dropper_check_window.rs` shows the results equal
+    /// those of [`DropperCheck::All`].
+    Window {
+        /// Metres behind each pantograph [m].
+        behind: f64,
+        /// Metres ahead of each pantograph [m].
+        ahead: f64,
+        /// Round-robin period of the other droppers [steps], ≥ 1.
+        sweep_every: usize,
+    },
+}
+
+impl Default for DropperCheck {
+    fn default() -> Self {
+        Self::Window {
+            behind: 90.0,
+            ahead: 60.0,
+            sweep_every: 8,
+        }
+    }
+}
+
+impl Default for CatenaryParams {
+    fn default() -> Self {
+        Self {
+            spans: 10,
+            span_length: 60.0,
+            messenger: Wire {
+                mass_per_length: 1.07,
+                tension: 16e3,
+                damping_ratio: 0.005,
+            },
+            messenger_axial_stiffness: 12e6,
+            contact_wire: Wire {
+                mass_per_length: 1.35,
+                tension: 20e3,
+                damping_ratio: 0.005,
+            },
+            droppers: Droppers::default(),
+            steady_arm: SteadyArm::default(),
+            system_height: 1.2,
+            presag: 0.0,
+            terms_per_span: DEFAULT_TERMS_PER_SPAN,
+            messenger_terms_per_span: DEFAULT_TERMS_PER_SPAN,
+            dropper_check: DropperCheck::default(),
+        }
+    }
+}
+
+/// Default number of Ritz terms per span (see [`CatenaryParams::terms_per_span`]).
+pub const DEFAULT_TERMS_PER_SPAN: usize = 60;
+
+impl CatenaryParams {
+    /// The paper's 5-span section (300 m), otherwise EN 50318 values.
+    pub fn paper() -> Self {
+        Self {
+            spans: 5,
+            ..Self::default()
+        }
+    }
+
+    /// Length of the section [m].
+    pub fn length(&self) -> f64 {
+        self.spans as f64 * self.span_length
+    }
+
+    /// Positions of the interior supports (the steady arms) [m].
+    pub fn support_positions(&self) -> Vec<f64> {
+        (1..self.spans)
+            .map(|s| s as f64 * self.span_length)
+            .collect()
+    }
+
+    /// Positions of all droppers along the section [m], span by span.
+    pub fn dropper_positions(&self) -> Vec<f64> {
+        (0..self.spans)
+            .flat_map(|s| {
+                self.droppers
+                    .positions
+                    .iter()
+                    .map(move |p| s as f64 * self.span_length + p)
+            })
+            .collect()
+    }
+}
+
+/// The two-mass pantograph of Table 2 / EN 50318 (head on the upper spring and damper over the
+/// frame, frame on the lower spring and damper over the base).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PantographParams {
+    /// Collector head mass [kg]; 7.2.
+    pub head_mass: f64,
+    /// Articulated frame mass [kg]; 15.0.
+    pub frame_mass: f64,
+    /// Upper (head–frame) spring [N/m]; 4200.
+    pub upper_stiffness: f64,
+    /// Upper damper [N·s/m]; 10.
+    pub upper_damping: f64,
+    /// Lower (frame–base) spring [N/m]; 50.
+    pub lower_stiffness: f64,
+    /// Lower damper [N·s/m]; 90.
+    pub lower_damping: f64,
+    /// Static uplift force [N]; 120. It is the static contact force.
+    pub static_force: f64,
+    /// Contact spring between head and contact wire [N/m]; 50 kN/m.
+    pub contact_stiffness: f64,
+    /// Unilateral contact: the contact spring lets go when it would pull (an extension; the
+    /// paper and EN 50318 keep the linear spring and only flag the loss). Default false.
+    pub unilateral: bool,
+}
+
+impl Default for PantographParams {
+    fn default() -> Self {
+        Self {
+            head_mass: 7.2,
+            frame_mass: 15.0,
+            upper_stiffness: 4200.0,
+            upper_damping: 10.0,
+            lower_stiffness: 50.0,
+            lower_damping: 90.0,
+            static_force: 120.0,
+            contact_stiffness: 50e3,
+            unilateral: false,
+        }
+    }
+}
+
+/// One pantograph and where it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PantographPlacement {
+    /// The pantograph.
+    pub params: PantographParams,
+    /// Position of the contact point along the section at t = 0 [m]. The section entry (0) by
+    /// default; a trailing pantograph starts behind (negative), the offset between the two being
+    /// the difference. Outside `[0, L]` the head runs on a rigid, level extension of the
+    /// wire (the contact force there stays the static one).
+    pub start: f64,
+}
+
+impl Default for PantographPlacement {
+    fn default() -> Self {
+        Self {
+            params: PantographParams::default(),
+            start: 0.0,
+        }
+    }
+}

@@ -1,0 +1,531 @@
+//! The Ritz basis of both wires and the matrices of the linear catenary.
+//!
+//! Generalised coordinates, in this order:
+//! * messenger: in each span s (support at `x_s = s·l`) the terms `a_{s,j}`, j = 1..=n, of
+//!   `w_m(x) = Σ_j a_{s,j} sin(jπ(x − x_s)/l)`: zero displacement at every support;
+//! * contact wire: the terms `b_k`, k = 1..=n·spans, of `w_c(x) = Σ_k b_k sin(kπx/L)`, fixed at
+//!   the section ends.
+//!
+//! Displacements are upward positive and measured from the static equilibrium. The Lagrange
+//! equations give (Irvine's linear cable theory for the messenger)
+//!
+//! * kinetic energy `½∫ρ_m ẇ_m² + ½∫ρ_c ẇ_c² + ½ Σ m_sa ẇ_c(x_s)²`;
+//! * strain energy `½ H∫w_m'² + ½ (EA/L_e)(∫z₀'w_m')² + ½ T∫w_c'² + ½ Σ k_sa w_c(x_s)²
+//!   + ½ Σ k (w_m(x_d) − w_c(x_d))²`,
+//!
+//! with the parabolic route `z₀` of sag f in each span, `∫z₀'w_m' = −(8f/l²)∫w_m` (the tension
+//! increment h = (EA/L_e)∫z₀'w_m' is one for all spans: sliding supports) and Irvine's effective
+//! length `L_e = L(1 + 8(f/l)²)`. The sine terms are orthogonal, so the wires alone give diagonal
+//! matrices; the tension increment (rank 1), the steady arms and the droppers couple them.
+
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+
+use super::params::CatenaryParams;
+
+/// The sine bases of both wires.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RitzBasis {
+    /// Number of spans.
+    pub spans: usize,
+    /// Span length [m].
+    pub span_length: f64,
+    /// Messenger terms per span.
+    pub messenger_terms: usize,
+    /// Contact wire terms over the section.
+    pub contact_terms: usize,
+}
+
+impl RitzBasis {
+    /// The basis for `params`.
+    pub fn new(params: &CatenaryParams) -> Self {
+        Self {
+            spans: params.spans,
+            span_length: params.span_length,
+            messenger_terms: params.messenger_terms_per_span,
+            contact_terms: params.terms_per_span * params.spans,
+        }
+    }
+
+    /// Section length [m].
+    pub fn length(&self) -> f64 {
+        self.spans as f64 * self.span_length
+    }
+
+    /// Total number of generalised coordinates.
+    pub fn dofs(&self) -> usize {
+        self.spans * self.messenger_terms + self.contact_terms
+    }
+
+    /// Index of the first contact wire coordinate.
+    pub fn contact_offset(&self) -> usize {
+        self.spans * self.messenger_terms
+    }
+
+    /// The span containing x (interior supports belong to the span on their right; x = L to
+    /// the last span), or `None` outside the section.
+    pub fn span_of(&self, x: f64) -> Option<usize> {
+        if !(0.0..=self.length()).contains(&x) {
+            return None;
+        }
+        Some(((x / self.span_length).floor() as usize).min(self.spans - 1))
+    }
+
+    /// Messenger shape functions at x: writes `sin(jπ(x − x_s)/l)` into `out`
+    /// (length `messenger_terms`) and returns the offset of span s's coordinates.
+    pub fn messenger_values(&self, x: f64, out: &mut [f64]) -> Option<usize> {
+        let s = self.span_of(x)?;
+        let xi = (x - s as f64 * self.span_length) / self.span_length;
+        sines(PI * xi, out);
+        Some(s * self.messenger_terms)
+    }
+
+    /// Contact wire shape functions at x: `sin(kπx/L)`, 0 outside the section.
+    pub fn contact_values(&self, x: f64, out: &mut [f64]) {
+        if !(0.0..=self.length()).contains(&x) {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        sines(PI * x / self.length(), out);
+    }
+
+    /// The full coordinate vector of the contact wire displacement at x.
+    pub fn contact_vector(&self, x: f64) -> DVector<f64> {
+        let mut v = DVector::zeros(self.dofs());
+        let off = self.contact_offset();
+        self.contact_values(x, &mut v.as_mut_slice()[off..]);
+        v
+    }
+
+    /// The full coordinate vector of the messenger displacement at x.
+    pub fn messenger_vector(&self, x: f64) -> DVector<f64> {
+        let mut v = DVector::zeros(self.dofs());
+        let mut tmp = vec![0.0; self.messenger_terms];
+        if let Some(off) = self.messenger_values(x, &mut tmp) {
+            v.as_mut_slice()[off..off + self.messenger_terms].copy_from_slice(&tmp);
+        }
+        v
+    }
+
+    /// Messenger displacement at x from the coordinates q.
+    pub fn messenger_displacement(&self, q: &[f64], x: f64) -> f64 {
+        let mut tmp = vec![0.0; self.messenger_terms];
+        match self.messenger_values(x, &mut tmp) {
+            Some(off) => dot(&tmp, &q[off..off + self.messenger_terms]),
+            None => 0.0,
+        }
+    }
+
+    /// Contact wire displacement at x from the coordinates q.
+    pub fn contact_displacement(&self, q: &[f64], x: f64) -> f64 {
+        let mut tmp = vec![0.0; self.contact_terms];
+        self.contact_values(x, &mut tmp);
+        dot(&tmp, &q[self.contact_offset()..])
+    }
+}
+
+/// `out[j-1] = sin(j·θ)` for j = 1..=out.len(), by the Chebyshev recurrence
+/// `sin((j+1)θ) = 2cosθ·sin(jθ) − sin((j−1)θ)` (re-anchored every 64 terms against drift).
+pub fn sines(theta: f64, out: &mut [f64]) {
+    let c2 = 2.0 * theta.cos();
+    let (mut s_prev, mut s) = (0.0, 0.0);
+    for (i, o) in out.iter_mut().enumerate() {
+        let j = i + 1;
+        if i % 64 == 0 {
+            s = (j as f64 * theta).sin();
+            s_prev = ((j - 1) as f64 * theta).sin();
+        } else {
+            let next = c2 * s - s_prev;
+            s_prev = s;
+            s = next;
+        }
+        *o = s;
+    }
+}
+
+/// Whether the AVX2 + FMA kernels can run (detected once by std, then a cached load).
+#[inline]
+fn has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Dot product (AVX2/FMA when available, else eight accumulators that SSE2 vectorises).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the CPU supports avx2 and fma (checked above); slices are bounded by n.
+        return unsafe { simd::dot(&a[..n], &b[..n]) };
+    }
+    dot_generic(&a[..n], &b[..n])
+}
+
+fn dot_generic(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let ca = a.chunks_exact(8);
+    let cb = b.chunks_exact(8);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = (acc[0] + acc[4]) + (acc[1] + acc[5]) + (acc[2] + acc[6]) + (acc[3] + acc[7]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// `y += alpha·x`.
+#[inline]
+pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = x.len().min(y.len());
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: as in `dot`.
+        unsafe { simd::axpy(alpha, &x[..n], &mut y[..n]) };
+        return;
+    }
+    for (yi, xi) in y[..n].iter_mut().zip(&x[..n]) {
+        *yi += alpha * xi;
+    }
+}
+
+/// `out = w0·r0 + w1·r1 + w2·r2 + w3·r3` (the 4-point interpolation of table rows).
+#[inline]
+pub fn combine4(w: [f64; 4], rows: [&[f64]; 4], out: &mut [f64]) {
+    let n = out.len();
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && rows.iter().all(|r| r.len() >= n) {
+        // SAFETY: as in `dot`; every row holds at least n values.
+        unsafe { simd::combine4(w, rows, out) };
+        return;
+    }
+    for k in 0..n {
+        out[k] = w[0] * rows[0][k] + w[1] * rows[1][k] + w[2] * rows[2][k] + w[3] * rows[3][k];
+    }
+}
+
+/// Newmark constants of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewmarkConstants {
+    /// 1/(β dt²).
+    pub a0: f64,
+    /// γ/(β dt).
+    pub a1: f64,
+    /// 1/(β dt).
+    pub a2: f64,
+    /// 1/(2β) − 1.
+    pub a3: f64,
+    /// γ/β − 1.
+    pub a4: f64,
+    /// dt/2·(γ/β − 2).
+    pub a5: f64,
+    /// dt.
+    pub dt: f64,
+    /// γ.
+    pub gamma: f64,
+}
+
+/// The Newmark update of every mode to the new displacements `x`, fused with the history part
+/// of the next step's right-hand side, written to `rhist`:
+/// `a0·η + a2·η̇ + a3·η̈ + c·(a1·η + a4·η̇ + a5·η̈)`.
+#[inline]
+pub fn newmark_update(
+    k: &NewmarkConstants,
+    x: &[f64],
+    c: &[f64],
+    eta: &mut [f64],
+    etad: &mut [f64],
+    etadd: &mut [f64],
+    rhist: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: as in `dot` (the body is safe code compiled for avx2).
+        unsafe { simd::newmark_update(k, x, c, eta, etad, etadd, rhist) };
+        return;
+    }
+    newmark_update_generic(k, x, c, eta, etad, etadd, rhist);
+}
+
+#[inline(always)]
+fn newmark_update_generic(
+    k: &NewmarkConstants,
+    x: &[f64],
+    c: &[f64],
+    eta: &mut [f64],
+    etad: &mut [f64],
+    etadd: &mut [f64],
+    rhist: &mut [f64],
+) {
+    let n = x.len();
+    let (c, eta, etad, etadd, rhist) = (
+        &c[..n],
+        &mut eta[..n],
+        &mut etad[..n],
+        &mut etadd[..n],
+        &mut rhist[..n],
+    );
+    for i in 0..n {
+        let acc = k.a0 * (x[i] - eta[i]) - k.a2 * etad[i] - k.a3 * etadd[i];
+        let v = etad[i] + k.dt * ((1.0 - k.gamma) * etadd[i] + k.gamma * acc);
+        etad[i] = v;
+        etadd[i] = acc;
+        eta[i] = x[i];
+        rhist[i] =
+            k.a0 * x[i] + k.a2 * v + k.a3 * acc + c[i] * (k.a1 * x[i] + k.a4 * v + k.a5 * acc);
+    }
+}
+
+/// The history part of the right-hand side alone (after a state was set).
+pub fn newmark_history(
+    k: &NewmarkConstants,
+    c: &[f64],
+    eta: &[f64],
+    etad: &[f64],
+    etadd: &[f64],
+    rhist: &mut [f64],
+) {
+    for i in 0..rhist.len() {
+        let (x, v, a) = (eta[i], etad[i], etadd[i]);
+        rhist[i] = k.a0 * x + k.a2 * v + k.a3 * a + c[i] * (k.a1 * x + k.a4 * v + k.a5 * a);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::NewmarkConstants;
+    use std::arch::x86_64::*;
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn newmark_update(
+        k: &NewmarkConstants,
+        x: &[f64],
+        c: &[f64],
+        eta: &mut [f64],
+        etad: &mut [f64],
+        etadd: &mut [f64],
+        rhist: &mut [f64],
+    ) {
+        super::newmark_update_generic(k, x, c, eta, etad, etadd, rhist)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn dot(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len();
+        let (pa, pb) = (a.as_ptr(), b.as_ptr());
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        while i + 16 <= n {
+            for (k, acc) in acc.iter_mut().enumerate() {
+                let x = _mm256_loadu_pd(pa.add(i + 4 * k));
+                let y = _mm256_loadu_pd(pb.add(i + 4 * k));
+                *acc = _mm256_fmadd_pd(x, y, *acc);
+            }
+            i += 16;
+        }
+        while i + 4 <= n {
+            acc[0] = _mm256_fmadd_pd(
+                _mm256_loadu_pd(pa.add(i)),
+                _mm256_loadu_pd(pb.add(i)),
+                acc[0],
+            );
+            i += 4;
+        }
+        let s = _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
+        let mut lanes = [0.0; 4];
+        _mm256_storeu_pd(lanes.as_mut_ptr(), s);
+        let mut total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        while i < n {
+            total += a[i] * b[i];
+            i += 1;
+        }
+        total
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+        let n = x.len();
+        let av = _mm256_set1_pd(alpha);
+        let (px, py) = (x.as_ptr(), y.as_mut_ptr());
+        let mut i = 0;
+        while i + 4 <= n {
+            let r = _mm256_fmadd_pd(av, _mm256_loadu_pd(px.add(i)), _mm256_loadu_pd(py.add(i)));
+            _mm256_storeu_pd(py.add(i), r);
+            i += 4;
+        }
+        while i < n {
+            y[i] += alpha * x[i];
+            i += 1;
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn combine4(w: [f64; 4], r: [&[f64]; 4], out: &mut [f64]) {
+        let n = out.len();
+        let wv = w.map(|v| _mm256_set1_pd(v));
+        let po = out.as_mut_ptr();
+        let mut i = 0;
+        while i + 4 <= n {
+            let mut s = _mm256_mul_pd(wv[0], _mm256_loadu_pd(r[0].as_ptr().add(i)));
+            s = _mm256_fmadd_pd(wv[1], _mm256_loadu_pd(r[1].as_ptr().add(i)), s);
+            s = _mm256_fmadd_pd(wv[2], _mm256_loadu_pd(r[2].as_ptr().add(i)), s);
+            s = _mm256_fmadd_pd(wv[3], _mm256_loadu_pd(r[3].as_ptr().add(i)), s);
+            _mm256_storeu_pd(po.add(i), s);
+            i += 4;
+        }
+        while i < n {
+            out[i] = w[0] * r[0][i] + w[1] * r[1][i] + w[2] * r[2][i] + w[3] * r[3][i];
+            i += 1;
+        }
+    }
+}
+
+/// The matrices of the linear catenary in Ritz coordinates (all droppers taut).
+#[derive(Debug, Clone)]
+pub struct LinearCatenary {
+    /// Mass matrix B.
+    pub mass: DMatrix<f64>,
+    /// Stiffness of the wires and steady arms, `K_const`.
+    pub wire_stiffness: DMatrix<f64>,
+    /// Stiffness of all droppers as if taut, `K^_const`.
+    pub dropper_stiffness: DMatrix<f64>,
+    /// Diagonal of the messenger's mass (kinetic energy share of the messenger).
+    pub messenger_mass_diag: Vec<f64>,
+    /// Diagonal of the contact wire's mass.
+    pub contact_mass_diag: Vec<f64>,
+    /// Dropper coordinate vectors `e_d = ∂(w_m(x_d) − w_c(x_d))/∂q` (dropper elongation).
+    pub dropper_vectors: Vec<DVector<f64>>,
+}
+
+/// Assemble the matrices; `sag` is the messenger sag f of each span [m].
+pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearCatenary {
+    let n = basis.dofs();
+    let nm = basis.messenger_terms;
+    let co = basis.contact_offset();
+    let l = basis.span_length;
+    let len = basis.length();
+    let mut mass = DMatrix::zeros(n, n);
+    let mut k = DMatrix::zeros(n, n);
+    let mut mm = vec![0.0; n];
+    let mut mc = vec![0.0; n];
+    // Messenger: ∫ρ sin² = ρl/2, H∫(sin')² = H(jπ/l)²·l/2.
+    let (rho_m, h_m) = (params.messenger.mass_per_length, params.messenger.tension);
+    for s in 0..basis.spans {
+        for j in 1..=nm {
+            let i = s * nm + j - 1;
+            mass[(i, i)] = rho_m * l / 2.0;
+            mm[i] = mass[(i, i)];
+            let kj = j as f64 * PI / l;
+            k[(i, i)] = h_m * kj * kj * l / 2.0;
+        }
+    }
+    // Tension increment coupling all spans: (EA/L_e)(8f/l²)² g gᵀ, g_i = ∫ sin(jπξ) dx.
+    let le = len * (1.0 + 8.0 * (sag / l).powi(2));
+    let coef = params.messenger_axial_stiffness / le * (8.0 * sag / (l * l)).powi(2);
+    let mut g = DVector::zeros(n);
+    for s in 0..basis.spans {
+        for j in 1..=nm {
+            g[s * nm + j - 1] = l * (1.0 - (j as f64 * PI).cos()) / (j as f64 * PI);
+        }
+    }
+    k += coef * &g * g.transpose();
+    // Contact wire: ρL/2 and T(kπ/L)²L/2.
+    let (rho_c, t_c) = (
+        params.contact_wire.mass_per_length,
+        params.contact_wire.tension,
+    );
+    for kk in 1..=basis.contact_terms {
+        let i = co + kk - 1;
+        mass[(i, i)] = rho_c * len / 2.0;
+        mc[i] = mass[(i, i)];
+        let w = kk as f64 * PI / len;
+        k[(i, i)] = t_c * w * w * len / 2.0;
+    }
+    // Steady arms: lumped mass and spring on the contact wire at each interior support.
+    for xs in params.support_positions() {
+        let v = basis.contact_vector(xs);
+        mass += params.steady_arm.mass * &v * v.transpose();
+        k += params.steady_arm.stiffness * &v * v.transpose();
+    }
+    // Droppers.
+    let mut kd = DMatrix::zeros(n, n);
+    let mut dropper_vectors = Vec::new();
+    for xd in params.dropper_positions() {
+        let e = basis.messenger_vector(xd) - basis.contact_vector(xd);
+        kd += params.droppers.stiffness * &e * e.transpose();
+        dropper_vectors.push(e);
+    }
+    LinearCatenary {
+        mass,
+        wire_stiffness: k,
+        dropper_stiffness: kd,
+        messenger_mass_diag: mm,
+        contact_mass_diag: mc,
+        dropper_vectors,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sines_match_direct_evaluation() {
+        let mut out = vec![0.0; 500];
+        sines(0.123_456, &mut out);
+        for (i, v) in out.iter().enumerate() {
+            assert!((v - ((i + 1) as f64 * 0.123_456).sin()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn kernels_match_naive_loops() {
+        for n in [0, 3, 16, 37, 101] {
+            let a: Vec<f64> = (0..n).map(|i| i as f64 * 0.5).collect();
+            let b: Vec<f64> = (0..n).map(|i| 1.0 - i as f64).collect();
+            let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!((dot(&a, &b) - naive).abs() < 1e-9 * (1.0 + naive.abs()));
+            assert!((dot_generic(&a, &b) - naive).abs() < 1e-9 * (1.0 + naive.abs()));
+            let mut y = b.clone();
+            axpy(2.0, &a, &mut y);
+            assert!(y
+                .iter()
+                .zip(&a)
+                .zip(&b)
+                .all(|((y, a), b)| (y - (b + 2.0 * a)).abs() < 1e-12));
+            let mut out = vec![0.0; n];
+            combine4([1.0, 2.0, 3.0, 4.0], [&a, &b, &a, &b], &mut out);
+            for i in 0..n {
+                assert!((out[i] - (4.0 * a[i] + 6.0 * b[i])).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn mass_matrix_sums_to_total_wire_mass_in_the_first_term() {
+        // The mass of a uniform unit displacement is not representable in a sine basis, but
+        // the diagonal entries are ρ·l/2 exactly.
+        let p = CatenaryParams {
+            spans: 2,
+            terms_per_span: 4,
+            ..CatenaryParams::default()
+        };
+        let b = RitzBasis::new(&p);
+        let lin = assemble(&b, &p, 0.5);
+        assert!((lin.mass[(0, 0)] - 1.07 * 30.0).abs() < 1e-12);
+        assert!(lin.mass.is_square());
+        assert!((&lin.mass - lin.mass.transpose()).amax() < 1e-12);
+        assert!((&lin.wire_stiffness - lin.wire_stiffness.transpose()).amax() < 1e-9);
+    }
+}
