@@ -116,7 +116,10 @@ pub struct CatenaryPantographs {
     table: Vec<f64>,
     table_dx: f64,
     table_rows: usize,
+    /// Residual contact wire flexibility on the table grid [m/N].
+    residual_table: Vec<f64>,
     n0: Vec<f64>,
+    kdrop: Vec<f64>,
     pantographs: Vec<Pantograph>,
     // State.
     time: f64,
@@ -254,6 +257,11 @@ impl CatenaryPantographs {
         let phi_c = phi.rows(co, nc);
         let gt = phi_c.tr_mul(&psi_t); // N × rows, column i contiguous
         let table = gt.as_slice().to_vec();
+        let residual_table: Vec<f64> = (0..table_rows)
+            .map(|i| {
+                basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)
+            })
+            .collect();
         let pants: Vec<Pantograph> = pantographs
             .iter()
             .map(|pl| {
@@ -269,6 +277,7 @@ impl CatenaryPantographs {
         let mut model = Self {
             params: params.clone(),
             n0: statics.dropper_tension.clone(),
+            kdrop: lin.dropper_stiffness_eff.clone(),
             statics,
             basis,
             speed,
@@ -286,6 +295,7 @@ impl CatenaryPantographs {
             table,
             table_dx,
             table_rows,
+            residual_table,
             pantographs: pants,
             time: 0.0,
             steps: 0,
@@ -309,15 +319,7 @@ impl CatenaryPantographs {
         };
         // Initial state: static equilibrium; a pantograph starting inside the section applies
         // its static force suddenly, so the initial modal acceleration is F₀·g(x₀).
-        for p in 0..np {
-            let x = model.pantographs[p].placement.start;
-            if model.on_wire(x) {
-                let f0 = model.pantographs[p].placement.params.static_force;
-                let mut g = vec![0.0; n];
-                model.interpolate(x, &mut g);
-                axpy(f0, &g, &mut model.etadd);
-            }
-        }
+        model.apply_initial_acceleration();
         model.refresh_history();
         model.last = model.pantograph_states();
         Ok(model)
@@ -327,18 +329,26 @@ impl CatenaryPantographs {
         (0.0..=self.basis.length()).contains(&x)
     }
 
-    /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
-    fn interpolate(&self, x: f64, out: &mut [f64]) {
-        let n = self.n;
+    /// Grid node i and the 4-point Lagrange weights of nodes i−1..=i+2 at x.
+    fn table_weights(&self, x: f64) -> (usize, [f64; 4]) {
         let s = x / self.table_dx;
         let i = (s.floor() as isize).clamp(1, self.table_rows as isize - 3) as usize;
         let t = s - i as f64; // node i at t=0; nodes at -1,0,1,2
-        let w = [
-            -t * (t - 1.0) * (t - 2.0) / 6.0,
-            (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
-            -(t + 1.0) * t * (t - 2.0) / 2.0,
-            (t + 1.0) * t * (t - 1.0) / 6.0,
-        ];
+        (
+            i,
+            [
+                -t * (t - 1.0) * (t - 2.0) / 6.0,
+                (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
+                -(t + 1.0) * t * (t - 2.0) / 2.0,
+                (t + 1.0) * t * (t - 1.0) / 6.0,
+            ],
+        )
+    }
+
+    /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
+    fn interpolate(&self, x: f64, out: &mut [f64]) {
+        let n = self.n;
+        let (i, w) = self.table_weights(x);
         let rows = [
             &self.table[(i - 1) * n..i * n],
             &self.table[i * n..(i + 1) * n],
@@ -383,6 +393,11 @@ impl CatenaryPantographs {
                 self.g[p] = g;
             }
         }
+        // Contact springs in series with the residual flexibility of the wire at the contact.
+        let mut kc = [0.0; 2];
+        for p in 0..np {
+            kc[p] = self.contact_stiffness_at(p, xs[p]);
+        }
         // History part of the right-hand side (computed by the previous update).
         let mut rhist = std::mem::take(&mut self.rw);
         let mut rp_hist = [0.0; 4];
@@ -403,7 +418,6 @@ impl CatenaryPantographs {
                 pp.lower_stiffness * base[p].displacement + pp.lower_damping * base[p].velocity;
         }
         let kappa = self.params.droppers.compressive_factor;
-        let kdrop = self.params.droppers.stiffness;
         // The droppers judged in this step.
         let mut check = std::mem::take(&mut self.check);
         check.clear();
@@ -476,7 +490,7 @@ impl CatenaryPantographs {
             let mut cap = vec![0.0; r * r];
             let mut rhs = vec![0.0; r];
             for (i, &p) in contacts.iter().enumerate() {
-                let ks = self.pantographs[p].placement.params.contact_stiffness;
+                let ks = kc[p];
                 for (j, &q) in contacts.iter().enumerate().skip(i) {
                     let mut v = 0.0;
                     if on[p] && on[q] {
@@ -505,7 +519,7 @@ impl CatenaryPantographs {
                 for (jd, &e) in slack_list.iter().enumerate() {
                     cap[i * r + contacts.len() + jd] = self.gdd[d * nd + e];
                 }
-                cap[i * r + i] += -1.0 / ((1.0 - kappa) * kdrop);
+                cap[i * r + i] += -1.0 / ((1.0 - kappa) * self.kdrop[d]);
                 rhs[i] = dot(&self.h[d * n..(d + 1) * n], zw);
             }
             let yv = solve_dense(&mut cap, &mut rhs, r)
@@ -530,7 +544,7 @@ impl CatenaryPantographs {
             for &d in &check {
                 let delta = dot(&self.h[d * n..(d + 1) * n], xw);
                 self.delta[d] = delta;
-                let s = self.n0[d] + kdrop * delta < 0.0;
+                let s = self.n0[d] + self.kdrop[d] * delta < 0.0;
                 if s != self.slack[d] {
                     self.slack[d] = s;
                     changed = true;
@@ -539,7 +553,7 @@ impl CatenaryPantographs {
             for p in 0..np {
                 let pp = &self.pantographs[p].placement.params;
                 wc[p] = if on[p] { dot(&self.g[p], xw) } else { 0.0 };
-                let f = pp.static_force + pp.contact_stiffness * (xp[2 * p] - wc[p]);
+                let f = pp.static_force + kc[p] * (xp[2 * p] - wc[p]);
                 fc[p] = f;
                 let l = pp.unilateral && f < 0.0;
                 if l != self.lost[p] {
@@ -602,6 +616,18 @@ impl CatenaryPantographs {
             iterations,
             converged,
         })
+    }
+
+    /// Effective contact stiffness of pantograph p at x [N/m].
+    fn contact_stiffness_at(&self, p: usize, x: f64) -> f64 {
+        let ks = self.pantographs[p].placement.params.contact_stiffness;
+        if self.params.residual_flexibility && self.on_wire(x) {
+            let (i, w) = self.table_weights(x);
+            let r: f64 = (0..4).map(|k| w[k] * self.residual_table[i - 1 + k]).sum();
+            1.0 / (1.0 / ks + r.max(0.0))
+        } else {
+            ks
+        }
     }
 
     fn newmark_constants(&self) -> NewmarkConstants {
@@ -725,14 +751,25 @@ impl CatenaryPantographs {
             .collect()
     }
 
+    /// Static dropper pre-tensions N₀ [N].
+    pub fn dropper_pretensions(&self) -> &[f64] {
+        &self.n0
+    }
+
+    /// Effective tensile dropper stiffnesses (k in series with the residual flexibility of the
+    /// wires when that correction is on) [N/m].
+    pub fn dropper_stiffness(&self) -> &[f64] {
+        &self.kdrop
+    }
+
     /// Total dropper forces (pre-tension + dynamic; κ-scaled when slack) [N].
     pub fn dropper_forces(&self) -> Vec<f64> {
-        let k = self.params.droppers.stiffness;
         let kappa = self.params.droppers.compressive_factor;
         self.n0
             .iter()
             .zip(&self.dropper_elongations())
-            .map(|(n0, d)| {
+            .zip(&self.kdrop)
+            .map(|((n0, d), k)| {
                 let f = n0 + k * d;
                 if f < 0.0 {
                     kappa * f
@@ -798,6 +835,37 @@ impl CatenaryPantographs {
             .collect()
     }
 
+    /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward
+    /// point force `force` [N] on the contact wire at `x_force`: the Ritz coordinates
+    /// `q = K⁻¹ f = Φ diag(ω⁻²) Φᵀ f`.
+    pub fn static_response(&self, x_force: f64, force: f64) -> Vec<f64> {
+        let f = self.basis.contact_vector(x_force) * force;
+        let mut eta = self.phi.tr_mul(&f);
+        for (e, w) in eta.iter_mut().zip(&self.omega) {
+            *e /= w * w;
+        }
+        (&self.phi * eta).as_slice().to_vec()
+    }
+
+    /// Static elasticity of the contact wire: uplift at x per unit upward force at x [m/N]
+    /// (linear catenary, droppers taut), including the residual flexibility of the truncated
+    /// contact wire series at x when that correction is on (as the contact spring sees it).
+    pub fn static_elasticity(&self, xs: &[f64]) -> Vec<f64> {
+        let t = self.params.contact_wire.tension;
+        xs.iter()
+            .map(|&x| {
+                let ritz = self
+                    .basis
+                    .contact_displacement(&self.static_response(x, 1.0), x);
+                if self.params.residual_flexibility {
+                    ritz + self.basis.contact_residual_flexibility(t, x)
+                } else {
+                    ritz
+                }
+            })
+            .collect()
+    }
+
     /// Mechanical energy of the linear system (wires, taut droppers, pantographs, engaged
     /// contact springs) [J]; conserved by an undamped step without slack droppers.
     pub fn energy(&self) -> f64 {
@@ -816,10 +884,40 @@ impl CatenaryPantographs {
             }
             if !self.lost[p] {
                 let s = &self.last[p];
-                e += 0.5 * pan.placement.params.contact_stiffness * (s.head - s.wire).powi(2);
+                e += 0.5 * self.contact_stiffness_at(p, s.position) * (s.head - s.wire).powi(2);
             }
         }
         e
+    }
+
+    /// Return to the initial state (t = 0, static equilibrium, pantographs at their starts).
+    pub fn reset(&mut self) {
+        self.time = 0.0;
+        self.steps = 0;
+        for v in [&mut self.eta, &mut self.etad, &mut self.etadd] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        for v in [&mut self.y, &mut self.yd, &mut self.ydd] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+        self.slack.iter_mut().for_each(|s| *s = false);
+        self.lost.iter_mut().for_each(|s| *s = false);
+        self.delta.iter_mut().for_each(|s| *s = 0.0);
+        self.apply_initial_acceleration();
+        self.refresh_history();
+        self.last = self.pantograph_states();
+    }
+
+    fn apply_initial_acceleration(&mut self) {
+        for p in 0..self.pantographs.len() {
+            let x = self.pantographs[p].placement.start;
+            if self.on_wire(x) {
+                let f0 = self.pantographs[p].placement.params.static_force;
+                let mut g = vec![0.0; self.n];
+                self.interpolate(x, &mut g);
+                axpy(f0, &g, &mut self.etadd);
+            }
+        }
     }
 
     /// Set the modal displacements and velocities (for verification: free vibration).

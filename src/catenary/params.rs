@@ -105,6 +105,15 @@ pub struct CatenaryParams {
     pub messenger_terms_per_span: usize,
     /// Which droppers are re-judged in every step (a numerical option).
     pub dropper_check: DropperCheck,
+    /// Residual-flexibility (static) correction of the truncated sine series: the terms beyond
+    /// the last one respond quasi-statically, so at every point attachment (each dropper end,
+    /// the contact point) they add the flexibility `r(x) = Σ_{n>N} ψ_n(x)²/K_n` of the bare
+    /// string, known in closed form (`x(L−x)/(T·L)` minus the retained terms). The dropper and
+    /// contact springs are put in series with it. Without it the series converges like 1/N
+    /// because a truncated sine series misses the local flexibility of a string under a point
+    /// force; with it the statistics converge much faster (`tests/ritz_convergence.rs`).
+    /// Default true.
+    pub residual_flexibility: bool,
 }
 
 /// Which droppers the per-step iteration re-judges.
@@ -130,9 +139,9 @@ pub enum DropperCheck {
 impl Default for DropperCheck {
     fn default() -> Self {
         Self::Window {
-            behind: 90.0,
-            ahead: 60.0,
-            sweep_every: 8,
+            behind: 60.0,
+            ahead: 40.0,
+            sweep_every: 16,
         }
     }
 }
@@ -160,6 +169,7 @@ impl Default for CatenaryParams {
             terms_per_span: DEFAULT_TERMS_PER_SPAN,
             messenger_terms_per_span: DEFAULT_TERMS_PER_SPAN,
             dropper_check: DropperCheck::default(),
+            residual_flexibility: true,
         }
     }
 }

@@ -89,6 +89,31 @@ impl RitzBasis {
         sines(PI * x / self.length(), out);
     }
 
+    /// Flexibility of the contact wire terms beyond the last one at x (bare string of tension
+    /// `t`): `x(L−x)/(tL) − Σ_{k≤N} sin²(kπx/L)/K_k`, `K_k = t(kπ/L)²L/2` [m/N].
+    pub fn contact_residual_flexibility(&self, t: f64, x: f64) -> f64 {
+        let len = self.length();
+        if !(0.0..=len).contains(&x) {
+            return 0.0;
+        }
+        let mut s = vec![0.0; self.contact_terms];
+        sines(PI * x / len, &mut s);
+        residual(x, len, t, &s)
+    }
+
+    /// Flexibility of the messenger terms beyond the last one at x (bare string of tension `h`
+    /// in the span of x) [m/N].
+    pub fn messenger_residual_flexibility(&self, h: f64, x: f64) -> f64 {
+        let mut s = vec![0.0; self.messenger_terms];
+        match self.messenger_values(x, &mut s) {
+            Some(off) => {
+                let span = off / self.messenger_terms.max(1);
+                residual(x - span as f64 * self.span_length, self.span_length, h, &s)
+            }
+            None => 0.0,
+        }
+    }
+
     /// The full coordinate vector of the contact wire displacement at x.
     pub fn contact_vector(&self, x: f64) -> DVector<f64> {
         let mut v = DVector::zeros(self.dofs());
@@ -122,6 +147,18 @@ impl RitzBasis {
         self.contact_values(x, &mut tmp);
         dot(&tmp, &q[self.contact_offset()..])
     }
+}
+
+/// Residual string flexibility at x on a string of length `len` and tension `t`, given the
+/// retained sines `s[k-1] = sin(kπx/len)`.
+fn residual(x: f64, len: f64, t: f64, s: &[f64]) -> f64 {
+    let full = x * (len - x) / (t * len);
+    let mut kept = 0.0;
+    for (i, v) in s.iter().enumerate() {
+        let k = (i + 1) as f64 * PI / len;
+        kept += v * v / (t * k * k * len / 2.0);
+    }
+    (full - kept).max(0.0)
 }
 
 /// `out[j-1] = sin(j·θ)` for j = 1..=out.len(), by the Chebyshev recurrence
@@ -406,6 +443,8 @@ pub struct LinearCatenary {
     pub contact_mass_diag: Vec<f64>,
     /// Dropper coordinate vectors `e_d = ∂(w_m(x_d) − w_c(x_d))/∂q` (dropper elongation).
     pub dropper_vectors: Vec<DVector<f64>>,
+    /// Effective dropper stiffness (k in series with the residual flexibility when enabled).
+    pub dropper_stiffness_eff: Vec<f64>,
 }
 
 /// Assemble the matrices; `sag` is the messenger sag f of each span [m].
@@ -461,10 +500,17 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
     // Droppers.
     let mut kd = DMatrix::zeros(n, n);
     let mut dropper_vectors = Vec::new();
+    let mut keff = Vec::new();
     for xd in params.dropper_positions() {
         let e = basis.messenger_vector(xd) - basis.contact_vector(xd);
-        kd += params.droppers.stiffness * &e * e.transpose();
+        let mut r = 1.0 / params.droppers.stiffness;
+        if params.residual_flexibility {
+            r += basis.messenger_residual_flexibility(h_m, xd)
+                + basis.contact_residual_flexibility(t_c, xd);
+        }
+        kd += (1.0 / r) * &e * e.transpose();
         dropper_vectors.push(e);
+        keff.push(1.0 / r);
     }
     LinearCatenary {
         mass,
@@ -473,12 +519,33 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
         messenger_mass_diag: mm,
         contact_mass_diag: mc,
         dropper_vectors,
+        dropper_stiffness_eff: keff,
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn residual_flexibility_is_what_the_retained_terms_miss() {
+        let p = CatenaryParams {
+            spans: 1,
+            terms_per_span: 10,
+            messenger_terms_per_span: 10,
+            ..CatenaryParams::default()
+        };
+        let b = RitzBasis::new(&p);
+        let x = 21.0;
+        let r10 = b.contact_residual_flexibility(20e3, x);
+        // Terms 11..=20000 summed directly.
+        let mut tail = 0.0;
+        for k in 11..=20000 {
+            let w = k as f64 * PI / 60.0;
+            tail += (w * x).sin().powi(2) / (20e3 * w * w * 30.0);
+        }
+        assert!((r10 - tail).abs() < 1e-3 * tail, "{r10} {tail}");
+    }
 
     #[test]
     fn sines_match_direct_evaluation() {

@@ -1,0 +1,89 @@
+//! Reference: EN 50318:2002, reference model of the catenary–pantograph interaction (10 spans,
+//! Table 2 catenary and pantograph, 250 and 300 km/h), result ranges as tabulated in the
+//! literature (model.md §5). Statistics of the 20 Hz low-pass filtered contact force over spans
+//! 5–6 (240–360 m); uplift: the largest at the steady arms 240, 300, 360 m.
+//!
+//! Nothing the standard fixes was tuned. Open values (documented in `catenary::params`): steady
+//! arm 1.0 kg on 200 N/m, system height 1.2 m, no pre-sag, modal damping 0.5 %,
+//! residual-flexibility correction of the Ritz series.
+//!
+//! What is checked: every row listed in `EXPECTED_PASS` lies inside its range. The rows that do
+//! not pass with our model are listed in `KNOWN_FAIL`; the test prints them and asserts they
+//! still fail by less than 20 % of the bound, so a change of the model that moves them is seen.
+//! The full table is printed (`cargo test --release --test en50318 -- --nocapture`).
+
+use ctsim::catenary::en50318::validate;
+
+const EXPECTED_PASS_300: &[&str] = &[
+    "mean contact force Fm",
+    "standard deviation σ",
+    "statistical maximum Fm + 3σ",
+    "statistical minimum Fm − 3σ",
+    "actual maximum",
+    "actual minimum",
+    "maximum uplift at support",
+    "contact loss",
+];
+const KNOWN_FAIL_300: &[&str] = &[];
+const EXPECTED_PASS_250: &[&str] = &[
+    "mean contact force Fm",
+    "standard deviation σ",
+    "statistical minimum Fm − 3σ",
+    "actual maximum",
+    "contact loss",
+];
+const KNOWN_FAIL_250: &[&str] = &[
+    "statistical maximum Fm + 3σ",
+    "actual minimum",
+    "maximum uplift at support",
+];
+
+fn check(speed: f64, pass: &[&str], fail: &[&str]) {
+    let rows = validate(speed).unwrap();
+    println!("EN 50318, {speed} km/h");
+    for r in &rows {
+        println!(
+            "  {:<30} {:>8.2} {:<3} [{:>6.1}, {:>6.1}]  {}",
+            r.quantity,
+            r.value,
+            r.unit,
+            r.range.0,
+            r.range.1,
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    assert_eq!(rows.len(), pass.len() + fail.len());
+    for r in &rows {
+        if pass.contains(&r.quantity) {
+            assert!(r.pass, "{} = {} outside {:?}", r.quantity, r.value, r.range);
+        } else {
+            assert!(fail.contains(&r.quantity));
+            let bound = if r.value < r.range.0 {
+                r.range.0
+            } else {
+                r.range.1
+            };
+            assert!(
+                !r.pass,
+                "{} now passes: move it to the expected passes",
+                r.quantity
+            );
+            assert!(
+                (r.value - bound).abs() < 0.2 * bound.abs(),
+                "{} = {}",
+                r.quantity,
+                r.value
+            );
+        }
+    }
+}
+
+#[test]
+fn en50318_300_kmh() {
+    check(300.0, EXPECTED_PASS_300, KNOWN_FAIL_300);
+}
+
+#[test]
+fn en50318_250_kmh() {
+    check(250.0, EXPECTED_PASS_250, KNOWN_FAIL_250);
+}
