@@ -34,16 +34,16 @@ fn statistics_converge_with_the_time_step() {
         );
         v.push([s.mean_n, s.std_n, s.stat_max_n, u]);
     }
-    for q in 0..4 {
-        let d1 = (v[0][q] - v[1][q]).abs();
-        let d2 = (v[1][q] - v[2][q]).abs();
+    let names = ["mean", "std", "stat max", "uplift"];
+    for (q, name) in names.iter().enumerate() {
+        let (d1, d2) = ((v[0][q] - v[1][q]).abs(), (v[1][q] - v[2][q]).abs());
         println!(
-            "quantity {q}: change {d1:.3e} then {d2:.3e} (ratio {:.2})",
+            "{name}: change {d1:.3e} then {d2:.3e} (ratio {:.2})",
             d1 / d2
         );
         assert!(
             d2 < d1 / 2.0 || d2 < 1e-4 * v[2][q].abs(),
-            "quantity {q}: {d1} then {d2}"
+            "{name}: {d1} then {d2}"
         );
         assert!(d2 < 0.01 * v[2][q].abs());
     }
