@@ -12,6 +12,20 @@
 //!   full contact with the rail. The coupled equations
 //!   `B(t)·q'' + C(t)·q' + K(t)·q = f(t)` have time-varying matrices because the contact points
 //!   move; they are integrated by Newmark's average-acceleration method.
+//! * **(A) catenary–pantographs** ([`catenary`]): the messenger wire, a multispan cable with a
+//!   parabolic route in each span on sliding supports (one tension for all spans, the tension
+//!   increment `(EA/L_e)∫z₀'w` coupling them), and the contact wire, a string fixed at the
+//!   section ends and registered by steady arms (lumped mass + spring) at every support, both
+//!   approximated by sine series (Ritz) and joined by droppers that go slack when their total
+//!   force (pre-tension + dynamic) would be compressive; one or two two-mass pantographs on
+//!   linear contact springs run along the contact wire at the train speed, driven at the base by
+//!   the motion W(t) from (B). The Lagrange equations
+//!   `B·q'' + C·q' + [K_const + K^_const − (1−κ)·K^_dc(q) + K~(t)]·q = f(t)` are integrated by
+//!   Newmark's average-acceleration method with a dropper iteration per step, in the modal
+//!   coordinates of the constant linear part with low-rank (Sherman–Morrison–Woodbury)
+//!   corrections for the moving contacts and the slack droppers. [`catenary::en50318`] holds
+//!   the EN 50318:2002 reference cases; [`report::statistics`] the 20 Hz filtered contact-force
+//!   statistics.
 //!
 //! Units are SI throughout the library; conversions (mm, km/h, kN) happen only at the edges and
 //! are named (`_mm`, `_kmh`).
