@@ -26,7 +26,8 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use super::pantograph::PantographMatrices;
 use super::params::{CatenaryParams, DropperCheck, PantographPlacement};
 use super::ritz::{
-    assemble, axpy, combine4, dot, newmark_history, newmark_update, NewmarkConstants, RitzBasis,
+    assemble, axpy, combine4, dot, dot4, mul_into, newmark_history, newmark_update,
+    NewmarkConstants, RitzBasis,
 };
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
@@ -458,22 +459,20 @@ impl CatenaryPantographs {
             slack_list.clear();
             slack_list.extend((0..nd).filter(|&d| self.slack[d]));
             // Forces: static contact forces, slack-dropper corrections.
+            // z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
             let zw = &mut self.zw;
-            zw.copy_from_slice(&rhist);
+            mul_into(&rhist, &self.dinv, zw);
             for p in 0..np {
                 if on[p] && !self.lost[p] {
                     axpy(
                         self.pantographs[p].placement.params.static_force,
-                        &self.g[p],
+                        &self.gd[p],
                         zw,
                     );
                 }
             }
             for &d in &slack_list {
-                axpy((1.0 - kappa) * self.n0[d], &self.h[d * n..(d + 1) * n], zw);
-            }
-            for (z, di) in zw.iter_mut().zip(&self.dinv) {
-                *z *= di;
+                axpy((1.0 - kappa) * self.n0[d], &self.hd[d * n..(d + 1) * n], zw);
             }
             let mut rp = rp_hist;
             for p in 0..np {
@@ -541,13 +540,19 @@ impl CatenaryPantographs {
             }
             // Judge droppers and contacts on the total forces.
             let mut changed = false;
-            for &d in &check {
-                let delta = dot(&self.h[d * n..(d + 1) * n], xw);
-                self.delta[d] = delta;
-                let s = self.n0[d] + self.kdrop[d] * delta < 0.0;
-                if s != self.slack[d] {
-                    self.slack[d] = s;
-                    changed = true;
+            for chunk in check.chunks(4) {
+                let row = |k: usize| {
+                    let d = chunk[k.min(chunk.len() - 1)];
+                    &self.h[d * n..(d + 1) * n]
+                };
+                let deltas = dot4([row(0), row(1), row(2), row(3)], xw);
+                for (&d, &delta) in chunk.iter().zip(&deltas) {
+                    self.delta[d] = delta;
+                    let s = self.n0[d] + self.kdrop[d] * delta < 0.0;
+                    if s != self.slack[d] {
+                        self.slack[d] = s;
+                        changed = true;
+                    }
                 }
             }
             for p in 0..np {

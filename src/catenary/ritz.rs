@@ -222,6 +222,26 @@ fn dot_generic(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// Four dot products of `rows` with the same `x` (shares the loads of x).
+#[inline]
+pub fn dot4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+    let n = x.len();
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() && rows.iter().all(|r| r.len() >= n) {
+        // SAFETY: as in `dot`; every row holds at least n values.
+        return unsafe { simd::dot4(rows, x) };
+    }
+    rows.map(|r| dot_generic(&r[..n], x))
+}
+
+/// `out = a ∘ b` (element-wise product).
+#[inline]
+pub fn mul_into(a: &[f64], b: &[f64], out: &mut [f64]) {
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = x * y;
+    }
+}
+
 /// `y += alpha·x`.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
@@ -388,6 +408,32 @@ mod simd {
             i += 1;
         }
         total
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn dot4(r: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+        let n = x.len();
+        let px = x.as_ptr();
+        let p = r.map(|v| v.as_ptr());
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        while i + 4 <= n {
+            let xv = _mm256_loadu_pd(px.add(i));
+            for k in 0..4 {
+                acc[k] = _mm256_fmadd_pd(_mm256_loadu_pd(p[k].add(i)), xv, acc[k]);
+            }
+            i += 4;
+        }
+        let mut out = [0.0; 4];
+        for k in 0..4 {
+            let mut lanes = [0.0; 4];
+            _mm256_storeu_pd(lanes.as_mut_ptr(), acc[k]);
+            out[k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+            for j in i..n {
+                out[k] += r[k][j] * x[j];
+            }
+        }
+        out
     }
 
     #[target_feature(enable = "avx2,fma")]
@@ -571,6 +617,10 @@ mod tests {
                 .zip(&a)
                 .zip(&b)
                 .all(|((y, a), b)| (y - (b + 2.0 * a)).abs() < 1e-12));
+            let d4 = dot4([&a, &b, &a, &b], &b);
+            let nb: f64 = b.iter().map(|v| v * v).sum();
+            assert!((d4[0] - naive).abs() < 1e-9 * (1.0 + naive.abs()));
+            assert!((d4[3] - nb).abs() < 1e-9 * (1.0 + nb));
             let mut out = vec![0.0; n];
             combine4([1.0, 2.0, 3.0, 4.0], [&a, &b, &a, &b], &mut out);
             for i in 0..n {
