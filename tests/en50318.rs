@@ -42,15 +42,7 @@ fn check(speed: f64, pass: &[&str], fail: &[&str]) {
     let rows = validate(speed).unwrap();
     println!("EN 50318, {speed} km/h");
     for r in &rows {
-        println!(
-            "  {:<30} {:>8.2} {:<3} [{:>6.1}, {:>6.1}]  {}",
-            r.quantity,
-            r.value,
-            r.unit,
-            r.range.0,
-            r.range.1,
-            if r.pass { "pass" } else { "FAIL" }
-        );
+        println!("  {r}");
     }
     assert_eq!(rows.len(), pass.len() + fail.len());
     for r in &rows {

@@ -136,6 +136,22 @@ pub struct ValidationRow {
 /// One quantity of the table: name, unit, inclusive range.
 pub type Range = (&'static str, &'static str, (f64, f64));
 
+impl std::fmt::Display for ValidationRow {
+    /// One table line: quantity, value, unit, range, pass/FAIL.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:<30} {:>8.2} {:<3} [{:>6.1}, {:>6.1}]  {}",
+            self.quantity,
+            self.value,
+            self.unit,
+            self.range.0,
+            self.range.1,
+            if self.pass { "pass" } else { "FAIL" }
+        )
+    }
+}
+
 /// The EN 50318 result ranges for 250 or 300 km/h, in the order of [`validation_rows`].
 pub fn ranges(speed_kmh: f64) -> Option<[Range; 8]> {
     let r250 = [

@@ -742,7 +742,9 @@ impl CatenaryPantographs {
         &self.last
     }
 
-    /// Which droppers are slack (in the order of [`CatenaryParams::dropper_positions`]).
+    /// Which droppers are slack (in the order of [`CatenaryParams::dropper_positions`]). With
+    /// [`DropperCheck::Window`] a dropper outside the windows is re-judged only every
+    /// `sweep_every` steps, so its flag can be that many steps old.
     pub fn slack_droppers(&self) -> &[bool] {
         &self.slack
     }
@@ -804,6 +806,21 @@ impl CatenaryPantographs {
         (&self.phi * nalgebra::DVector::from_column_slice(&self.eta))
             .as_slice()
             .to_vec()
+    }
+
+    /// Both wires' displacements (upward, from static equilibrium) at the given x [m]:
+    /// `(contact wire, messenger)`, from one evaluation of the Ritz coordinates (O(N²) + O(N)
+    /// per point: meant for the display rate, not every step).
+    pub fn wire_shapes(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let q = self.ritz_coordinates();
+        (
+            xs.iter()
+                .map(|&x| self.basis.contact_displacement(&q, x))
+                .collect(),
+            xs.iter()
+                .map(|&x| self.basis.messenger_displacement(&q, x))
+                .collect(),
+        )
     }
 
     /// Contact wire displacement (upward, from static equilibrium) at the given x [m].

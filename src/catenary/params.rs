@@ -272,3 +272,17 @@ impl Default for PantographPlacement {
         }
     }
 }
+
+impl PantographPlacement {
+    /// Two equal pantographs: the leading one entering at x = 0, the trailing one `offset`
+    /// metres behind it.
+    pub fn pair(params: PantographParams, offset: f64) -> [PantographPlacement; 2] {
+        [
+            PantographPlacement { params, start: 0.0 },
+            PantographPlacement {
+                params,
+                start: -offset,
+            },
+        ]
+    }
+}
