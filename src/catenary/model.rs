@@ -1093,3 +1093,105 @@ fn validate(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catenary::params::PantographParams;
+
+    fn small() -> CatenaryParams {
+        CatenaryParams {
+            spans: 2,
+            terms_per_span: 8,
+            messenger_terms_per_span: 8,
+            ..CatenaryParams::default()
+        }
+    }
+
+    #[test]
+    fn negative_time_step_is_rejected() {
+        let e = CatenaryPantographs::new(&small(), &[], 10.0, -1e-4).unwrap_err();
+        assert!(matches!(e, CatenaryError::OutOfRange { name: "dt", .. }));
+    }
+
+    #[test]
+    fn three_pantographs_are_rejected() {
+        let p = [PantographPlacement::default(); 3];
+        assert!(CatenaryPantographs::new(&small(), &p, 10.0, 1e-4).is_err());
+    }
+
+    #[test]
+    fn compressive_factor_of_one_is_rejected() {
+        let mut p = small();
+        p.droppers.compressive_factor = 1.0;
+        assert!(CatenaryPantographs::new(&p, &[], 10.0, 1e-4).is_err());
+    }
+
+    #[test]
+    fn wrong_number_of_base_motions_is_an_error() {
+        let mut m =
+            CatenaryPantographs::new(&small(), &[PantographPlacement::default()], 10.0, 1e-4)
+                .unwrap();
+        let e = m.step(&[]).unwrap_err();
+        assert_eq!(
+            e,
+            CatenaryError::BaseMotionCount {
+                expected: 1,
+                got: 0
+            }
+        );
+    }
+
+    #[test]
+    fn non_finite_base_motion_is_reported_with_the_time() {
+        let mut m =
+            CatenaryPantographs::new(&small(), &[PantographPlacement::default()], 10.0, 1e-4)
+                .unwrap();
+        m.step(&[BaseMotion::default()]).unwrap();
+        let bad = BaseMotion {
+            displacement: f64::NAN,
+            ..BaseMotion::default()
+        };
+        match m.step(&[bad]) {
+            Err(CatenaryError::NonFinite { time, .. }) => assert!((time - 2e-4).abs() < 1e-12),
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn static_state_is_kept_without_pantographs() {
+        let mut m = CatenaryPantographs::new(&small(), &[], 10.0, 1e-4).unwrap();
+        for _ in 0..100 {
+            m.step(&[]).unwrap();
+        }
+        assert!(m.steady_arm_uplift().iter().all(|u| u.abs() < 1e-15));
+        assert!(m.slack_droppers().iter().all(|s| !s));
+    }
+
+    #[test]
+    fn pantograph_before_the_section_presses_its_static_force() {
+        let pl = PantographPlacement {
+            params: PantographParams::default(),
+            start: -5.0,
+        };
+        let mut m = CatenaryPantographs::new(&small(), &[pl], 10.0, 1e-4).unwrap();
+        let s = m.step(&[BaseMotion::default()]).unwrap();
+        assert!(!s.pantographs[0].on_wire);
+        assert!((s.pantographs[0].contact_force - 120.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn reset_repeats_the_run() {
+        let mut m =
+            CatenaryPantographs::new(&small(), &[PantographPlacement::default()], 50.0, 1e-4)
+                .unwrap();
+        let a: Vec<f64> = (0..500)
+            .map(|_| m.step(&[BaseMotion::default()]).unwrap().pantographs[0].contact_force)
+            .collect();
+        m.reset();
+        let b: Vec<f64> = (0..500)
+            .map(|_| m.step(&[BaseMotion::default()]).unwrap().pantographs[0].contact_force)
+            .collect();
+        assert_eq!(a, b);
+    }
+}
