@@ -99,7 +99,12 @@ pub struct CatenaryParams {
     pub presag: f64,
     /// Ritz terms per span: the messenger has this many sine terms in each span, the contact wire
     /// `spans ×` this many over the whole section (both wires then resolve the same wavelength,
-    /// 2·l / terms). Default chosen by the convergence study of `tests/ritz_convergence.rs`.
+    /// 2·l / terms). Default 60, chosen by the convergence study of
+    /// `tests/ritz_convergence.rs` (EN 50318, 300 km/h: doubling changes the statistics by
+    /// < 1 %). The need grows with speed as the Doppler effect sharpens the wave ahead of the
+    /// pantograph: for the paper's 100 m/s (82 % of the contact wire wave speed) 60 terms are not
+    /// enough (σ of the contact force 67 N with 60, 49 N with 120, 47 N with 240 terms on 5
+    /// spans); use at least 120 there and check.
     pub terms_per_span: usize,
     /// Messenger sine terms per span (see [`CatenaryParams::terms_per_span`]); default equal.
     pub messenger_terms_per_span: usize,
