@@ -8,6 +8,12 @@
 //! [`evaluation_window`]); the uplift is the largest contact wire uplift during the run at the
 //! steady arms of that window (240, 300, 360 m). The pantograph enters at x = 0 and the run
 //! ends 30 m after the window.
+//!
+//! With the default parameters (`tests/en50318.rs` prints the table): at 300 km/h every row
+//! lies in its range (Fm 116.3 N, σ 33.0 N, Fm+3σ 215.1 N, Fm−3σ 17.4 N, max 198.4 N, min
+//! 41.0 N, uplift 63.5 mm, no contact loss). At 250 km/h Fm 118.5 N, σ 30.8 N, Fm−3σ 26.0 N,
+//! max 188.8 N and the contact loss pass; Fm+3σ (211.1 N, range ≤ 210), the actual minimum
+//! (42.2 N, range ≥ 50) and the uplift (55.2 mm, range ≤ 55) do not.
 
 use super::model::CatenaryPantographs;
 use super::params::{CatenaryParams, PantographParams, PantographPlacement};
@@ -116,6 +122,20 @@ pub fn simulate(
         converged,
         dofs: model.dofs(),
     })
+}
+
+impl ReferenceRun {
+    /// The steady arms of the window with their largest uplift (summary JSON shape).
+    pub fn steady_arms(&self) -> Vec<crate::report::statistics::SteadyArmUplift> {
+        self.steady_arm_x
+            .iter()
+            .zip(&self.max_uplift)
+            .map(|(&x_m, &u)| crate::report::statistics::SteadyArmUplift {
+                x_m,
+                max_uplift_mm: 1e3 * u,
+            })
+            .collect()
+    }
 }
 
 /// One line of the validation table.

@@ -3,5 +3,8 @@
 pub mod statistics;
 pub mod summary;
 
-pub use statistics::{contact_force_statistics, lowpass_zero_phase, ContactForceStatistics};
+pub use statistics::{
+    contact_force_statistics, lowpass_zero_phase, ContactForceStatistics, SteadyArmUplift,
+    UpliftTracker,
+};
 pub use summary::{BaseSummary, PantographSummary, StopReason, Summary};

@@ -131,6 +131,49 @@ pub struct ContactForceStatistics {
     pub evaluation: Evaluation,
 }
 
+/// Largest uplift at one steady arm (summary JSON `steady_arms[]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SteadyArmUplift {
+    /// Position of the steady arm [m].
+    pub x_m: f64,
+    /// Largest contact wire uplift there during the run [mm].
+    pub max_uplift_mm: f64,
+}
+
+/// Running maximum of the uplift at a set of steady arms, fed once per step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UpliftTracker {
+    x: Vec<f64>,
+    max: Vec<f64>,
+}
+
+impl UpliftTracker {
+    /// Track the steady arms at positions `x` [m].
+    pub fn new(x: Vec<f64>) -> Self {
+        let max = vec![f64::NEG_INFINITY; x.len()];
+        Self { x, max }
+    }
+
+    /// Feed this step's uplifts [m], in the order of the positions.
+    pub fn update(&mut self, uplift: &[f64]) {
+        for (m, u) in self.max.iter_mut().zip(uplift) {
+            *m = m.max(*u);
+        }
+    }
+
+    /// The results so far.
+    pub fn results(&self) -> Vec<SteadyArmUplift> {
+        self.x
+            .iter()
+            .zip(&self.max)
+            .map(|(&x_m, &m)| SteadyArmUplift {
+                x_m,
+                max_uplift_mm: 1e3 * m,
+            })
+            .collect()
+    }
+}
+
 /// Statistics of the contact force `force[i]` sampled at `position[i]` with the time step `dt`:
 /// the whole signal is low-pass filtered at `filter_hz`, then the samples with
 /// `from_m ≤ position ≤ to_m` are evaluated. `None` if the window holds no sample.
@@ -229,6 +272,17 @@ mod tests {
         let y = lowpass_zero_phase(&x, 20.0, fs);
         // Zero crossing of the input at i = 10000 stays there.
         assert!(y[10_000].abs() < 2e-3);
+    }
+
+    #[test]
+    fn uplift_tracker_keeps_the_maximum_in_millimetres() {
+        let mut t = UpliftTracker::new(vec![240.0, 300.0]);
+        t.update(&[0.01, -0.002]);
+        t.update(&[0.005, 0.03]);
+        let r = t.results();
+        assert_eq!(r[0].x_m, 240.0);
+        assert!((r[0].max_uplift_mm - 10.0).abs() < 1e-12);
+        assert!((r[1].max_uplift_mm - 30.0).abs() < 1e-12);
     }
 
     #[test]
