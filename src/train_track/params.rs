@@ -91,16 +91,8 @@ impl TrackParams {
             element_length: 0.25,
             rail: RailBeam::default(),
             segments: vec![
-                FoundationSegment {
-                    start: 0.0,
-                    stiffness: k1,
-                    damping: BASIC_FOUNDATION_DAMPING,
-                },
-                FoundationSegment {
-                    start: 150.0,
-                    stiffness: k2,
-                    damping: BASIC_FOUNDATION_DAMPING,
-                },
+                FoundationSegment { start: 0.0, stiffness: k1, damping: BASIC_FOUNDATION_DAMPING },
+                FoundationSegment { start: 150.0, stiffness: k2, damping: BASIC_FOUNDATION_DAMPING },
             ],
         }
     }
