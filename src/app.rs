@@ -14,9 +14,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::cli::{CheckArgs, RunArgs, Sink};
 use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
 use crate::report::{StopReason, Summary};
-use crate::simulation::{self, Progress, Simulation, SimulationError};
 use crate::scenario::{self, Derived, Scenario, BUILTINS};
 use crate::simulation::EndCondition;
+use crate::simulation::{self, Progress, Simulation, SimulationError};
 use crate::train_track::params::Suspension;
 
 /// `ctsim list`: prints the built-in scenarios.
@@ -92,7 +92,10 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("cannot write the summary JSON {}", path.display()))?;
     }
     if let Some(err) = &report.error {
-        eprintln!("error: {err}; the recording holds the run up to t = {:.6} s", summary.simulated_time_s);
+        eprintln!(
+            "error: {err}; the recording holds the run up to t = {:.6} s",
+            summary.simulated_time_s
+        );
         return Ok(ExitCode::from(1));
     }
     if summary.stop_reason == StopReason::Interrupted {
@@ -156,10 +159,8 @@ pub fn execute(
     let bar = options.progress.then(|| {
         let bar = ProgressBar::new(total);
         bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {msg} [{elapsed_precise}, {eta} left]",
-            )
-            .expect("valid template"),
+            ProgressStyle::with_template("{bar:40} {msg} [{elapsed_precise}, {eta} left]")
+                .expect("valid template"),
         );
         bar
     });

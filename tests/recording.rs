@@ -7,11 +7,11 @@ mod common;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
+use common::decode::decode;
 use ctsim::recording::{
     open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, RecordingError,
     Sink,
 };
-use common::decode::decode;
 use rerun::StoreKind;
 
 fn rrd_path(name: &str) -> PathBuf {

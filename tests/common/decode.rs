@@ -75,4 +75,3 @@ pub fn decode(path: &Path) -> Decoded {
     out.manifests = messages.rrd_manifests().expect("manifests decode").len();
     out
 }
-
