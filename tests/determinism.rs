@@ -22,6 +22,8 @@ fn params() -> SimulationParams {
     SimulationParams {
         name: "determinism".into(),
         train_track: tt,
+        track_dynamics: true,
+        catenary: None,
         end: EndCondition::Duration(0.3),
         display_rate: 100.0,
     }

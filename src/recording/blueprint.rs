@@ -277,6 +277,8 @@ mod tests {
                 },
             ],
             snapshot_every: 100,
+            track_dynamics: true,
+            catenary: None,
         };
         let layout = PlotLayout::from_scene(&scene);
         assert_eq!(layout.pantographs, 2);

@@ -132,13 +132,16 @@ mod tests {
                         max_abs_velocity_m_s: 0.0123,
                         max_abs_acceleration_m_s2: 2.5,
                     },
+                    contact_force: None,
                 },
                 PantographSummary {
                     id: 2,
                     unit: 1,
                     base: BaseSummary::default(),
+                    contact_force: None,
                 },
             ],
+            steady_arms: vec![],
         }
     }
 

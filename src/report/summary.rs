@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use super::statistics::{ContactForceStatistics, SteadyArmUplift};
+
 /// Peak values of one pantograph base's motion.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct BaseSummary {
@@ -23,6 +25,9 @@ pub struct PantographSummary {
     pub unit: usize,
     /// Base motion peaks.
     pub base: BaseSummary,
+    /// Contact-force statistics over the evaluation window, when subsystem (A) runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_force: Option<ContactForceStatistics>,
 }
 
 /// Why a run ended.
@@ -56,6 +61,8 @@ pub struct Summary {
     pub real_time_factor: f64,
     /// Per-pantograph results.
     pub pantographs: Vec<PantographSummary>,
+    /// Largest uplift at each steady arm of the evaluation window, when subsystem (A) runs.
+    pub steady_arms: Vec<SteadyArmUplift>,
 }
 
 impl Summary {
@@ -119,7 +126,9 @@ mod tests {
                     max_abs_velocity_m_s: 0.02,
                     max_abs_acceleration_m_s2: 1.25,
                 },
+                contact_force: None,
             }],
+            steady_arms: vec![],
         }
     }
 

@@ -290,6 +290,8 @@ pub(super) fn to_params(
     Ok(SimulationParams {
         name,
         train_track: TrainTrackParams { track, train, dt },
+        track_dynamics: true,
+        catenary: None,
         end,
         display_rate,
     })

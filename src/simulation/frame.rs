@@ -59,6 +59,41 @@ pub struct Snapshot {
     pub rail_deflection: Vec<f64>,
     /// Every unit's pose, leading unit first.
     pub units: Vec<UnitPose>,
+    /// The catenary, when subsystem (A) runs.
+    pub catenary: Option<CatenarySnapshot>,
+}
+
+/// The catenary's shape at a snapshot. Heights are absolute in the drawn geometry (above the
+/// rail top, z up): static route plus dynamic displacement, not exaggerated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenarySnapshot {
+    /// Contact wire height at every point of [`SceneCatenary::sample_x`] [m].
+    pub contact_wire: Vec<f64>,
+    /// Messenger height at every point of [`SceneCatenary::sample_x`] [m].
+    pub messenger: Vec<f64>,
+    /// Contact-wire uplift (dynamic, upward) at every point of [`SceneCatenary::sample_x`] [m].
+    pub contact_wire_uplift: Vec<f64>,
+    /// Every dropper: `(x along the track, z top, z bottom)` [m].
+    pub droppers: Vec<(f64, f64, f64)>,
+    /// Whether each dropper is slack.
+    pub slack: Vec<bool>,
+}
+
+/// One pantograph of subsystem (A) after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSample {
+    /// Position of the contact point along the track [m].
+    pub x: f64,
+    /// Contact force, positive when the head pushes the wire up [N].
+    pub contact_force: f64,
+    /// Collector head displacement from static equilibrium, upward [m].
+    pub head: f64,
+    /// Frame displacement from static equilibrium, upward [m].
+    pub frame: f64,
+    /// Contact wire displacement at the contact point, upward [m].
+    pub wire: f64,
+    /// Whether the head is under the catenary section.
+    pub on_wire: bool,
 }
 
 /// What one time step produced.
@@ -72,10 +107,34 @@ pub struct Frame {
     pub position: f64,
     /// Base motion of each pantograph, in the order of the scenario.
     pub pantographs: Vec<BaseMotion>,
-    /// Wheel–rail contacts of the units that carry pantographs.
+    /// Wheel–rail contacts of the units that carry pantographs (empty when (B) is off).
     pub wheel_rail: Vec<WheelRail>,
+    /// Each pantograph's contact with the wire (empty when (A) is off).
+    pub contact: Vec<ContactSample>,
+    /// Contact-wire uplift at each steady arm of [`SceneCatenary::uplift_x`], upward [m].
+    pub uplift: Vec<f64>,
     /// The spatial snapshot, on display-rate steps.
     pub snapshot: Option<Snapshot>,
+}
+
+/// The static description of the catenary for the recorder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneCatenary {
+    /// Position of the catenary section's start along the track [m].
+    pub start: f64,
+    /// Section length [m].
+    pub length: f64,
+    /// Supports (masts, steady arms) along the track [m].
+    pub supports: Vec<f64>,
+    /// The steady arms whose uplift is recorded every step (those of the evaluation window),
+    /// along the track [m].
+    pub uplift_x: Vec<f64>,
+    /// Where the wire shapes are sampled, along the track [m].
+    pub sample_x: Vec<f64>,
+    /// Static contact-wire height above the rail top [m] (drawing only).
+    pub contact_wire_height: f64,
+    /// Static messenger height above the rail top at each support [m] (drawing only).
+    pub messenger_support_height: f64,
 }
 
 /// Geometry of one pantograph for the scene.
@@ -114,4 +173,8 @@ pub struct Scene {
     pub pantographs: Vec<ScenePantograph>,
     /// Steps between two snapshots.
     pub snapshot_every: u64,
+    /// Whether subsystem (B) is simulated (false: immovable pantograph bases, the reference case).
+    pub track_dynamics: bool,
+    /// The catenary, when subsystem (A) runs.
+    pub catenary: Option<SceneCatenary>,
 }

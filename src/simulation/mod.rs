@@ -8,11 +8,40 @@ pub mod frame;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-pub use frame::{BaseMotion, Frame, Scene, ScenePantograph, Snapshot, UnitPose, WheelRail};
+pub use frame::{
+    BaseMotion, CatenarySnapshot, ContactSample, Frame, Scene, SceneCatenary, ScenePantograph,
+    Snapshot, UnitPose, WheelRail,
+};
 
+use crate::catenary::en50318::FILTER_HZ;
+use crate::catenary::{
+    CatenaryError, CatenaryPantographs, CatenaryParams, PantographParams, PantographPlacement,
+};
+use crate::report::statistics::{contact_force_statistics, UpliftTracker};
 use crate::report::{BaseSummary, PantographSummary, StopReason, Summary};
 use crate::train_track::params::TrainTrackParams;
 use crate::train_track::{TrainTrack, TrainTrackError};
+
+/// Drawn height of the contact wire above the rail top [m] (drawing only: the physics of (A)
+/// works with displacements from the static equilibrium).
+pub const CONTACT_WIRE_HEIGHT: f64 = 5.0;
+
+/// Spacing of the points where the wire shapes are sampled for a snapshot [m].
+pub const WIRE_SAMPLE_SPACING: f64 = 1.0;
+
+/// Subsystem (A) of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenarySetup {
+    /// The catenary.
+    pub params: CatenaryParams,
+    /// The pantograph model (all pantographs alike; Table 2 of the paper).
+    pub pantograph: PantographParams,
+    /// Where the catenary section starts along the track [m]; the paper: 0 (both sections
+    /// over the same 300 m).
+    pub start: f64,
+    /// The evaluation window of the contact-force statistics, in catenary coordinates [m].
+    pub evaluation: (f64, f64),
+}
 
 /// When a run ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,8 +57,14 @@ pub enum EndCondition {
 pub struct SimulationParams {
     /// Scenario name (also the recording name).
     pub name: String,
-    /// Subsystem (B).
+    /// Subsystem (B): the track and the train. The train also places the pantographs when (B)
+    /// is not simulated.
     pub train_track: TrainTrackParams,
+    /// Whether subsystem (B) is simulated; false: the pantograph bases do not move (the
+    /// paper's reference case).
+    pub track_dynamics: bool,
+    /// Subsystem (A), if it runs.
+    pub catenary: Option<CatenarySetup>,
     /// When the run ends.
     pub end: EndCondition,
     /// Spatial snapshots per simulated second (the display rate); scalars go out every step.
@@ -42,6 +77,25 @@ pub enum SimulationError {
     /// Subsystem (B) failed to build or to step.
     #[error(transparent)]
     TrainTrack(#[from] TrainTrackError),
+    /// Subsystem (A) failed to build or to step.
+    #[error(transparent)]
+    Catenary(#[from] CatenaryError),
+}
+
+/// Subsystem (A) in a run and what it accumulates for the statistics.
+#[derive(Debug, Clone)]
+struct CatenaryRun {
+    model: CatenaryPantographs,
+    start: f64,
+    evaluation: (f64, f64),
+    /// Indices (into the model's steady arms) and track positions of the recorded ones.
+    arms: Vec<(usize, f64)>,
+    uplift: UpliftTracker,
+    /// Contact point (catenary coordinates) and contact force of each pantograph at every step.
+    positions: Vec<Vec<f64>>,
+    forces: Vec<Vec<f64>>,
+    last: Vec<ContactSample>,
+    sample_x: Vec<f64>,
 }
 
 /// The coupled simulation.
@@ -49,6 +103,9 @@ pub enum SimulationError {
 pub struct Simulation {
     params: SimulationParams,
     train_track: TrainTrack,
+    catenary: Option<CatenaryRun>,
+    base: Vec<BaseMotion>,
+    steps: u64,
     total_steps: u64,
     snapshot_every: u64,
     base_peaks: Vec<BaseSummary>,
@@ -59,13 +116,72 @@ impl Simulation {
     pub fn new(params: &SimulationParams) -> Result<Self, SimulationError> {
         let train_track = TrainTrack::new(&params.train_track)?;
         let dt = params.train_track.dt;
+        let speed = params.train_track.train.speed;
+        let n_panto = params.train_track.train.pantographs.len();
+        let catenary = match &params.catenary {
+            None => None,
+            Some(setup) => {
+                let m = train_track.model();
+                let placements: Vec<PantographPlacement> = (0..n_panto)
+                    .map(|p| PantographPlacement {
+                        params: setup.pantograph,
+                        start: m.pantograph_x(p, 0.0) - setup.start,
+                    })
+                    .collect();
+                let model = CatenaryPantographs::new(&setup.params, &placements, speed, dt)?;
+                let arms: Vec<(usize, f64)> = model
+                    .statics()
+                    .steady_arm_x
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &x)| {
+                        x >= setup.evaluation.0 - 1e-9 && x <= setup.evaluation.1 + 1e-9
+                    })
+                    .map(|(i, &x)| (i, x + setup.start))
+                    .collect();
+                let length = setup.params.length();
+                let samples = (length / WIRE_SAMPLE_SPACING).ceil() as usize;
+                let sample_x = (0..=samples)
+                    .map(|i| setup.start + length * i as f64 / samples as f64)
+                    .collect();
+                let last = placements
+                    .iter()
+                    .map(|pl| ContactSample {
+                        x: pl.start + setup.start,
+                        contact_force: setup.pantograph.static_force,
+                        head: 0.0,
+                        frame: 0.0,
+                        wire: 0.0,
+                        on_wire: (0.0..=length).contains(&pl.start),
+                    })
+                    .collect();
+                Some(CatenaryRun {
+                    uplift: UpliftTracker::new(arms.iter().map(|a| a.1).collect()),
+                    model,
+                    start: setup.start,
+                    evaluation: setup.evaluation,
+                    arms,
+                    positions: vec![Vec::new(); n_panto],
+                    forces: vec![Vec::new(); n_panto],
+                    last,
+                    sample_x,
+                })
+            }
+        };
         let duration = match params.end {
             EndCondition::Duration(d) => d,
             EndCondition::PantographLeavesSection => {
                 let m = train_track.model();
-                let lead = (0..params.train_track.train.pantographs.len())
+                let lead = (0..n_panto)
                     .map(|p| m.pantograph_x(p, 0.0))
                     .fold(f64::NEG_INFINITY, f64::max);
+                // The section the pantograph leaves: the catenary's when (A) runs.
+                let end = params
+                    .catenary
+                    .as_ref()
+                    .map_or(params.train_track.track.length, |c| {
+                        c.start + c.params.length()
+                    });
                 // Without a pantograph, until the last axle leaves the section.
                 let x0 = if lead.is_finite() {
                     lead
@@ -73,7 +189,7 @@ impl Simulation {
                     let last = params.train_track.train.units - 1;
                     m.body_centre(last, 0.0) + m.unit().axle_offsets[3]
                 };
-                ((params.train_track.track.length - x0) / params.train_track.train.speed).max(0.0)
+                ((end - x0) / speed).max(0.0)
             }
         };
         let total_steps = (duration / dt - 1e-9).ceil().max(0.0) as u64;
@@ -82,6 +198,9 @@ impl Simulation {
         Ok(Self {
             params: params.clone(),
             train_track,
+            catenary,
+            base: vec![BaseMotion::default(); n_panto],
+            steps: 0,
             total_steps,
             snapshot_every,
             base_peaks: vec![BaseSummary::default(); n_panto],
@@ -105,7 +224,17 @@ impl Simulation {
 
     /// Steps taken so far.
     pub fn steps_taken(&self) -> u64 {
-        self.train_track.state().step
+        self.steps
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.params.train_track.dt
+    }
+
+    /// Subsystem (A), if it runs.
+    pub fn catenary(&self) -> Option<&CatenaryPantographs> {
+        self.catenary.as_ref().map(|c| &c.model)
     }
 
     /// Whether the end condition is reached.
@@ -143,17 +272,32 @@ impl Simulation {
                 })
                 .collect(),
             snapshot_every: self.snapshot_every,
+            track_dynamics: self.params.track_dynamics,
+            catenary: self.catenary.as_ref().map(|c| {
+                let setup = self.params.catenary.as_ref().expect("catenary set up");
+                SceneCatenary {
+                    start: c.start,
+                    length: setup.params.length(),
+                    supports: (0..=setup.params.spans)
+                        .map(|s| c.start + s as f64 * setup.params.span_length)
+                        .collect(),
+                    uplift_x: c.arms.iter().map(|a| a.1).collect(),
+                    sample_x: c.sample_x.clone(),
+                    contact_wire_height: CONTACT_WIRE_HEIGHT,
+                    messenger_support_height: CONTACT_WIRE_HEIGHT + c.model.statics().system_height,
+                }
+            }),
         }
     }
 
     /// The current state as a frame (with a snapshot on display-rate steps and at step 0).
     pub fn frame(&self) -> Frame {
         let tt = &self.train_track;
-        let state = tt.state();
+        let time = self.time();
         let n_panto = self.params.train_track.train.pantographs.len();
         let model = tt.model();
         let position = (0..n_panto)
-            .map(|p| model.pantograph_x(p, state.time))
+            .map(|p| model.pantograph_x(p, time))
             .fold(f64::NEG_INFINITY, f64::max);
         let mut carriers: Vec<usize> = self
             .params
@@ -165,26 +309,80 @@ impl Simulation {
             .collect();
         carriers.sort_unstable();
         carriers.dedup();
+        let b_on = self.params.track_dynamics;
+        let snapshot = self.steps.is_multiple_of(self.snapshot_every).then(|| {
+            let mut snap = tt.snapshot();
+            if !b_on {
+                // The train moves rigidly over an undeformed track.
+                for (u, pose) in snap.units.iter_mut().enumerate() {
+                    *pose = UnitPose {
+                        x: model.body_centre(u, time),
+                        ..UnitPose::default()
+                    };
+                }
+            }
+            snap.catenary = self.catenary.as_ref().map(catenary_snapshot);
+            snap
+        });
         Frame {
-            step: state.step,
-            time: state.time,
+            step: self.steps,
+            time,
             position: if position.is_finite() {
                 position
             } else {
-                model.leading_axle(state.time)
+                model.leading_axle(time)
             },
-            pantographs: (0..n_panto).map(|p| tt.base_motion(p)).collect(),
-            wheel_rail: carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect(),
-            snapshot: state
-                .step
-                .is_multiple_of(self.snapshot_every)
-                .then(|| tt.snapshot()),
+            pantographs: self.base.clone(),
+            wheel_rail: if b_on {
+                carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect()
+            } else {
+                Vec::new()
+            },
+            contact: self
+                .catenary
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.last.clone()),
+            uplift: self.catenary.as_ref().map_or_else(Vec::new, |c| {
+                c.arms
+                    .iter()
+                    .map(|&(i, _)| c.model.steady_arm_uplift_at(i))
+                    .collect()
+            }),
+            snapshot,
         }
     }
 
-    /// Advances one step and returns its frame.
+    /// Advances one step, (B) then (A) with the base motion of the new time, and returns its
+    /// frame.
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
-        self.train_track.step()?;
+        if self.params.track_dynamics {
+            self.train_track.step()?;
+            for (p, b) in self.base.iter_mut().enumerate() {
+                *b = self.train_track.base_motion(p);
+            }
+        }
+        self.steps += 1;
+        if let Some(c) = &mut self.catenary {
+            let out = c.model.step(&self.base)?;
+            for (p, st) in out.pantographs.iter().enumerate() {
+                c.positions[p].push(st.position);
+                c.forces[p].push(st.contact_force);
+                c.last[p] = ContactSample {
+                    x: st.position + c.start,
+                    contact_force: st.contact_force,
+                    head: st.head,
+                    frame: st.frame,
+                    wire: st.wire,
+                    on_wire: st.on_wire,
+                };
+            }
+            let uplift: Vec<f64> = c
+                .arms
+                .iter()
+                .map(|&(i, _)| c.model.steady_arm_uplift_at(i))
+                .collect();
+            c.uplift.update(&uplift);
+        }
         let frame = self.frame();
         for (peak, b) in self.base_peaks.iter_mut().zip(&frame.pantographs) {
             peak.max_abs_displacement_mm =
@@ -198,7 +396,8 @@ impl Simulation {
 
     /// The summary of the run so far.
     pub fn summary(&self, stop_reason: StopReason, wall_time_s: f64) -> Summary {
-        let t = self.train_track.state().time;
+        let t = self.time();
+        let dt = self.params.train_track.dt;
         Summary {
             scenario: self.params.name.clone(),
             stop_reason,
@@ -223,9 +422,62 @@ impl Simulation {
                     id: i + 1,
                     unit: m.unit + 1,
                     base: *base,
+                    contact_force: self.catenary.as_ref().and_then(|c| {
+                        contact_force_statistics(
+                            &c.positions[i],
+                            &c.forces[i],
+                            dt,
+                            c.evaluation.0,
+                            c.evaluation.1,
+                            FILTER_HZ,
+                        )
+                        .map(|mut s| {
+                            // Positions along the track, as everywhere in the outputs.
+                            s.evaluation.from_m += c.start;
+                            s.evaluation.to_m += c.start;
+                            for e in &mut s.loss_events {
+                                e.from_m += c.start;
+                                e.to_m += c.start;
+                            }
+                            s
+                        })
+                    }),
                 })
                 .collect(),
+            steady_arms: self
+                .catenary
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.uplift.results()),
         }
+    }
+}
+
+/// The catenary's shape for a snapshot.
+fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
+    let xs: Vec<f64> = c.sample_x.iter().map(|x| x - c.start).collect();
+    let (contact, messenger) = c.model.wire_shapes(&xs);
+    let st = c.model.statics();
+    CatenarySnapshot {
+        contact_wire: contact.iter().map(|w| CONTACT_WIRE_HEIGHT + w).collect(),
+        messenger: xs
+            .iter()
+            .zip(&messenger)
+            .map(|(&x, w)| CONTACT_WIRE_HEIGHT + st.messenger_height(x) + w)
+            .collect(),
+        contact_wire_uplift: contact,
+        droppers: c
+            .model
+            .dropper_endpoints()
+            .into_iter()
+            .map(|(x, top, bottom)| {
+                (
+                    x + c.start,
+                    CONTACT_WIRE_HEIGHT + top,
+                    CONTACT_WIRE_HEIGHT + bottom,
+                )
+            })
+            .collect(),
+        slack: c.model.slack_droppers().to_vec(),
     }
 }
 

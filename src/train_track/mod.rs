@@ -722,6 +722,7 @@ impl TrainTrack {
         Snapshot {
             rail_deflection: self.rail_deflection(),
             units: self.unit_poses(),
+            catenary: None,
         }
     }
 }

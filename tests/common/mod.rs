@@ -65,6 +65,8 @@ pub fn scene(name: &str, size: Size) -> Scene {
             })
             .collect(),
         snapshot_every: size.snapshot_every,
+        track_dynamics: true,
+        catenary: None,
     }
 }
 
@@ -115,6 +117,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                 wheelset_bounce: [-1e-3; 4],
             })
             .collect(),
+        catenary: None,
     });
     Frame {
         step,
@@ -122,6 +125,8 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
         position: front,
         pantographs,
         wheel_rail,
+        contact: vec![],
+        uplift: vec![],
         snapshot,
     }
 }
@@ -145,8 +150,10 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
                     max_abs_velocity_m_s: 0.01,
                     max_abs_acceleration_m_s2: 0.5,
                 },
+                contact_force: None,
             })
             .collect(),
+        steady_arms: vec![],
     }
 }
 
