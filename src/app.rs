@@ -56,17 +56,17 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     }
     print_warnings(&s);
     let sink = args.sink.sink(&s.params.name);
-    let sim = Simulation::new(&s.params)
-        .with_context(|| format!("cannot build the model of scenario `{}`", s.params.name))?;
+    // Installed before the model is built, so a Ctrl-C at any time ends the run cleanly: the
+    // handler only asks the simulation to stop after its current step.
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        // A second Ctrl-C while the recording is being finalised ends the process the default
-        // way; the handler only asks the simulation to stop after its current step.
         if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
             eprintln!("warning: Ctrl-C will not finalise the recording: {e}");
         }
     }
+    let sim = Simulation::new(&s.params)
+        .with_context(|| format!("cannot build the model of scenario `{}`", s.params.name))?;
     let show_progress = !args.quiet && !args.no_progress && std::io::stderr().is_terminal();
     let options = RunOptions {
         progress: show_progress,

@@ -114,7 +114,15 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the subsystems in their initial state.
     pub fn new(params: &SimulationParams) -> Result<Self, SimulationError> {
-        let train_track = TrainTrack::new(&params.train_track)?;
+        Self::with_train_track(params, TrainTrack::new(&params.train_track)?)
+    }
+
+    /// Builds the simulation around a given subsystem (B), e.g. one built from a chosen state
+    /// ([`TrainTrack::from_parts`]); it must have been built from `params.train_track`.
+    pub fn with_train_track(
+        params: &SimulationParams,
+        train_track: TrainTrack,
+    ) -> Result<Self, SimulationError> {
         let dt = params.train_track.dt;
         let speed = params.train_track.train.speed;
         let n_panto = params.train_track.train.pantographs.len();
