@@ -795,6 +795,19 @@ impl CatenaryPantographs {
             .collect()
     }
 
+    /// The modal row `Φᵀ·v` of a linear functional `v` of the Ritz coordinates (for instance
+    /// the shape functions of a wire at a point, [`RitzBasis::contact_vector`]): its dot
+    /// product with [`Self::modal_coordinates`] is the functional's current value. Lets a
+    /// caller that samples the same points many times precompute their rows once.
+    pub fn modal_row(&self, v: &nalgebra::DVector<f64>) -> Vec<f64> {
+        self.phi.tr_mul(v).as_slice().to_vec()
+    }
+
+    /// The modal coordinates η (q = Φη) of the current state.
+    pub fn modal_coordinates(&self) -> &[f64] {
+        &self.eta
+    }
+
     /// Contact wire uplift at steady arm `i` [m].
     pub fn steady_arm_uplift_at(&self, i: usize) -> f64 {
         let n = self.n;

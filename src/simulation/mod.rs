@@ -96,6 +96,43 @@ struct CatenaryRun {
     forces: Vec<Vec<f64>>,
     last: Vec<ContactSample>,
     sample_x: Vec<f64>,
+    sampler: WireSampler,
+}
+
+/// Modal rows of the points a snapshot samples, computed once: a snapshot then costs one dot
+/// product of length N per point instead of a synthesis of the Ritz series (N sines) per point.
+#[derive(Debug, Clone)]
+struct WireSampler {
+    n: usize,
+    /// Contact wire at each sample point, then messenger at each sample point.
+    contact: Vec<f64>,
+    messenger: Vec<f64>,
+    /// Messenger (top) and contact wire (bottom) at each dropper.
+    dropper_top: Vec<f64>,
+    dropper_bottom: Vec<f64>,
+}
+
+impl WireSampler {
+    fn new(model: &CatenaryPantographs, xs: &[f64]) -> Self {
+        let basis = model.basis();
+        let rows = |f: &dyn Fn(f64) -> nalgebra::DVector<f64>, xs: &[f64]| -> Vec<f64> {
+            xs.iter().flat_map(|&x| model.modal_row(&f(x))).collect()
+        };
+        let dx: Vec<f64> = model.statics().dropper_x.clone();
+        Self {
+            n: model.modal_coordinates().len(),
+            contact: rows(&|x| basis.contact_vector(x), xs),
+            messenger: rows(&|x| basis.messenger_vector(x), xs),
+            dropper_top: rows(&|x| basis.messenger_vector(x), &dx),
+            dropper_bottom: rows(&|x| basis.contact_vector(x), &dx),
+        }
+    }
+
+    fn sample(&self, rows: &[f64], eta: &[f64]) -> Vec<f64> {
+        rows.chunks_exact(self.n)
+            .map(|r| crate::solver::banded::dot(r, eta))
+            .collect()
+    }
 }
 
 /// The coupled simulation.
@@ -149,9 +186,11 @@ impl Simulation {
                     .collect();
                 let length = setup.params.length();
                 let samples = (length / WIRE_SAMPLE_SPACING).ceil() as usize;
-                let sample_x = (0..=samples)
+                let sample_x: Vec<f64> = (0..=samples)
                     .map(|i| setup.start + length * i as f64 / samples as f64)
                     .collect();
+                let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
+                let sampler = WireSampler::new(&model, &local);
                 let last = placements
                     .iter()
                     .map(|pl| ContactSample {
@@ -173,6 +212,7 @@ impl Simulation {
                     forces: vec![Vec::new(); n_panto],
                     last,
                     sample_x,
+                    sampler,
                 })
             }
         };
@@ -462,26 +502,32 @@ impl Simulation {
 
 /// The catenary's shape for a snapshot.
 fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
-    let xs: Vec<f64> = c.sample_x.iter().map(|x| x - c.start).collect();
-    let (contact, messenger) = c.model.wire_shapes(&xs);
+    let eta = c.model.modal_coordinates();
     let st = c.model.statics();
+    let sp = &c.sampler;
+    let contact = sp.sample(&sp.contact, eta);
+    let messenger = sp.sample(&sp.messenger, eta);
+    let top = sp.sample(&sp.dropper_top, eta);
+    let bottom = sp.sample(&sp.dropper_bottom, eta);
     CatenarySnapshot {
         contact_wire: contact.iter().map(|w| CONTACT_WIRE_HEIGHT + w).collect(),
-        messenger: xs
+        messenger: c
+            .sample_x
             .iter()
             .zip(&messenger)
-            .map(|(&x, w)| CONTACT_WIRE_HEIGHT + st.messenger_height(x) + w)
+            .map(|(&x, w)| CONTACT_WIRE_HEIGHT + st.messenger_height(x - c.start) + w)
             .collect(),
         contact_wire_uplift: contact,
-        droppers: c
-            .model
-            .dropper_endpoints()
-            .into_iter()
-            .map(|(x, top, bottom)| {
+        droppers: st
+            .dropper_x
+            .iter()
+            .zip(&st.dropper_contact_height)
+            .zip(top.iter().zip(&bottom))
+            .map(|((&x, &z), (t, b))| {
                 (
                     x + c.start,
-                    CONTACT_WIRE_HEIGHT + top,
-                    CONTACT_WIRE_HEIGHT + bottom,
+                    CONTACT_WIRE_HEIGHT + st.messenger_height(x) + t,
+                    CONTACT_WIRE_HEIGHT + z + b,
                 )
             })
             .collect(),
