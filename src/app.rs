@@ -341,3 +341,112 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
     })();
     o
 }
+
+/// `ctsim study [SCENARIO...]`: loads the scenarios (none: the paper's study,
+/// [`paper_study_scenarios`]), runs them on the worker threads with one recording each, prints
+/// the comparison table and writes `study.csv` and `study.json` into the output folder.
+///
+/// A scenario that cannot be loaded or fails does not lose the others' results: it is a row of
+/// the table with its error. Exit codes: 2 when a scenario could not be loaded, else 1 when a
+/// case failed, stopped on a numerical error or was interrupted, else 0.
+pub fn study_command(args: &crate::cli::StudyArgs) -> anyhow::Result<ExitCode> {
+    use crate::study::{self, CaseInput, CaseStatus, StudyOptions};
+    let names = if args.scenarios.is_empty() {
+        paper_study_scenarios()
+    } else {
+        args.scenarios.clone()
+    };
+    if names.is_empty() {
+        anyhow::bail!("no built-in paper_* scenario with a catenary: give the scenarios to run");
+    }
+    let cases: Vec<CaseInput> = names
+        .iter()
+        .map(|n| match scenario::load(n) {
+            Ok(s) => {
+                if !args.quiet {
+                    print_warnings(&s);
+                }
+                CaseInput::Ready {
+                    params: Box::new(s.params),
+                    scenario_text: s.text,
+                }
+            }
+            Err(e) => CaseInput::Invalid {
+                name: n.clone(),
+                error: format!("{e:#}"),
+            },
+        })
+        .collect();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create the folder {}", args.out.display()))?;
+    let options = StudyOptions {
+        jobs: args
+            .jobs
+            .map_or_else(|| study::default_jobs(cases.len()), |j| j as usize),
+        out_dir: (!args.no_recording).then(|| args.out.clone()),
+        ..StudyOptions::default()
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
+            eprintln!("warning: Ctrl-C will not finalise the recordings: {e}");
+        }
+    }
+    if !args.quiet {
+        eprintln!(
+            "study: {} scenario(s) on {} worker thread(s)",
+            cases.len(),
+            options.jobs
+        );
+    }
+    let quiet = args.quiet;
+    let results = study::run_study(&cases, &options, &stop, &|r| {
+        if !quiet {
+            let wall = r.summary.as_ref().map_or(0.0, |s| s.wall_time_s);
+            eprintln!("  {:<40} {} ({wall:.1} s)", r.name, r.status.as_str());
+        }
+    });
+    let rows = study::table(&results, &options.config);
+    let csv = args.out.join("study.csv");
+    let json = args.out.join("study.json");
+    std::fs::write(&csv, study::to_csv(&rows))
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    std::fs::write(&json, study::to_json(&rows, &options.config))
+        .with_context(|| format!("cannot write {}", json.display()))?;
+    if !args.quiet {
+        println!("{}", study::format_table(&rows, &options.config));
+        println!("table        {} and {}", csv.display(), json.display());
+        if options.out_dir.is_some() {
+            println!("recordings   {}/<scenario>.rrd", args.out.display());
+        }
+    }
+    for r in &results {
+        if let Some(e) = &r.error {
+            eprintln!("error: {}: {e}", r.name);
+        }
+    }
+    let status = |s: CaseStatus| results.iter().any(|r| r.status == s);
+    Ok(if status(CaseStatus::Invalid) {
+        ExitCode::from(2)
+    } else if status(CaseStatus::Failed)
+        || status(CaseStatus::NumericalError)
+        || status(CaseStatus::Interrupted)
+    {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The scenarios of the paper's study: every built-in whose name starts with `paper_` and that
+/// runs a catenary (the coupled cases and their references; the train–track-only `paper_b_*`
+/// cases are left out). A built-in that fails to load is kept, to be reported.
+pub fn paper_study_scenarios() -> Vec<String> {
+    BUILTINS
+        .iter()
+        .filter(|b| b.name.starts_with("paper_"))
+        .filter(|b| scenario::load_builtin(b).map_or(true, |s| s.params.catenary.is_some()))
+        .map(|b| b.name.to_string())
+        .collect()
+}

@@ -29,6 +29,32 @@ pub enum Command {
     List,
     /// Validate a scenario and print its derived quantities and warnings.
     Check(CheckArgs),
+    /// Run a set of scenarios in parallel and compare each with its reference run (immovable
+    /// base, same speed); with no SCENARIO, the paper's study. Writes `<name>.rrd` per scenario
+    /// and `study.csv`, `study.json` into the output folder.
+    Study(StudyArgs),
+}
+
+/// `ctsim study`
+#[derive(Debug, Clone, Args)]
+pub struct StudyArgs {
+    /// Scenario files or built-in names; none: every built-in `paper_*` scenario with a
+    /// catenary (the coupled cases and their references).
+    #[arg(value_name = "SCENARIO")]
+    pub scenarios: Vec<String>,
+    /// Worker threads (default: the available parallelism, at most 8 and at most the number
+    /// of scenarios); each runs one simulation at a time, plus its recorder thread.
+    #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub jobs: Option<u64>,
+    /// Folder of the recordings and of `study.csv`, `study.json` (created if missing).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out: PathBuf,
+    /// Do not save the recordings (the table is still written).
+    #[arg(long)]
+    pub no_recording: bool,
+    /// Print nothing but the errors (no progress lines, no table).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `ctsim run`
@@ -159,6 +185,36 @@ mod tests {
     fn two_sink_flags_are_refused() {
         assert!(run_args(&["run", "--spawn", "--stdout"]).is_err());
         assert!(run_args(&["run", "--save", "a.rrd", "--connect"]).is_err());
+    }
+
+    #[test]
+    fn study_takes_scenarios_jobs_out_and_no_recording() {
+        let cli = Cli::try_parse_from(["ctsim", "study"]).unwrap();
+        let Command::Study(a) = cli.command else {
+            panic!()
+        };
+        assert!(a.scenarios.is_empty() && a.jobs.is_none() && !a.no_recording);
+        assert_eq!(a.out, PathBuf::from("."));
+        let cli = Cli::try_parse_from([
+            "ctsim",
+            "study",
+            "a",
+            "b.toml",
+            "--jobs",
+            "3",
+            "--out",
+            "d",
+            "--no-recording",
+        ])
+        .unwrap();
+        let Command::Study(a) = cli.command else {
+            panic!()
+        };
+        assert_eq!(a.scenarios, ["a", "b.toml"]);
+        assert_eq!(a.jobs, Some(3));
+        assert_eq!(a.out, PathBuf::from("d"));
+        assert!(a.no_recording);
+        assert!(Cli::try_parse_from(["ctsim", "study", "--jobs", "0"]).is_err());
     }
 
     #[test]

@@ -33,6 +33,8 @@
 //!   [`simulation::SimulationParams`] (valid by construction), the built-in scenarios, and the
 //!   derived quantities `ctsim check` prints; errors are [`error::ScenarioError`].
 //! * [`cli`] (clap definitions) and [`app`] (what the commands do): the command line only.
+//! * [`study`]: the paper's study: many scenarios in parallel, compared with their reference
+//!   runs (`ctsim study`).
 //! * [`recording`]: the only module that imports Rerun: the recorder thread, the entity layout
 //!   (the recording contract) and the default blueprint.
 //!
@@ -51,4 +53,5 @@ pub mod report;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod study;
 pub mod train_track;
