@@ -403,8 +403,15 @@ pub fn study_command(args: &crate::cli::StudyArgs) -> anyhow::Result<ExitCode> {
     let quiet = args.quiet;
     let results = study::run_study(&cases, &options, &stop, &|r| {
         if !quiet {
-            let wall = r.summary.as_ref().map_or(0.0, |s| s.wall_time_s);
-            eprintln!("  {:<40} {} ({wall:.1} s)", r.name, r.status.as_str());
+            match &r.summary {
+                Some(s) => eprintln!(
+                    "  {:<40} {} ({:.1} s)",
+                    r.name,
+                    r.status.as_str(),
+                    s.wall_time_s
+                ),
+                None => eprintln!("  {:<40} {}", r.name, r.status.as_str()),
+            }
         }
     });
     let rows = study::table(&results, &options.config);
@@ -421,9 +428,12 @@ pub fn study_command(args: &crate::cli::StudyArgs) -> anyhow::Result<ExitCode> {
             println!("recordings   {}/<scenario>.rrd", args.out.display());
         }
     }
-    for r in &results {
-        if let Some(e) = &r.error {
-            eprintln!("error: {}: {e}", r.name);
+    if args.quiet {
+        // Otherwise the table lists them.
+        for r in &results {
+            if let Some(e) = &r.error {
+                eprintln!("error: {}: {e}", r.name);
+            }
         }
     }
     let status = |s: CaseStatus| results.iter().any(|r| r.status == s);

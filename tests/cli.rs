@@ -126,3 +126,54 @@ fn two_sink_flags_are_a_usage_error() {
     let out = ctsim(&["run", "--spawn", "--stdout"], &tmpdir("sinks"));
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn study_reports_a_bad_file_and_keeps_the_other_results() {
+    let dir = tmpdir("study");
+    std::fs::write(dir.join("bad.toml"), "[train]\nspeed_m_s = -1\n").unwrap();
+    std::fs::write(
+        dir.join("short.toml"),
+        "name = \"short\"\n[run]\nend = \"duration\"\nduration_s = 0.002\n",
+    )
+    .unwrap();
+    let out = ctsim(&["study", "bad.toml", "short.toml", "--out", "res"], &dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("res/study.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[0].starts_with("scenario,status,error,"), "{csv}");
+    assert!(lines[1].starts_with("bad.toml,invalid,"), "{csv}");
+    assert!(lines[2].starts_with("short,completed,,"), "{csv}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("res/study.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["rows"][1]["status"], "completed");
+    assert!(dir.join("res/short.rrd").is_file());
+    assert!(!dir.join("res/bad.rrd").exists());
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("short") && stdout.contains("study.csv"),
+        "{stdout}"
+    );
+    assert!(
+        text(&out.stderr).contains("bad.toml"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    let out = ctsim(
+        &[
+            "study",
+            "short.toml",
+            "--out",
+            "res2",
+            "--no-recording",
+            "-j",
+            "1",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(dir.join("res2/study.csv").is_file());
+    assert!(!dir.join("res2/short.rrd").exists());
+}
