@@ -1254,4 +1254,33 @@ mod tests {
         // The broken one either fails to build or is caught by the model; it never panics.
         assert_ne!(r[1].status, CaseStatus::Completed);
     }
+
+    #[test]
+    fn a_coupled_case_records_into_the_out_dir() {
+        let dir = std::env::temp_dir().join(format!("ctsim-study-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut p = params("rec_case", Type2, 100.0, true);
+        p.end = EndCondition::Duration(0.01);
+        p.train_track.dt = 5e-4;
+        let options = StudyOptions {
+            jobs: 1,
+            out_dir: Some(dir.clone()),
+            ..StudyOptions::default()
+        };
+        let r = run_study(
+            &[CaseInput::from_params(p)],
+            &options,
+            &AtomicBool::new(false),
+            &|_| {},
+        );
+        assert_eq!(r[0].status, CaseStatus::Completed, "{:?}", r[0].error);
+        let path = dir.join("rec_case.rrd");
+        assert_eq!(r[0].recording.as_deref(), Some(path.as_path()));
+        assert!(std::fs::metadata(&path).unwrap().len() > 0);
+        // The transient window covers the whole 0.01 s run: its peaks are the run's.
+        let s = r[0].summary.as_ref().unwrap();
+        assert_eq!(r[0].measures[0].transient, s.pantographs[0].base);
+        assert!(s.pantographs[0].base.max_abs_acceleration_m_s2 > 0.0);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
