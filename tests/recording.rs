@@ -12,6 +12,7 @@ use ctsim::recording::{
     open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, RecordingError,
     Sink,
 };
+use ctsim::simulation::Scene;
 use rerun::StoreKind;
 
 fn rrd_path(name: &str) -> PathBuf {
@@ -30,8 +31,16 @@ fn run_with(
     finish: bool,
     config: RecorderConfig,
 ) -> (PathBuf, ctsim::recording::RecorderStats) {
-    let path = rrd_path(name);
-    let scene = common::scene(name, common::SMALL);
+    run_scene(common::scene(name, common::SMALL), steps, finish, config)
+}
+
+fn run_scene(
+    scene: Scene,
+    steps: u64,
+    finish: bool,
+    config: RecorderConfig,
+) -> (PathBuf, ctsim::recording::RecorderStats) {
+    let path = rrd_path(&scene.name);
     let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
     let (tx, rx) = recorder_channel();
     let recorder = spawn_recorder(
@@ -197,6 +206,167 @@ fn saved_recording_holds_the_contract() {
     assert_eq!(d.rows[&rail], (steps / 20) as usize);
     let rail_steps: BTreeSet<i64> = d.steps[&rail].iter().copied().collect();
     assert_eq!(rail_steps, (0..steps as i64).step_by(20).collect());
+    // Without subsystem (A), none of its entities.
+    for e in &d.entities {
+        assert!(
+            !e.starts_with("world/catenary")
+                && !e.starts_with("plots/contact_force")
+                && !e.starts_with("plots/uplift")
+                && !e.starts_with("events")
+                && !e.ends_with("/head"),
+            "{e} without a catenary"
+        );
+    }
+    assert!(d.static_components.contains(&(
+        "world/pantograph_1/frame".into(),
+        "LineStrips3D:strips".into()
+    )));
+}
+
+/// The catenary part of the contract on a synthetic coupled run (2 pantographs, a 2-span
+/// catenary with its steady arm at 60 m, 400 steps, a snapshot every 20): the contact-force
+/// and uplift series with one row per frame and their static naming, the wires and droppers
+/// (with class ids) at every snapshot, the static masts, the pantograph heads and frames
+/// placed at every snapshot, one contact-loss event per transition, the loss marks in the
+/// plot, and the statistics in the summary document and the results property.
+#[test]
+fn catenary_recording_holds_the_contract() {
+    let steps = 400;
+    let snapshots = (steps / 20) as usize;
+    let scene = common::scene_with_catenary("catenary", common::SMALL);
+    let (path, stats) = run_scene(scene.clone(), steps, true, RecorderConfig::default());
+    assert!(stats.finished);
+    assert_eq!(stats.series, 2 * 3 + 4 * 2 + 2 + 1);
+    assert_eq!(stats.rows_per_series, steps);
+    let d = decode(&path);
+    assert!(d.manifests >= 1);
+
+    let named = [
+        (
+            "plots/contact_force/pantograph_1",
+            "pantograph 1: contact force [N]",
+        ),
+        (
+            "plots/contact_force/pantograph_2",
+            "pantograph 2: contact force [N]",
+        ),
+        (
+            "plots/uplift/steady_arm_60m",
+            "steady arm at 60 m: uplift [mm]",
+        ),
+    ];
+    for (series, name) in named {
+        let names = &d.texts[&(series.to_owned(), "SeriesLines:names".to_owned())];
+        assert_eq!(names, &vec![name.to_owned()], "{series}");
+        let key = (series.to_owned(), "Scalars:scalars".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
+        let mut seen = d.steps[&key].clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>(), "{series}");
+    }
+
+    for wire in [
+        "world/catenary/messenger",
+        "world/catenary/contact_wire",
+        "world/catenary/droppers",
+    ] {
+        let key = (wire.to_owned(), "LineStrips3D:strips".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&snapshots), "{wire}");
+    }
+    let classes = (
+        "world/catenary/droppers".to_owned(),
+        "LineStrips3D:class_ids".to_owned(),
+    );
+    assert_eq!(
+        d.rows.get(&classes),
+        Some(&snapshots),
+        "slack droppers marked"
+    );
+    assert!(d.static_components.contains(&(
+        "world/catenary/supports".to_owned(),
+        "LineStrips3D:strips".to_owned()
+    )));
+    for p in 1..=2 {
+        let head = format!("world/pantograph_{p}/head");
+        let frame = format!("world/pantograph_{p}/frame");
+        assert!(d.static_entities.contains(&head), "static shape of {head}");
+        for (entity, component) in [
+            (&head, "Transform3D:translation"),
+            (&frame, "Transform3D:translation"),
+            (&frame, "LineStrips3D:strips"),
+        ] {
+            let key = (entity.clone(), component.to_owned());
+            assert_eq!(d.rows.get(&key), Some(&snapshots), "{entity} {component}");
+        }
+        // The frame reaches the head: drawn per snapshot, not as the static shape of (B) alone.
+        assert!(!d
+            .static_components
+            .contains(&(frame.clone(), "LineStrips3D:strips".to_owned())));
+    }
+
+    // Contact losses: one text per transition, WARN where a loss starts.
+    let transitions: Vec<usize> = (0..2)
+        .map(|p| common::loss_transitions(&scene, p, steps))
+        .collect();
+    assert!(transitions.iter().all(|&n| n >= 2), "{transitions:?}");
+    let texts = &d.texts[&("events/contact_loss".to_owned(), "TextLog:text".to_owned())];
+    let levels = &d.texts[&("events/contact_loss".to_owned(), "TextLog:level".to_owned())];
+    assert_eq!(texts.len(), transitions.iter().sum::<usize>(), "{texts:?}");
+    let starts = texts
+        .iter()
+        .filter(|t| t.contains("contact loss at x ="))
+        .count();
+    assert_eq!(starts, levels.iter().filter(|l| *l == "WARN").count());
+    assert_eq!(
+        starts,
+        transitions.iter().map(|n| n.div_ceil(2)).sum::<usize>()
+    );
+    assert!(texts
+        .iter()
+        .any(|t| t.starts_with("pantograph 2: contact regained at x =")));
+    for (p, &n) in transitions.iter().enumerate() {
+        let key = (
+            format!("plots/contact_force/pantograph_{}/loss", p + 1),
+            "Scalars:scalars".to_owned(),
+        );
+        assert_eq!(
+            d.rows.get(&key),
+            Some(&n),
+            "loss marks of pantograph {}",
+            p + 1
+        );
+    }
+
+    let summary = &d.texts[&("summary".to_owned(), "TextDocument:text".to_owned())];
+    let summary = summary.last().expect("a summary");
+    for needle in [
+        "## Contact force",
+        "Over 0 m to 120 m, low-pass filtered at 20 Hz",
+        "| 1 | 100 | 106.1 | 418.2 | -218.2 | 250 | -50 | 27.5 | 1 |",
+        "### Contact-loss events",
+        "| 2 | 12.5 | 13.25 |",
+        "## Uplift at the steady arms",
+        "| 60 | 30 |",
+    ] {
+        assert!(summary.contains(needle), "{needle} missing in\n{summary}");
+    }
+    let results: BTreeSet<&str> = d
+        .static_components
+        .iter()
+        .filter(|(e, _)| e.contains("__properties/results"))
+        .map(|(_, c)| c.as_str())
+        .collect();
+    for key in [
+        "contact_force_mean_n",
+        "contact_loss_percent",
+        "loss_event_from_m",
+        "steady_arm_max_uplift_mm",
+    ] {
+        assert!(
+            results.iter().any(|c| c.ends_with(key)),
+            "{key} not in {results:?}"
+        );
+    }
 }
 
 /// An early end (the sender dropped without a Finish, as on Ctrl-C or a numerical error)
@@ -286,5 +456,97 @@ fn unwritable_path_is_reported_with_the_path() {
         err.to_string()
             .contains("/nonexistent-ctsim-dir/sub/run.rrd"),
         "{err}"
+    );
+}
+
+/// End to end through `app::execute`, as `ctsim run` does: a small coupled run (60 m track,
+/// two 30 m spans so that one steady arm, at 30 m, is recorded; one unit; 0.2 s) saved and
+/// decoded; the catenary entities and series of the contract are there, the series with one
+/// row per frame.
+#[test]
+fn coupled_run_records_the_catenary_end_to_end() {
+    use ctsim::catenary::{CatenaryParams, PantographParams};
+    use ctsim::simulation::{CatenarySetup, EndCondition, Simulation, SimulationParams};
+    use ctsim::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+
+    let mut tt = TrainTrackParams::paper(DiscontinuityType::Type1, 100.0, Suspension::TwoStage);
+    tt.track.length = 60.0;
+    tt.track.segments[1].start = 30.0;
+    tt.train.units = 1;
+    let params = SimulationParams {
+        name: "coupled_small".into(),
+        train_track: tt,
+        track_dynamics: true,
+        catenary: Some(CatenarySetup {
+            params: CatenaryParams {
+                spans: 2,
+                span_length: 30.0,
+                droppers: ctsim::catenary::Droppers {
+                    positions: vec![5.0, 10.0, 15.0, 20.0, 25.0],
+                    ..ctsim::catenary::Droppers::default()
+                },
+                ..CatenaryParams::paper()
+            },
+            pantograph: PantographParams::default(),
+            start: 0.0,
+            evaluation: (0.0, 60.0),
+        }),
+        end: EndCondition::Duration(0.2),
+        display_rate: 100.0,
+    };
+    let sim = Simulation::new(&params).expect("valid");
+    let scene = sim.scene();
+    let arms: Vec<String> = scene
+        .catenary
+        .as_ref()
+        .expect("catenary")
+        .uplift_x
+        .iter()
+        .map(|&x| ctsim::recording::paths::steady_arm_uplift(x))
+        .collect();
+    assert_eq!(arms, ["plots/uplift/steady_arm_30m"]);
+    let path = rrd_path("coupled_small");
+    let report = ctsim::app::execute(
+        sim,
+        "name = \"coupled_small\"\n",
+        &Sink::Save(path.clone()),
+        Arc::new(AtomicBool::new(false)),
+        &ctsim::app::RunOptions::default(),
+    )
+    .expect("run succeeds");
+    let frames = report.recorder.frames as usize;
+    assert_eq!(frames, 2001);
+    let d = decode(&path);
+    assert!(d.manifests >= 1);
+    for series in arms
+        .iter()
+        .map(String::as_str)
+        .chain(["plots/contact_force/pantograph_1"])
+    {
+        let key = (series.to_owned(), "Scalars:scalars".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&frames), "{series}");
+    }
+    let snapshots = report.recorder.snapshots as usize;
+    for entity in [
+        "world/catenary/messenger",
+        "world/catenary/contact_wire",
+        "world/catenary/droppers",
+    ] {
+        let key = (entity.to_owned(), "LineStrips3D:strips".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&snapshots), "{entity}");
+    }
+    for entity in ["world/pantograph_1/head", "world/pantograph_1/frame"] {
+        let key = (entity.to_owned(), "Transform3D:translation".to_owned());
+        assert_eq!(d.rows.get(&key), Some(&snapshots), "{entity}");
+    }
+    assert!(d.static_entities.contains("world/catenary/supports"));
+    let summary = &d.texts[&("summary".to_owned(), "TextDocument:text".to_owned())];
+    assert!(
+        summary
+            .last()
+            .is_some_and(|s| s.contains("## Contact force")),
+        "{summary:?}"
     );
 }

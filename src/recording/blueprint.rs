@@ -37,10 +37,15 @@ pub struct PlotLayout {
 }
 
 impl PlotLayout {
-    /// The layout of a train–track run: base motion of every pantograph, and the wheel–rail
-    /// series of every axle of the units that carry pantographs (in unit order).
+    /// The layout of a run: base motion of every pantograph; the wheel–rail series of every
+    /// axle of the units that carry pantographs (in unit order) when subsystem (B) runs; the
+    /// contact force and the steady-arm uplift when subsystem (A) runs.
     pub fn from_scene(scene: &Scene) -> Self {
-        let mut units: Vec<usize> = scene.pantographs.iter().map(|p| p.unit).collect();
+        let mut units: Vec<usize> = if scene.track_dynamics {
+            scene.pantographs.iter().map(|p| p.unit).collect()
+        } else {
+            Vec::new()
+        };
         units.sort_unstable();
         units.dedup();
         Self {
@@ -49,8 +54,11 @@ impl PlotLayout {
                 .into_iter()
                 .flat_map(|u| (0..AXLES_PER_UNIT).map(move |a| (u, a)))
                 .collect(),
-            contact_force: false,
-            uplift: false,
+            contact_force: scene.catenary.is_some() && !scene.pantographs.is_empty(),
+            uplift: scene
+                .catenary
+                .as_ref()
+                .is_some_and(|c| !c.uplift_x.is_empty()),
         }
     }
 }
@@ -89,12 +97,19 @@ fn wheel_rail_view(layout: &PlotLayout, quantity: WheelRailQuantity) -> TimeSeri
 /// shows `sim_time` and follows the newest data; the blueprint and selection panels start
 /// collapsed to leave room for the views.
 pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
-    build(layout).0
+    build(layout, true).0
 }
 
-/// The default blueprint and the blueprint path of its 3D view.
-fn build(layout: &PlotLayout) -> (Blueprint, EntityPath) {
-    let scene: ContainerLike = Spatial3DView::new("Train and track")
+/// The default blueprint and the blueprint path of its 3D view; the time cursor follows the
+/// newest data if `live`, otherwise it plays the recording from its start (a saved file: the
+/// user sees the train move at once instead of the last frame).
+fn build(layout: &PlotLayout, live: bool) -> (Blueprint, EntityPath) {
+    let title = if layout.contact_force {
+        "Train, track and catenary"
+    } else {
+        "Train and track"
+    };
+    let scene: ContainerLike = Spatial3DView::new(title)
         .with_origin(paths::WORLD)
         .with_contents(["$origin/**"])
         .into();
@@ -166,7 +181,11 @@ fn build(layout: &PlotLayout) -> (Blueprint, EntityPath) {
         .with_time_panel(
             TimePanel::new()
                 .with_timeline(paths::SIM_TIME)
-                .with_play_state(PlayState::Following)
+                .with_play_state(if live {
+                    PlayState::Following
+                } else {
+                    PlayState::Playing
+                })
                 .with_state(PanelState::Collapsed),
         );
     (blueprint, scene_view_path)
@@ -178,8 +197,17 @@ fn build(layout: &PlotLayout) -> (Blueprint, EntityPath) {
 /// position and its look target while it tracks the entity.)
 pub const CAMERA_OFFSET: [f32; 3] = [-28.0, -36.0, 16.0];
 
+/// Camera offset of a run with the catenary, from the leading car body's centre [m]: closer
+/// and more from the side than [`CAMERA_OFFSET`], nearly level with the contact wire, so that
+/// the leading car's roof, its pantograph pressing on the contact wire, the messenger and the
+/// droppers of the span ahead and behind fill the view. (The viewer looks at the tracked
+/// entity's origin; only the eye's offset from it matters.)
+pub const CATENARY_CAMERA_OFFSET: [f32; 3] = [-10.0, -17.0, 4.5];
+
 /// Sends the default blueprint for `layout` to `rec` and makes it active (and the default for
-/// `ctsim`), with the 3D camera following the entity `follow` (e.g. the leading car body).
+/// `ctsim`), with the 3D camera following the entity `follow` (e.g. the leading car body); the
+/// time cursor follows the newest data if `live` (a viewer fed while the run goes on) and
+/// otherwise plays from the start (a saved file).
 ///
 /// The camera is a view property (`EyeControls3D`) that the 0.36 Rust blueprint builder cannot
 /// set, so it is added here to the builder's blueprint messages, at the path the viewer and
@@ -189,8 +217,9 @@ pub fn send_default_blueprint(
     rec: &RecordingStream,
     layout: &PlotLayout,
     follow: Option<&str>,
+    live: bool,
 ) -> Result<(), RecordingError> {
-    let (blueprint, scene_view_path) = build(layout);
+    let (blueprint, scene_view_path) = build(layout, live);
     let Some(follow) = follow else {
         blueprint.send(rec, BlueprintActivation::default())?;
         return Ok(());
@@ -234,8 +263,12 @@ pub fn send_default_blueprint(
         scene_view_path.join(&EntityPath::from_single_string("EyeControls3D")),
         &EyeControls3D::new()
             .with_tracking_entity(follow)
-            .with_position(CAMERA_OFFSET)
-            .with_look_target([0.0, 0.0, 0.0]),
+            .with_position(if layout.contact_force {
+                CATENARY_CAMERA_OFFSET
+            } else {
+                CAMERA_OFFSET
+            })
+            .with_look_target([0.0; 3]),
     )?;
     let taken = camera_storage.take();
     camera.disconnect();
@@ -283,5 +316,27 @@ mod tests {
         let layout = PlotLayout::from_scene(&scene);
         assert_eq!(layout.pantographs, 2);
         assert_eq!(layout.wheel_rail, vec![(2, 0), (2, 1), (2, 2), (2, 3)]);
+        assert!(!layout.contact_force && !layout.uplift);
+
+        let reference = Scene {
+            track_dynamics: false,
+            catenary: Some(crate::simulation::SceneCatenary {
+                start: 0.0,
+                length: 300.0,
+                supports: vec![0.0, 60.0],
+                uplift_x: vec![60.0],
+                sample_x: vec![0.0, 60.0],
+                contact_wire_height: 5.0,
+                messenger_support_height: 6.2,
+                messenger_static: vec![6.2, 6.2],
+            }),
+            ..scene
+        };
+        let layout = PlotLayout::from_scene(&reference);
+        assert!(layout.contact_force && layout.uplift);
+        assert!(
+            layout.wheel_rail.is_empty(),
+            "no wheel–rail views without (B)"
+        );
     }
 }

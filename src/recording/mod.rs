@@ -86,6 +86,10 @@ pub struct RecorderConfig {
     /// pitch of bodies, bogies and wheelsets); [`DEFAULT_EXAGGERATION`]. The plots are not
     /// exaggerated.
     pub exaggeration: f64,
+    /// Factor applied to the dynamic displacements of the catenary and the pantographs (wire
+    /// uplift, dropper ends, frame and head motion) in the 3D scene;
+    /// [`DEFAULT_CATENARY_EXAGGERATION`]. The static heights are drawn to scale.
+    pub catenary_exaggeration: f64,
     /// Rows of the time series buffered before they are sent as one chunk per series;
     /// [`DEFAULT_SCALAR_BLOCK`].
     pub scalar_block: usize,
@@ -105,10 +109,15 @@ pub const DEFAULT_EXAGGERATION: f64 = 100.0;
 /// viewer's plots lag by at most that much.
 pub const DEFAULT_SCALAR_BLOCK: usize = 1000;
 
+/// Default exaggeration of the catenary's dynamic displacements in the 3D scene: ×10 turns a
+/// 60 mm uplift into 0.6 m, half the 1.2 m system height.
+pub const DEFAULT_CATENARY_EXAGGERATION: f64 = 10.0;
+
 impl Default for RecorderConfig {
     fn default() -> Self {
         Self {
             exaggeration: DEFAULT_EXAGGERATION,
+            catenary_exaggeration: DEFAULT_CATENARY_EXAGGERATION,
             scalar_block: DEFAULT_SCALAR_BLOCK,
             series_every: 1,
             drawing: TrainDrawing::default(),
@@ -207,7 +216,8 @@ pub fn open_stream(sink: &Sink, scene: &Scene) -> Result<RecordingStream, Record
 
 /// Opens a stream as [`open_stream_with_blueprint`] and sends the default blueprint for
 /// `layout` (e.g. with the contact-force and uplift groups of subsystem (A) switched on), its
-/// 3D camera following the leading car body `world/train/unit_1/body` if `follow_train`.
+/// 3D camera following the leading car body `world/train/unit_1/body` if `follow_train`; a
+/// live sink's time cursor follows the newest data, a file's plays from the start.
 pub fn open_stream_with_layout(
     sink: &Sink,
     recording_name: &str,
@@ -216,7 +226,8 @@ pub fn open_stream_with_layout(
 ) -> Result<RecordingStream, RecordingError> {
     let rec = open_stream_with_blueprint(sink, recording_name, None)?;
     let follow = follow_train.then(|| paths::body(0));
-    send_default_blueprint(&rec, layout, follow.as_deref())?;
+    let live = matches!(sink, Sink::Spawn | Sink::Connect(_));
+    send_default_blueprint(&rec, layout, follow.as_deref(), live)?;
     Ok(rec)
 }
 

@@ -42,6 +42,20 @@ pub const PLOTS_CONTACT_FORCE: &str = "plots/contact_force";
 /// Root of the steady-arm uplift time series of subsystem (A) (`plots/uplift/steady_arm_<x>m`).
 pub const PLOTS_UPLIFT: &str = "plots/uplift";
 
+/// Root of the catenary of subsystem (A) in the 3D scene.
+pub const CATENARY: &str = "world/catenary";
+/// The messenger wire (at snapshots; dynamic part exaggerated).
+pub const MESSENGER: &str = "world/catenary/messenger";
+/// The contact wire (at snapshots; dynamic part exaggerated).
+pub const CONTACT_WIRE: &str = "world/catenary/contact_wire";
+/// The droppers, one strip each, slack ones marked (at snapshots).
+pub const DROPPERS: &str = "world/catenary/droppers";
+/// The masts with their cantilevers and steady arms (static).
+pub const SUPPORTS: &str = "world/catenary/supports";
+/// The contact-loss events of every pantograph (`TextLog`, level WARN when a loss starts,
+/// INFO when contact is regained).
+pub const EVENTS_CONTACT_LOSS: &str = "events/contact_loss";
+
 /// Property (under `/__properties`) holding the key inputs.
 pub const PROPERTY_INPUTS: &str = "inputs";
 /// Property (under `/__properties`) holding the key results, sent when the run ends.
@@ -155,6 +169,28 @@ pub fn pantograph_frame(pantograph: usize) -> String {
     format!("{WORLD}/pantograph_{}/frame", pantograph + 1)
 }
 
+/// `world/pantograph_<p+1>/head`.
+pub fn pantograph_head(pantograph: usize) -> String {
+    format!("{WORLD}/pantograph_{}/head", pantograph + 1)
+}
+
+/// `plots/contact_force/pantograph_<p+1>` [N].
+pub fn contact_force(pantograph: usize) -> String {
+    format!("{PLOTS_CONTACT_FORCE}/pantograph_{}", pantograph + 1)
+}
+
+/// `plots/contact_force/pantograph_<p+1>/loss`: a point (0 N) where each contact loss starts
+/// and ends, drawn over the contact-force trace.
+pub fn contact_loss_marks(pantograph: usize) -> String {
+    format!("{}/loss", contact_force(pantograph))
+}
+
+/// `plots/uplift/steady_arm_<x>m` [mm], x the steady arm's position along the track [m]
+/// rounded to whole metres.
+pub fn steady_arm_uplift(x: f64) -> String {
+    format!("{PLOTS_UPLIFT}/steady_arm_{}m", x.round() as i64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,5 +208,15 @@ mod tests {
         assert_eq!(wheelset(7, 3), "world/train/unit_8/wheelset_4");
         assert_eq!(bogie(0, 1), "world/train/unit_1/bogie_2");
         assert_eq!(pantograph_frame(1), "world/pantograph_2/frame");
+        assert_eq!(pantograph_head(0), "world/pantograph_1/head");
+        assert_eq!(contact_force(0), "plots/contact_force/pantograph_1");
+        assert_eq!(
+            contact_loss_marks(1),
+            "plots/contact_force/pantograph_2/loss"
+        );
+        assert_eq!(
+            steady_arm_uplift(180.0000001),
+            "plots/uplift/steady_arm_180m"
+        );
     }
 }

@@ -13,8 +13,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender};
-use rerun::components::{Scalar, Text};
-use rerun::{AnyValues, RecordingStream, TextDocument, TimeCell};
+use rerun::components::{Scalar, Text, TextLogLevel};
+use rerun::{AnyValues, RecordingStream, Scalars, SeriesPoints, TextDocument, TextLog, TimeCell};
 
 use super::series::{position_mm, sim_time_nanos, SeriesBuffer};
 use super::{paths, scene3d, text, RecorderConfig, RecordingError};
@@ -114,6 +114,7 @@ pub fn record(
         series: None,
         frames: 0,
         snapshots: 0,
+        losses: Vec::new(),
     };
     let outcome = recorder.run(scenario_text, rx);
     let result = match outcome {
@@ -156,6 +157,8 @@ struct Recorder<'a> {
     series: Option<SeriesBuffer>,
     frames: u64,
     snapshots: u64,
+    /// Per pantograph: where the current contact loss started (x [m]), if one is going on.
+    losses: Vec<Option<f64>>,
 }
 
 impl Recorder<'_> {
@@ -211,15 +214,58 @@ impl Recorder<'_> {
                 .with_component::<Scalar>("foundation_segments", [scene.segments.len() as f64])
                 .with_component::<Scalar>("pantographs", [scene.pantographs.len() as f64])
                 .with_component::<Scalar>("snapshot_every_steps", [scene.snapshot_every as f64])
-                .with_component::<Scalar>("display_exaggeration", [self.config.exaggeration]),
+                .with_component::<Scalar>("display_exaggeration", [self.config.exaggeration])
+                .with_component::<Scalar>(
+                    "catenary_display_exaggeration",
+                    [self.config.catenary_exaggeration],
+                )
+                .with_component::<Scalar>(
+                    "track_dynamics",
+                    [if scene.track_dynamics { 1.0 } else { 0.0 }],
+                )
+                .with_component::<Scalar>(
+                    "catenary_length_m",
+                    [scene.catenary.as_ref().map_or(0.0, |c| c.length)],
+                )
+                .with_component::<Scalar>(
+                    "catenary_start_m",
+                    [scene.catenary.as_ref().map_or(0.0, |c| c.start)],
+                )
+                .with_component::<Scalar>(
+                    "catenary_spans",
+                    [scene
+                        .catenary
+                        .as_ref()
+                        .map_or(0.0, |c| c.supports.len().saturating_sub(1) as f64)],
+                ),
         )?;
+        let marked = if scene.catenary.is_some() {
+            scene.pantographs.len()
+        } else {
+            0
+        };
+        for p in 0..marked {
+            self.rec.log_static(
+                paths::contact_loss_marks(p),
+                &SeriesPoints::new()
+                    .with_names([format!("pantograph {}: contact loss", p + 1)])
+                    .with_colors([[214, 39, 40]])
+                    .with_marker_sizes([6.0]),
+            )?;
+        }
         scene3d::log_static_scene(&self.rec, scene, self.config)
     }
 
     fn frame(&mut self, frame: &Frame) -> Result<(), RecordingError> {
         if self.series.is_none() {
-            self.series = Some(SeriesBuffer::new(&self.rec, frame)?);
+            let uplift_x = self
+                .scene
+                .catenary
+                .as_ref()
+                .map_or(&[][..], |c| c.uplift_x.as_slice());
+            self.series = Some(SeriesBuffer::new(&self.rec, frame, uplift_x)?);
         }
+        self.contact_losses(frame)?;
         if let Some(series) = self.series.as_mut() {
             if frame.step.is_multiple_of(self.config.series_every.max(1)) {
                 series.push(frame)?;
@@ -227,15 +273,8 @@ impl Recorder<'_> {
         }
         self.frames += 1;
         if let Some(snapshot) = &frame.snapshot {
-            self.rec
-                .set_time_sequence(paths::STEP, i64::try_from(frame.step).unwrap_or(i64::MAX));
-            self.rec.set_time(
-                paths::SIM_TIME,
-                TimeCell::from_duration_nanos(sim_time_nanos(frame.time)),
-            );
-            self.rec
-                .set_time_sequence(paths::POSITION, position_mm(frame.position));
-            scene3d::log_snapshot(&self.rec, self.scene, self.config, frame.step, snapshot)?;
+            self.set_time(frame);
+            scene3d::log_snapshot(&self.rec, self.scene, self.config, frame, snapshot)?;
             self.snapshots += 1;
         }
         if self
@@ -246,6 +285,73 @@ impl Recorder<'_> {
             self.flush_series()?;
         }
         Ok(())
+    }
+
+    /// Logs a contact-loss event when a pantograph's contact force crosses to ≤ 0 under the
+    /// wire (WARN) and when it comes back (INFO), with a point on the contact-force plot.
+    fn contact_losses(&mut self, frame: &Frame) -> Result<(), RecordingError> {
+        if self.losses.len() < frame.contact.len() {
+            self.losses.resize(frame.contact.len(), None);
+        }
+        let mut timed = false;
+        for (p, c) in frame.contact.iter().enumerate() {
+            let lost = c.on_wire && c.contact_force <= 0.0;
+            let message = match (self.losses[p], lost) {
+                (None, true) => {
+                    self.losses[p] = Some(c.x);
+                    (
+                        TextLogLevel::WARN,
+                        format!(
+                            "pantograph {}: contact loss at x = {} m (t = {} s, F = {} N)",
+                            p + 1,
+                            text::format_number(c.x),
+                            text::format_number(frame.time),
+                            text::format_number(c.contact_force)
+                        ),
+                    )
+                }
+                (Some(from), false) => {
+                    self.losses[p] = None;
+                    (
+                        TextLogLevel::INFO,
+                        format!(
+                            "pantograph {}: contact regained at x = {} m (t = {} s); \
+                             loss from {} m to {} m",
+                            p + 1,
+                            text::format_number(c.x),
+                            text::format_number(frame.time),
+                            text::format_number(from),
+                            text::format_number(c.x)
+                        ),
+                    )
+                }
+                _ => continue,
+            };
+            if !timed {
+                self.set_time(frame);
+                timed = true;
+            }
+            self.rec.log(
+                paths::EVENTS_CONTACT_LOSS,
+                &TextLog::new(message.1).with_level(message.0),
+            )?;
+            self.rec.log(
+                paths::contact_loss_marks(p),
+                &Scalars::single(c.contact_force.min(0.0)),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn set_time(&self, frame: &Frame) {
+        self.rec
+            .set_time_sequence(paths::STEP, i64::try_from(frame.step).unwrap_or(i64::MAX));
+        self.rec.set_time(
+            paths::SIM_TIME,
+            TimeCell::from_duration_nanos(sim_time_nanos(frame.time)),
+        );
+        self.rec
+            .set_time_sequence(paths::POSITION, position_mm(frame.position));
     }
 
     fn flush_series(&mut self) -> Result<(), RecordingError> {
@@ -282,6 +388,7 @@ impl Recorder<'_> {
                 "pantograph_max_abs_acceleration_m_s2",
                 peaks(|b| b.max_abs_acceleration_m_s2),
             );
+        let results = with_catenary_results(results, summary);
         self.rec.send_property(paths::PROPERTY_RESULTS, &results)?;
         Ok(())
     }
@@ -290,4 +397,68 @@ impl Recorder<'_> {
     fn close(&self) -> Result<(), RecordingError> {
         self.rec.flush_blocking().map_err(RecordingError::Flush)
     }
+}
+
+/// Adds the results of subsystem (A) to the `results` property: per pantograph (arrays in
+/// pantograph order; NaN where a pantograph has no statistics) the contact-force statistics
+/// and the number of loss events, all loss events as parallel arrays of pantograph id, start
+/// and end, and the steady-arm uplifts as parallel arrays of position and maximum.
+fn with_catenary_results(results: AnyValues, summary: &Summary) -> AnyValues {
+    use crate::report::ContactForceStatistics as Cf;
+    if summary
+        .pantographs
+        .iter()
+        .all(|p| p.contact_force.is_none())
+        && summary.steady_arms.is_empty()
+    {
+        return results;
+    }
+    let stat = |f: fn(&Cf) -> f64| -> Vec<f64> {
+        summary
+            .pantographs
+            .iter()
+            .map(|p| p.contact_force.as_ref().map_or(f64::NAN, f))
+            .collect()
+    };
+    let mut event_id = Vec::new();
+    let mut event_from = Vec::new();
+    let mut event_to = Vec::new();
+    for p in &summary.pantographs {
+        for e in p.contact_force.iter().flat_map(|c| &c.loss_events) {
+            event_id.push(p.id as f64);
+            event_from.push(e.from_m);
+            event_to.push(e.to_m);
+        }
+    }
+    results
+        .with_component::<Scalar>("contact_force_mean_n", stat(|c| c.mean_n))
+        .with_component::<Scalar>("contact_force_std_n", stat(|c| c.std_n))
+        .with_component::<Scalar>("contact_force_stat_max_n", stat(|c| c.stat_max_n))
+        .with_component::<Scalar>("contact_force_stat_min_n", stat(|c| c.stat_min_n))
+        .with_component::<Scalar>("contact_force_max_n", stat(|c| c.max_n))
+        .with_component::<Scalar>("contact_force_min_n", stat(|c| c.min_n))
+        .with_component::<Scalar>("contact_loss_percent", stat(|c| c.contact_loss_percent))
+        .with_component::<Scalar>("contact_loss_events", stat(|c| c.loss_events.len() as f64))
+        .with_component::<Scalar>("evaluation_from_m", stat(|c| c.evaluation.from_m))
+        .with_component::<Scalar>("evaluation_to_m", stat(|c| c.evaluation.to_m))
+        .with_component::<Scalar>("filter_hz", stat(|c| c.evaluation.filter_hz))
+        .with_component::<Scalar>("loss_event_pantograph", event_id)
+        .with_component::<Scalar>("loss_event_from_m", event_from)
+        .with_component::<Scalar>("loss_event_to_m", event_to)
+        .with_component::<Scalar>(
+            "steady_arm_x_m",
+            summary
+                .steady_arms
+                .iter()
+                .map(|a| a.x_m)
+                .collect::<Vec<_>>(),
+        )
+        .with_component::<Scalar>(
+            "steady_arm_max_uplift_mm",
+            summary
+                .steady_arms
+                .iter()
+                .map(|a| a.max_uplift_mm)
+                .collect::<Vec<_>>(),
+        )
 }

@@ -1,6 +1,12 @@
 //! The 3D scene under `world`: the static geometry (foundation, rigid ground, the shapes of the
-//! bodies, bogies, wheelsets and pantograph frames) and, at each snapshot, the rail deflection
-//! and the poses of the rigid bodies.
+//! bodies, bogies, wheelsets and pantograph frames; with subsystem (A) the masts and the
+//! collector heads) and, at each snapshot, the rail deflection and the poses of the rigid
+//! bodies; with (A) also both wires, the droppers, the heads at the contact points and the
+//! pantograph frames reaching up to them.
+//!
+//! The catenary's dynamic displacements (wire motion, head and frame motion) are exaggerated
+//! by [`RecorderConfig::catenary_exaggeration`] (default ×10), those of the track and train by
+//! [`RecorderConfig::exaggeration`] (default ×100).
 //!
 //! Coordinates: x along the track from the section entry, y to the left, z up from the rail
 //! top, metres. Dynamic displacements (rail deflection, bounce, pitch) are multiplied by the
@@ -16,7 +22,7 @@ use rerun::{
 
 use super::paths;
 use super::{RecorderConfig, RecordingError};
-use crate::simulation::{Scene, Snapshot, UnitPose};
+use crate::simulation::{CatenarySnapshot, ContactSample, Frame, Scene, Snapshot, UnitPose};
 
 /// Dimensions of the drawn train. The simulation has no such geometry (its vehicles are rigid
 /// bodies with masses and inertias); these are plausible values of a Shinkansen car so that the
@@ -96,6 +102,22 @@ const BODY_COLOUR: [u8; 3] = [230, 235, 240];
 const BOGIE_COLOUR: [u8; 3] = [70, 90, 110];
 const WHEEL_COLOUR: [u8; 3] = [45, 45, 50];
 const PANTOGRAPH_COLOUR: [u8; 3] = [255, 140, 0];
+const HEAD_COLOUR: [u8; 3] = [255, 80, 40];
+const MESSENGER_COLOUR: [u8; 3] = [140, 160, 220];
+const CONTACT_WIRE_COLOUR: [u8; 3] = [0, 215, 255];
+const DROPPER_COLOUR: [u8; 3] = [190, 190, 190];
+const SLACK_DROPPER_COLOUR: [u8; 3] = [230, 30, 30];
+const MAST_COLOUR: [u8; 3] = [110, 110, 120];
+
+/// Class id of a taut dropper in `world/catenary/droppers`.
+pub const DROPPER_TAUT: u16 = 0;
+/// Class id of a slack dropper in `world/catenary/droppers` (drawn red and thicker).
+pub const DROPPER_SLACK: u16 = 1;
+
+/// Lateral position of the drawn masts (to the right of the track, y < 0) [m].
+const MAST_Y: f64 = -3.5;
+/// Length (x) and width (y) of the drawn collector head [m].
+const HEAD_SIZE: [f64; 3] = [0.3, 1.9, 0.08];
 
 fn p3(x: f64, y: f64, z: f64) -> [f32; 3] {
     [x as f32, y as f32, z as f32]
@@ -238,21 +260,181 @@ pub(crate) fn log_static_scene(
     ])
     .with_radii([0.03])
     .with_colors([PANTOGRAPH_COLOUR]);
-    for p in 0..scene.pantographs.len() {
-        rec.log_static(paths::pantograph_frame(p), &frame)?;
+    if scene.catenary.is_none() {
+        for p in 0..scene.pantographs.len() {
+            rec.log_static(paths::pantograph_frame(p), &frame)?;
+        }
+    }
+    if let Some(c) = &scene.catenary {
+        log_static_catenary(rec, scene, c)?;
     }
     Ok(())
 }
 
-/// Logs one snapshot (the stream's time must be set by the caller): the rail and the poses of
-/// all bodies and pantograph frames.
+/// The static part of subsystem (A): the masts with cantilever and steady arm at every
+/// support, and the shape of each collector head.
+fn log_static_catenary(
+    rec: &RecordingStream,
+    scene: &Scene,
+    c: &crate::simulation::SceneCatenary,
+) -> Result<(), RecordingError> {
+    let top = c.messenger_support_height;
+    let wire = c.contact_wire_height;
+    let mut strips = Vec::new();
+    for &x in &c.supports {
+        // Mast, cantilever to the messenger, steady arm to the contact wire.
+        strips.push(vec![p3(x, MAST_Y, 0.0), p3(x, MAST_Y, top + 0.4)]);
+        strips.push(vec![p3(x, MAST_Y, top), p3(x, 0.0, top)]);
+        strips.push(vec![p3(x, MAST_Y, wire), p3(x, -0.3, wire)]);
+    }
+    if !strips.is_empty() {
+        let radii: Vec<f32> = (0..strips.len())
+            .map(|i| if i % 3 == 0 { 0.12 } else { 0.04 })
+            .collect();
+        rec.log_static(
+            paths::SUPPORTS,
+            &LineStrips3D::new(strips)
+                .with_radii(radii)
+                .with_colors([MAST_COLOUR]),
+        )?;
+    }
+    let head = Boxes3D::from_half_sizes([p3(
+        0.5 * HEAD_SIZE[0],
+        0.5 * HEAD_SIZE[1],
+        0.5 * HEAD_SIZE[2],
+    )])
+    .with_colors([HEAD_COLOUR])
+    .with_fill_mode(FillMode::Solid);
+    for p in 0..scene.pantographs.len() {
+        rec.log_static(
+            paths::pantograph_head(p),
+            &head.clone().with_labels([format!("pantograph {}", p + 1)]),
+        )?;
+    }
+    Ok(())
+}
+
+/// Linear interpolation of `values` sampled at the increasing `xs`, clamped at the ends.
+fn interpolate(xs: &[f64], values: &[f64], x: f64) -> f64 {
+    let n = xs.len().min(values.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let i = xs[..n].partition_point(|&xi| xi <= x);
+    if i == 0 {
+        return values[0];
+    }
+    if i >= n {
+        return values[n - 1];
+    }
+    let (x0, x1) = (xs[i - 1], xs[i]);
+    let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
+    values[i - 1] + t * (values[i] - values[i - 1])
+}
+
+/// The catenary at a snapshot: both wires with their dynamic part exaggerated, and the
+/// droppers between the drawn wires (slack ones red, thicker, class [`DROPPER_SLACK`]).
+fn log_catenary(
+    rec: &RecordingStream,
+    c: &crate::simulation::SceneCatenary,
+    f: f64,
+    step: u64,
+    snap: &CatenarySnapshot,
+) -> Result<(), RecordingError> {
+    let n = c.sample_x.len();
+    if snap.contact_wire.len() != n
+        || snap.messenger.len() != n
+        || snap.contact_wire_uplift.len() != n
+        || c.messenger_static.len() != n
+        || snap.slack.len() != snap.droppers.len()
+    {
+        return Err(RecordingError::SnapshotLayout {
+            step,
+            what: format!(
+                "catenary of {} contact-wire, {} messenger, {} uplift heights and {} dropper \
+                 states for {} sample points, {} static messenger heights and {} droppers",
+                snap.contact_wire.len(),
+                snap.messenger.len(),
+                snap.contact_wire_uplift.len(),
+                snap.slack.len(),
+                n,
+                c.messenger_static.len(),
+                snap.droppers.len()
+            ),
+        });
+    }
+    // Drawn height = static + f × dynamic = actual + (f − 1) × dynamic.
+    let contact: Vec<f64> = snap
+        .contact_wire
+        .iter()
+        .zip(&snap.contact_wire_uplift)
+        .map(|(z, u)| z + (f - 1.0) * u)
+        .collect();
+    let messenger: Vec<f64> = snap
+        .messenger
+        .iter()
+        .zip(&c.messenger_static)
+        .map(|(z, z0)| z0 + f * (z - z0))
+        .collect();
+    let strip = |zs: &[f64]| -> Vec<[f32; 3]> {
+        c.sample_x
+            .iter()
+            .zip(zs)
+            .map(|(&x, &z)| p3(x, 0.0, z))
+            .collect()
+    };
+    let exaggerated = format!("×{}", super::text::format_number(f));
+    rec.log(
+        paths::CONTACT_WIRE,
+        &LineStrips3D::new([strip(&contact)])
+            .with_radii([0.025])
+            .with_colors([CONTACT_WIRE_COLOUR])
+            .with_labels([format!("contact wire (uplift {exaggerated})")]),
+    )?;
+    rec.log(
+        paths::MESSENGER,
+        &LineStrips3D::new([strip(&messenger)])
+            .with_radii([0.02])
+            .with_colors([MESSENGER_COLOUR])
+            .with_labels([format!("messenger (motion {exaggerated})")]),
+    )?;
+    let mut strips = Vec::with_capacity(snap.droppers.len());
+    let mut radii = Vec::with_capacity(snap.droppers.len());
+    let mut colours = Vec::with_capacity(snap.droppers.len());
+    let mut classes = Vec::with_capacity(snap.droppers.len());
+    for (&(x, _, _), &slack) in snap.droppers.iter().zip(&snap.slack) {
+        let top = interpolate(&c.sample_x, &messenger, x);
+        let bottom = interpolate(&c.sample_x, &contact, x);
+        strips.push(vec![p3(x, 0.0, top), p3(x, 0.0, bottom)]);
+        radii.push(if slack { 0.05 } else { 0.012 });
+        colours.push(if slack {
+            SLACK_DROPPER_COLOUR
+        } else {
+            DROPPER_COLOUR
+        });
+        classes.push(if slack { DROPPER_SLACK } else { DROPPER_TAUT });
+    }
+    rec.log(
+        paths::DROPPERS,
+        &LineStrips3D::new(strips)
+            .with_radii(radii)
+            .with_colors(colours)
+            .with_class_ids(classes),
+    )?;
+    Ok(())
+}
+
+/// Logs one snapshot of `frame` (the stream's time must be set by the caller): the rail, the
+/// poses of all bodies and pantograph frames, and with subsystem (A) the catenary and the
+/// pantograph heads.
 pub(crate) fn log_snapshot(
     rec: &RecordingStream,
     scene: &Scene,
     config: &RecorderConfig,
-    step: u64,
+    frame: &Frame,
     snapshot: &Snapshot,
 ) -> Result<(), RecordingError> {
+    let step = frame.step;
     let f = config.exaggeration;
     let d = &config.drawing;
     if snapshot.rail_deflection.len() != scene.rail_x.len() {
@@ -312,7 +494,59 @@ pub(crate) fn log_snapshot(
             paths::pantograph_frame(p),
             &Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta)),
         )?;
+        if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
+            log_pantograph_a(rec, config, c, p, [x, z], theta, contact)?;
+        }
     }
+    if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
+        log_catenary(rec, c, config.catenary_exaggeration, step, snap)?;
+    }
+    Ok(())
+}
+
+/// A pantograph of subsystem (A): the head at the contact point, at the contact wire's rest
+/// height plus its displacement × the catenary exaggeration, and the frame (in the roof
+/// coordinates of `world/pantograph_<p>/frame`, placed at `base` with pitch `theta`) from the
+/// roof plate up to the head.
+fn log_pantograph_a(
+    rec: &RecordingStream,
+    config: &RecorderConfig,
+    c: &crate::simulation::SceneCatenary,
+    p: usize,
+    base: [f64; 2],
+    theta: f64,
+    contact: &ContactSample,
+) -> Result<(), RecordingError> {
+    let fc = config.catenary_exaggeration;
+    let head_z = c.contact_wire_height + contact.head * fc;
+    rec.log(
+        paths::pantograph_head(p),
+        &Transform3D::from_translation(p3(contact.x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
+    )?;
+    // The head in the frame's rotated coordinates (R(−θ) about y).
+    let (dx, dz) = (contact.x - base[0], head_z - HEAD_SIZE[2] - base[1]);
+    let lx = dx * theta.cos() - dz * theta.sin();
+    let lz = dx * theta.sin() + dz * theta.cos();
+    // The knee: the frame displacement moves the upper arm's joint.
+    let knee_z = 0.55 * lz + 0.5 * contact.frame * fc;
+    let plate = vec![
+        p3(-0.8, -0.6, 0.0),
+        p3(0.8, -0.6, 0.0),
+        p3(0.8, 0.6, 0.0),
+        p3(-0.8, 0.6, 0.0),
+        p3(-0.8, -0.6, 0.0),
+    ];
+    let arm = vec![
+        p3(lx - 0.6, 0.0, 0.05),
+        p3(lx + 0.7, 0.0, knee_z),
+        p3(lx, 0.0, lz),
+    ];
+    rec.log(
+        paths::pantograph_frame(p),
+        &LineStrips3D::new([plate, arm])
+            .with_radii([0.03])
+            .with_colors([PANTOGRAPH_COLOUR]),
+    )?;
     Ok(())
 }
 

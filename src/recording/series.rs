@@ -47,6 +47,8 @@ fn clamp_to_time_int(v: f64) -> i64 {
 struct FrameLayout {
     pantographs: usize,
     wheel_rail: Vec<(usize, usize)>,
+    contacts: usize,
+    uplifts: usize,
 }
 
 impl FrameLayout {
@@ -54,6 +56,8 @@ impl FrameLayout {
         Self {
             pantographs: frame.pantographs.len(),
             wheel_rail: frame.wheel_rail.iter().map(|w| (w.unit, w.axle)).collect(),
+            contacts: frame.contact.len(),
+            uplifts: frame.uplift.len(),
         }
     }
 }
@@ -70,10 +74,46 @@ pub(crate) struct SeriesBuffer {
 }
 
 impl SeriesBuffer {
-    /// Creates the buffers for the series of `first` and logs their static styling.
-    pub(crate) fn new(rec: &RecordingStream, first: &Frame) -> Result<Self, RecordingError> {
+    /// Creates the buffers for the series of `first` and logs their static styling; the
+    /// steady arms of `first.uplift` are named after `uplift_x` (their positions along the
+    /// track, [`crate::simulation::SceneCatenary::uplift_x`]).
+    pub(crate) fn new(
+        rec: &RecordingStream,
+        first: &Frame,
+        uplift_x: &[f64],
+    ) -> Result<Self, RecordingError> {
         let layout = FrameLayout::of(first);
+        if layout.uplifts != uplift_x.len() {
+            return Err(RecordingError::FrameLayout {
+                step: first.step,
+                expected: format!("{} steady-arm uplifts (the scene's)", uplift_x.len()),
+                found: format!("{}", layout.uplifts),
+            });
+        }
         let mut entities = Vec::new();
+        for p in 0..layout.contacts {
+            let path = paths::contact_force(p);
+            rec.log_static(
+                path.as_str(),
+                &SeriesLines::new()
+                    .with_names([format!("pantograph {}: contact force [N]", p + 1)])
+                    .with_colors([PALETTE[p % PALETTE.len()]]),
+            )?;
+            entities.push(path);
+        }
+        for (i, &x) in uplift_x.iter().enumerate() {
+            let path = paths::steady_arm_uplift(x);
+            rec.log_static(
+                path.as_str(),
+                &SeriesLines::new()
+                    .with_names([format!(
+                        "steady arm at {} m: uplift [mm]",
+                        super::text::format_number(x)
+                    )])
+                    .with_colors([PALETTE[i % PALETTE.len()]]),
+            )?;
+            entities.push(path);
+        }
         for p in 0..layout.pantographs {
             for q in BaseQuantity::ALL {
                 let path = paths::pantograph_base(p, q);
@@ -156,6 +196,12 @@ impl SeriesBuffer {
                 column.push(v);
             }
         };
+        for c in &frame.contact {
+            put(c.contact_force);
+        }
+        for u in &frame.uplift {
+            put(u * 1e3);
+        }
         for base in &frame.pantographs {
             put(base.displacement * 1e3);
             put(base.velocity);

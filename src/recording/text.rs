@@ -40,7 +40,9 @@ pub fn stop_reason_text(reason: StopReason) -> &'static str {
     }
 }
 
-/// The results of a run as markdown: a table of the run and one of the pantograph-base peaks.
+/// The results of a run as markdown: a table of the run and one of the pantograph-base peaks;
+/// with subsystem (A) also the contact-force statistics, the contact-loss events and the
+/// largest uplift at each steady arm.
 pub fn summary_markdown(summary: &Summary) -> String {
     let mut md = format!("# Results of `{}`\n\n", summary.scenario);
     md.push_str("| quantity | value |\n|---|---|\n");
@@ -84,7 +86,71 @@ pub fn summary_markdown(summary: &Summary) -> String {
             ));
         }
     }
+    contact_force_markdown(summary, &mut md);
+    if !summary.steady_arms.is_empty() {
+        md.push_str(
+            "\n## Uplift at the steady arms\n\n| steady arm at [m] | max uplift [mm] |\n|---|---|\n",
+        );
+        for a in &summary.steady_arms {
+            md.push_str(&format!(
+                "| {} | {} |\n",
+                format_number(a.x_m),
+                format_number(a.max_uplift_mm)
+            ));
+        }
+    }
     md
+}
+
+fn contact_force_markdown(summary: &Summary, md: &mut String) {
+    let with_stats: Vec<_> = summary
+        .pantographs
+        .iter()
+        .filter_map(|p| p.contact_force.as_ref().map(|c| (p.id, c)))
+        .collect();
+    if with_stats.is_empty() {
+        return;
+    }
+    let e = &with_stats[0].1.evaluation;
+    md.push_str(&format!(
+        "\n## Contact force\n\nOver {} m to {} m, low-pass filtered at {} Hz (contact loss: \
+         unfiltered force ≤ 0).\n\n\
+         | pantograph | mean [N] | std [N] | stat max [N] | stat min [N] | max [N] | min [N] | \
+         contact loss [%] | loss events |\n|---|---|---|---|---|---|---|---|---|\n",
+        format_number(e.from_m),
+        format_number(e.to_m),
+        format_number(e.filter_hz)
+    ));
+    for (id, c) in &with_stats {
+        md.push_str(&format!(
+            "| {id} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            format_number(c.mean_n),
+            format_number(c.std_n),
+            format_number(c.stat_max_n),
+            format_number(c.stat_min_n),
+            format_number(c.max_n),
+            format_number(c.min_n),
+            format_number(c.contact_loss_percent),
+            c.loss_events.len()
+        ));
+    }
+    let events: Vec<_> = with_stats
+        .iter()
+        .flat_map(|(id, c)| c.loss_events.iter().map(move |ev| (*id, ev)))
+        .collect();
+    md.push_str("\n### Contact-loss events\n\n");
+    if events.is_empty() {
+        md.push_str("None in the evaluation window.\n");
+    } else {
+        md.push_str("| pantograph | from [m] | to [m] |\n|---|---|---|\n");
+        for (id, ev) in events {
+            md.push_str(&format!(
+                "| {id} | {} | {} |\n",
+                format_number(ev.from_m),
+                format_number(ev.to_m)
+            ));
+        }
+    }
 }
 
 /// Four significant digits, switching to scientific notation outside 1e-3..1e6.
@@ -156,6 +222,49 @@ mod tests {
         for line in md.lines().filter(|l| l.starts_with('|')) {
             let cells = line.matches('|').count();
             assert!(cells == 3 || cells == 6, "{line}");
+        }
+    }
+
+    #[test]
+    fn summary_has_the_contact_force_statistics_and_the_uplifts() {
+        use crate::report::statistics::{Evaluation, LossEvent};
+        use crate::report::{ContactForceStatistics, SteadyArmUplift};
+        let mut s = summary();
+        s.pantographs[0].contact_force = Some(ContactForceStatistics {
+            mean_n: 120.0,
+            std_n: 30.0,
+            stat_max_n: 210.0,
+            stat_min_n: 30.0,
+            max_n: 250.5,
+            min_n: -5.0,
+            contact_loss_percent: 0.25,
+            loss_events: vec![LossEvent {
+                from_m: 151.25,
+                to_m: 151.75,
+            }],
+            evaluation: Evaluation {
+                from_m: 60.0,
+                to_m: 240.0,
+                filter_hz: 20.0,
+            },
+        });
+        s.steady_arms = vec![SteadyArmUplift {
+            x_m: 180.0,
+            max_uplift_mm: 61.5,
+        }];
+        let md = summary_markdown(&s);
+        assert!(
+            md.contains("Over 60 m to 240 m, low-pass filtered at 20 Hz"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| 1 | 120 | 30 | 210 | 30 | 250.5 | -5 | 0.25 | 1 |"),
+            "{md}"
+        );
+        assert!(md.contains("| 1 | 151.2 | 151.8 |"), "{md}");
+        assert!(md.contains("| 180 | 61.5 |"), "{md}");
+        for line in md.lines().filter(|l| l.starts_with("| pantograph |")) {
+            assert!(line.matches('|').count() >= 4, "{line}");
         }
     }
 

@@ -135,6 +135,9 @@ pub struct SceneCatenary {
     pub contact_wire_height: f64,
     /// Static messenger height above the rail top at each support [m] (drawing only).
     pub messenger_support_height: f64,
+    /// Static messenger height above the rail top at every point of `sample_x` [m] (drawing
+    /// only: the recorder exaggerates the dynamic part, the snapshot height minus this one).
+    pub messenger_static: Vec<f64>,
 }
 
 /// Geometry of one pantograph for the scene.

@@ -285,6 +285,13 @@ impl Simulation {
                     sample_x: c.sample_x.clone(),
                     contact_wire_height: CONTACT_WIRE_HEIGHT,
                     messenger_support_height: CONTACT_WIRE_HEIGHT + c.model.statics().system_height,
+                    messenger_static: c
+                        .sample_x
+                        .iter()
+                        .map(|x| {
+                            CONTACT_WIRE_HEIGHT + c.model.statics().messenger_height(x - c.start)
+                        })
+                        .collect(),
                 }
             }),
         }

@@ -22,6 +22,8 @@ pub struct Decoded {
     pub entities: BTreeSet<String>,
     /// Entities with static data.
     pub static_entities: BTreeSet<String>,
+    /// (entity, component) of the static data.
+    pub static_components: BTreeSet<(String, String)>,
     /// Timelines of the temporal chunks of the recording store.
     pub timelines: BTreeSet<String>,
     /// Temporal rows per (entity, component) of the recording store.
@@ -30,6 +32,9 @@ pub struct Decoded {
     pub steps: BTreeMap<(String, String), Vec<i64>>,
     /// Entity paths of the blueprint store.
     pub blueprint_entities: BTreeSet<String>,
+    /// Every string of the text components (`…:text`, `…:level`, `…:names`, `…:labels`) per
+    /// (entity, component) of the recording store, static and temporal, in file order.
+    pub texts: BTreeMap<(String, String), Vec<String>>,
 }
 
 pub fn decode(path: &Path) -> Decoded {
@@ -52,7 +57,26 @@ pub fn decode(path: &Path) -> Decoded {
                     continue;
                 }
                 out.entities.insert(entity.clone());
+                for descriptor in chunk.component_descriptors() {
+                    let name = descriptor.component.as_str();
+                    if [":text", ":level", ":names", ":labels"]
+                        .iter()
+                        .any(|suffix| name.ends_with(suffix))
+                    {
+                        let strings = out
+                            .texts
+                            .entry((entity.clone(), name.to_owned()))
+                            .or_default();
+                        for batch in chunk.iter_slices::<String>(descriptor.component) {
+                            strings.extend(batch.iter().map(|s| s.as_str().to_owned()));
+                        }
+                    }
+                }
                 if chunk.is_static() {
+                    for descriptor in chunk.component_descriptors() {
+                        out.static_components
+                            .insert((entity.clone(), descriptor.component.as_str().to_owned()));
+                    }
                     out.static_entities.insert(entity);
                     continue;
                 }

@@ -5,8 +5,14 @@
 
 pub mod decode;
 
-use ctsim::report::{BaseSummary, PantographSummary, StopReason, Summary};
-use ctsim::simulation::{BaseMotion, Frame, Scene, ScenePantograph, Snapshot, UnitPose, WheelRail};
+use ctsim::report::statistics::{Evaluation, LossEvent};
+use ctsim::report::{
+    BaseSummary, ContactForceStatistics, PantographSummary, SteadyArmUplift, StopReason, Summary,
+};
+use ctsim::simulation::{
+    BaseMotion, CatenarySnapshot, ContactSample, Frame, Scene, SceneCatenary, ScenePantograph,
+    Snapshot, UnitPose, WheelRail,
+};
 use ctsim::train_track::params::FoundationSegment;
 
 /// Size of a synthetic run.
@@ -70,6 +76,74 @@ pub fn scene(name: &str, size: Size) -> Scene {
     }
 }
 
+/// Span length of the synthetic catenary [m].
+pub const SPAN: f64 = 60.0;
+/// Droppers per span of the synthetic catenary.
+pub const DROPPERS_PER_SPAN: usize = 5;
+/// Static height of the synthetic messenger at the supports [m].
+const MESSENGER_SUPPORT: f64 = 6.2;
+
+/// Synthetic static messenger height [m]: a parabola with 0.8 m sag in each span.
+fn messenger_static(x: f64) -> f64 {
+    let xi = (x % SPAN) / SPAN;
+    MESSENGER_SUPPORT - 0.8 * 4.0 * xi * (1.0 - xi)
+}
+
+/// Dropper positions of the synthetic catenary over `length` [m].
+fn dropper_x(length: f64) -> Vec<f64> {
+    let spans = (length / SPAN).round() as usize;
+    (0..spans)
+        .flat_map(|s| {
+            (0..DROPPERS_PER_SPAN)
+                .map(move |d| s as f64 * SPAN + SPAN * (d as f64 + 0.5) / DROPPERS_PER_SPAN as f64)
+        })
+        .collect()
+}
+
+/// The scene of a synthetic coupled run: [`scene`] with a catenary over the whole section
+/// (spans of [`SPAN`], wires sampled every 2 m, the uplift recorded at the inner supports).
+pub fn scene_with_catenary(name: &str, size: Size) -> Scene {
+    let mut scene = scene(name, size);
+    let spans = (size.track_length / SPAN).round() as usize;
+    let supports: Vec<f64> = (0..=spans).map(|s| s as f64 * SPAN).collect();
+    let samples = (size.track_length / 2.0).round() as usize;
+    let sample_x: Vec<f64> = (0..=samples)
+        .map(|i| size.track_length * i as f64 / samples as f64)
+        .collect();
+    scene.catenary = Some(SceneCatenary {
+        start: 0.0,
+        length: size.track_length,
+        uplift_x: supports[1..spans].to_vec(),
+        supports,
+        messenger_static: sample_x.iter().map(|&x| messenger_static(x)).collect(),
+        sample_x,
+        contact_wire_height: 5.0,
+        messenger_support_height: MESSENGER_SUPPORT,
+    });
+    scene
+}
+
+/// The synthetic contact force of pantograph `p` at time `t` [N]: 100 ± 150 N at 50 Hz, so
+/// that it drops below zero twice in every 0.02 s.
+pub fn contact_force(p: usize, t: f64) -> f64 {
+    100.0 + 150.0 * (2.0 * std::f64::consts::PI * 50.0 * t + p as f64).sin()
+}
+
+/// Number of contact-loss transitions (starts and ends) of pantograph `p` in the first `steps`
+/// frames of `scene`, as the recorder should log them.
+pub fn loss_transitions(scene: &Scene, p: usize, steps: u64) -> usize {
+    let mut lost = false;
+    let mut n = 0;
+    for step in 0..steps {
+        let now = contact_force(p, step as f64 * scene.dt) <= 0.0;
+        if now != lost {
+            n += 1;
+            lost = now;
+        }
+    }
+    n
+}
+
 /// Frame `step` of the synthetic run of `scene`: the train starts with its leading pantograph
 /// at x = -5 m and moves at the scene's speed.
 pub fn frame(scene: &Scene, step: u64) -> Frame {
@@ -117,16 +191,63 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                 wheelset_bounce: [-1e-3; 4],
             })
             .collect(),
-        catenary: None,
+        catenary: scene.catenary.as_ref().map(|c| {
+            let uplift: Vec<f64> = c
+                .sample_x
+                .iter()
+                .map(|&x| 0.05 * (-(x - front).powi(2) / 50.0).exp())
+                .collect();
+            let droppers = dropper_x(c.length);
+            CatenarySnapshot {
+                contact_wire: uplift.iter().map(|u| c.contact_wire_height + u).collect(),
+                messenger: c
+                    .sample_x
+                    .iter()
+                    .zip(&uplift)
+                    .map(|(&x, u)| messenger_static(x) + 0.5 * u)
+                    .collect(),
+                contact_wire_uplift: uplift,
+                slack: (0..droppers.len())
+                    .map(|i| (i as u64 + step / scene.snapshot_every).is_multiple_of(4))
+                    .collect(),
+                droppers: droppers
+                    .iter()
+                    .map(|&x| (x, messenger_static(x), c.contact_wire_height))
+                    .collect(),
+            }
+        }),
     });
+    let (contact, uplift) = match &scene.catenary {
+        None => (vec![], vec![]),
+        Some(c) => (
+            scene
+                .pantographs
+                .iter()
+                .enumerate()
+                .map(|(p, pan)| ContactSample {
+                    x: front - (first_pantograph_offset - pan.offset_from_body_centre),
+                    contact_force: contact_force(p, t),
+                    head: 0.02 * s(3.0, p as f64),
+                    frame: 0.01 * s(3.0, p as f64),
+                    wire: 0.02 * s(3.0, p as f64),
+                    on_wire: true,
+                })
+                .collect(),
+            c.uplift_x
+                .iter()
+                .enumerate()
+                .map(|(i, _)| 0.03 * s(4.0, i as f64))
+                .collect(),
+        ),
+    };
     Frame {
         step,
         time: t,
         position: front,
         pantographs,
         wheel_rail,
-        contact: vec![],
-        uplift: vec![],
+        contact,
+        uplift,
         snapshot,
     }
 }
@@ -150,10 +271,35 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
                     max_abs_velocity_m_s: 0.01,
                     max_abs_acceleration_m_s2: 0.5,
                 },
-                contact_force: None,
+                contact_force: scene.catenary.as_ref().map(|_| ContactForceStatistics {
+                    mean_n: 100.0,
+                    std_n: 106.1,
+                    stat_max_n: 418.2,
+                    stat_min_n: -218.2,
+                    max_n: 250.0,
+                    min_n: -50.0,
+                    contact_loss_percent: 27.5,
+                    loss_events: vec![LossEvent {
+                        from_m: 12.5,
+                        to_m: 13.25,
+                    }],
+                    evaluation: Evaluation {
+                        from_m: 0.0,
+                        to_m: 120.0,
+                        filter_hz: 20.0,
+                    },
+                }),
             })
             .collect(),
-        steady_arms: vec![],
+        steady_arms: scene.catenary.as_ref().map_or_else(Vec::new, |c| {
+            c.uplift_x
+                .iter()
+                .map(|&x_m| SteadyArmUplift {
+                    x_m,
+                    max_uplift_mm: 30.0,
+                })
+                .collect()
+        }),
     }
 }
 
