@@ -4,8 +4,9 @@
 //! 3.01 s, display rate 100 Hz, one pantograph over the leading bogie.
 //!
 //! ```text
-//! cargo run --release --example record_coupled -- [OUT.rrd] [DURATION_S]
+//! cargo run --release --example record_coupled -- [OUT.rrd] [DURATION_S] [reference]
 //! ```
+//! With `reference` the pantograph base is immovable (subsystem (B) off, the reference case).
 //! Prints the wall time, the file size and the results table. Used to measure the size of a
 //! coupled recording (at most 25 MB) and to look at it in the viewer.
 
@@ -23,6 +24,7 @@ fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
     let out = args.next().unwrap_or_else(|| "coupled.rrd".to_owned());
     let duration: f64 = args.next().map_or(Ok(3.01), |s| s.parse())?;
+    let reference = args.next().as_deref() == Some("reference");
     let train_track = TrainTrackParams::paper(
         DiscontinuityType::Type1,
         100.0,
@@ -37,7 +39,7 @@ fn main() -> anyhow::Result<()> {
     let params = SimulationParams {
         name: "coupled_seed".into(),
         train_track,
-        track_dynamics: true,
+        track_dynamics: !reference,
         catenary: Some(CatenarySetup {
             params: catenary,
             pantograph: PantographParams::default(),

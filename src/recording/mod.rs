@@ -40,6 +40,16 @@
 //!   bogie_<b>, wheelset_<w>}` and `world/pantograph_<p>/frame`; static
 //!   `world/track/foundation` coloured by stiffness. Dynamic motion is exaggerated by
 //!   [`RecorderConfig::exaggeration`].
+//! * With subsystem (A): every step `plots/contact_force/pantograph_<p>` [N] and
+//!   `plots/uplift/steady_arm_<x>m` [mm] (x in whole metres along the track); every snapshot
+//!   `world/catenary/{messenger, contact_wire, droppers}` (slack droppers red, thick, class id
+//!   [`scene3d::DROPPER_SLACK`]), the head `world/pantograph_<p>/head` at the contact point
+//!   and the frame reaching up to it; static `world/catenary/supports`. The catenary's dynamic
+//!   motion is exaggerated by [`RecorderConfig::catenary_exaggeration`]. Each contact loss
+//!   (force ≤ 0 under the wire) logs a WARN `TextLog` at `events/contact_loss` when it starts
+//!   and an INFO one when contact is regained, with the positions, and a point on
+//!   `plots/contact_force/pantograph_<p>/loss`. The summary document and the `results`
+//!   property carry the contact-force statistics, the loss events and the steady-arm uplifts.
 
 pub mod blueprint;
 pub mod paths;
