@@ -199,6 +199,10 @@ impl Recorder<'_> {
                 &scene.name,
                 scenario_text,
                 self.config.exaggeration,
+                scene
+                    .catenary
+                    .as_ref()
+                    .map(|_| self.config.catenary_exaggeration),
             )),
         )?;
         self.rec.send_property(

@@ -114,8 +114,9 @@ pub const DROPPER_TAUT: u16 = 0;
 /// Class id of a slack dropper in `world/catenary/droppers` (drawn red and thicker).
 pub const DROPPER_SLACK: u16 = 1;
 
-/// Lateral position of the drawn masts (to the right of the track, y < 0) [m].
-const MAST_Y: f64 = -3.5;
+/// Lateral position of the drawn masts (to the left of the track, y > 0, the side away from
+/// the default camera) [m].
+const MAST_Y: f64 = 3.5;
 /// Length (x) and width (y) of the drawn collector head [m].
 const HEAD_SIZE: [f64; 3] = [0.3, 1.9, 0.08];
 
@@ -285,7 +286,7 @@ fn log_static_catenary(
         // Mast, cantilever to the messenger, steady arm to the contact wire.
         strips.push(vec![p3(x, MAST_Y, 0.0), p3(x, MAST_Y, top + 0.4)]);
         strips.push(vec![p3(x, MAST_Y, top), p3(x, 0.0, top)]);
-        strips.push(vec![p3(x, MAST_Y, wire), p3(x, -0.3, wire)]);
+        strips.push(vec![p3(x, MAST_Y, wire), p3(x, 0.3, wire)]);
     }
     if !strips.is_empty() {
         let radii: Vec<f32> = (0..strips.len())

@@ -22,10 +22,23 @@ pub fn fenced(text: &str, lang: &str) -> String {
     format!("{fence}{lang}\n{text}{newline}{fence}\n")
 }
 
-/// The scenario document: a title and the TOML text in a fenced block.
-pub fn scenario_markdown(name: &str, toml_text: &str, exaggeration: f64) -> String {
+/// The scenario document: a title, the exaggeration factors of the 3D view (the track and
+/// train's; the catenary's when it is drawn) and the TOML text in a fenced block.
+pub fn scenario_markdown(
+    name: &str,
+    toml_text: &str,
+    exaggeration: f64,
+    catenary_exaggeration: Option<f64>,
+) -> String {
+    let catenary = catenary_exaggeration.map_or_else(String::new, |f| {
+        format!(
+            " The catenary's and the pantographs' motions are exaggerated ×{}.",
+            format_number(f)
+        )
+    });
     format!(
-        "# Scenario `{name}`\n\nDynamic displacements in the 3D view are exaggerated ×{}.\n\n{}",
+        "# Scenario `{name}`\n\nDynamic displacements of the track and the train in the 3D view \
+         are exaggerated ×{}.{catenary}\n\n{}",
         format_number(exaggeration),
         fenced(toml_text, "toml")
     )
