@@ -316,10 +316,15 @@ impl Recorder<'_> {
                 }
                 (Some(from), false) => {
                     self.losses[p] = None;
+                    let what = if c.on_wire {
+                        "contact regained"
+                    } else {
+                        "left the wire"
+                    };
                     (
                         TextLogLevel::INFO,
                         format!(
-                            "pantograph {}: contact regained at x = {} m (t = {} s); \
+                            "pantograph {}: {what} at x = {} m (t = {} s); \
                              loss from {} m to {} m",
                             p + 1,
                             text::format_number(c.x),

@@ -608,6 +608,17 @@ mod tests {
     }
 
     #[test]
+    fn interpolation_is_linear_and_clamped() {
+        let xs = [0.0, 1.0, 3.0];
+        let v = [0.0, 10.0, 30.0];
+        assert_eq!(interpolate(&xs, &v, 0.5), 5.0);
+        assert_eq!(interpolate(&xs, &v, 2.0), 20.0);
+        assert_eq!(interpolate(&xs, &v, -1.0), 0.0);
+        assert_eq!(interpolate(&xs, &v, 9.0), 30.0);
+        assert_eq!(interpolate(&[], &[], 1.0), 0.0);
+    }
+
+    #[test]
     fn uniform_foundation_gets_the_middle_colour() {
         assert_eq!(stiffness_colour(1.1e8, 1.1e8, 1.1e8), [33, 145, 140]);
     }
