@@ -16,7 +16,7 @@ use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
 use crate::report::{StopReason, Summary};
 use crate::scenario::{self, Derived, Scenario, BUILTINS};
 use crate::simulation::EndCondition;
-use crate::simulation::{self, Progress, Simulation, SimulationError};
+use crate::simulation::{self, Progress, Simulation, SimulationError, SimulationParams};
 use crate::train_track::params::Suspension;
 
 /// `ctsim list`: prints the built-in scenarios.
@@ -203,6 +203,90 @@ pub fn print_warnings(s: &Scenario) {
     }
 }
 
+/// The subsystem switches and the derived quantities of (A) in `ctsim check`.
+fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt::Result {
+    let Some((c, info)) = p.catenary.as_ref().zip(d.catenary.as_ref()) else {
+        writeln!(o, "subsystems   train–track only (no catenary)")?;
+        return writeln!(o);
+    };
+    if info.track_dynamics {
+        writeln!(
+            o,
+            "subsystems   coupled: train–track (B) and catenary–pantographs (A)"
+        )?;
+    } else {
+        writeln!(
+            o,
+            "subsystems   catenary only (A): immovable pantograph base, the train only places the pantographs"
+        )?;
+    }
+    let cp = &c.params;
+    writeln!(
+        o,
+        "catenary     {} spans of {} m, x = {} to {} m along the track",
+        cp.spans, cp.span_length, info.start, info.end
+    )?;
+    writeln!(
+        o,
+        "  Ritz coordinates {} ({} + {} sine terms per span, contact wire + messenger{})",
+        info.ritz_coordinates,
+        cp.terms_per_span,
+        cp.messenger_terms_per_span,
+        if cp.residual_flexibility {
+            ", residual-flexibility correction"
+        } else {
+            ""
+        }
+    )?;
+    writeln!(
+        o,
+        "  wave speed √(T/ρ) {:.1} m/s contact wire, {:.1} m/s messenger; v/c = {:.3}",
+        info.contact_wave_speed, info.messenger_wave_speed, info.wave_speed_ratio
+    )?;
+    writeln!(
+        o,
+        "  messenger sag {:.1} mm; system height {} m; pre-sag {} m",
+        info.messenger_sag * 1e3,
+        cp.system_height,
+        cp.presag
+    )?;
+    writeln!(
+        o,
+        "  droppers   {} ({} per span), {:.3}–{:.3} m long, pre-tension {:.1}–{:.1} N",
+        info.droppers,
+        cp.droppers.positions.len(),
+        info.dropper_length.0,
+        info.dropper_length.1,
+        info.dropper_tension.0,
+        info.dropper_tension.1
+    )?;
+    let arms: Vec<String> = info
+        .steady_arms_in_window
+        .iter()
+        .map(|x| format!("{x}"))
+        .collect();
+    writeln!(
+        o,
+        "  evaluation {} to {} m along the track; steady arms in it at {} m",
+        info.evaluation.0,
+        info.evaluation.1,
+        if arms.is_empty() {
+            "-".to_string()
+        } else {
+            arms.join(", ")
+        }
+    )?;
+    for (i, x) in info.pantograph_start.iter().enumerate() {
+        writeln!(
+            o,
+            "  pantograph {}: contact point at {:.2} m of the catenary at t = 0",
+            i + 1,
+            x
+        )?;
+    }
+    writeln!(o)
+}
+
 /// The text of `ctsim check`.
 pub fn format_check(s: &Scenario, d: &Derived) -> String {
     let p = &s.params;
@@ -274,6 +358,7 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
             d.total_dofs
         )?;
         writeln!(o)?;
+        write_catenary(&mut o, p, d)?;
         let end = match p.end {
             EndCondition::Duration(_) => "fixed duration",
             EndCondition::PantographLeavesSection => {

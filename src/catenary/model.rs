@@ -990,6 +990,17 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], r: usize) -> Option<Vec<f64>> {
     Some(x)
 }
 
+/// Checks the parameters as [`CatenaryPantographs::new`] does, without building the model
+/// (the scenario validation calls it so that a valid scenario always builds).
+pub fn check_parameters(
+    params: &CatenaryParams,
+    pantographs: &[PantographPlacement],
+    speed: f64,
+    dt: f64,
+) -> Result<(), CatenaryError> {
+    validate(params, pantographs, speed, dt)
+}
+
 fn validate(
     p: &CatenaryParams,
     pants: &[PantographPlacement],

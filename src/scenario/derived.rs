@@ -6,7 +6,14 @@
 //! deflection under one wheel `w₀ = Pλ/(2k)`, steady deflection under a constant moving force on
 //! the undamped infinite beam `w₀/√(1−α²)` with `α = v/v_cr`.
 
+use crate::catenary::CatenaryStatics;
 use crate::simulation::{EndCondition, SimulationParams};
+use crate::train_track::params::TrainParams;
+
+/// Largest ratio of the train speed to the contact wire wave speed before `check` warns:
+/// EN 50318 practice keeps the running speed below 70 % of the wave speed `√(T/ρ)` (beyond it
+/// the Doppler amplification of the wave ahead of the pantograph grows sharply).
+pub const MAX_WAVE_SPEED_RATIO: f64 = 0.7;
 
 /// Largest element length, as a fraction of the smallest characteristic length, before `check`
 /// warns. The deflection of a beam on a Winkler foundation oscillates with wavelength `2πL`;
@@ -81,8 +88,45 @@ pub struct Derived {
     pub pantograph_start: Vec<f64>,
     /// Per foundation segment.
     pub segments: Vec<SegmentInfo>,
+    /// Subsystem (A), when it runs.
+    pub catenary: Option<CatenaryInfo>,
     /// Warnings about doubtful but valid values.
     pub warnings: Vec<Warning>,
+}
+
+/// Derived quantities of subsystem (A).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenaryInfo {
+    /// Whether the pantograph bases move with (B); false: immovable base.
+    pub track_dynamics: bool,
+    /// Number of spans.
+    pub spans: usize,
+    /// Section start along the track \[m\].
+    pub start: f64,
+    /// Section end along the track \[m\].
+    pub end: f64,
+    /// Ritz coordinates: `spans × (terms_per_span + messenger_terms_per_span)`.
+    pub ritz_coordinates: usize,
+    /// Contact wire wave speed `√(T/ρ)` \[m/s\].
+    pub contact_wave_speed: f64,
+    /// Messenger wave speed `√(T/ρ)` \[m/s\].
+    pub messenger_wave_speed: f64,
+    /// Train speed over the contact wire wave speed \[-\].
+    pub wave_speed_ratio: f64,
+    /// Messenger sag at mid-span in the static state \[m\].
+    pub messenger_sag: f64,
+    /// Number of droppers of the section.
+    pub droppers: usize,
+    /// Shortest and longest dropper in the static state \[m\].
+    pub dropper_length: (f64, f64),
+    /// Smallest and largest dropper pre-tension \[N\].
+    pub dropper_tension: (f64, f64),
+    /// Evaluation window along the track \[m\].
+    pub evaluation: (f64, f64),
+    /// The steady arms inside the evaluation window, along the track \[m\].
+    pub steady_arms_in_window: Vec<f64>,
+    /// Position of each pantograph's contact point at t = 0, catenary coordinates \[m\].
+    pub pantograph_start: Vec<f64>,
 }
 
 /// A valid but doubtful parameter.
@@ -116,6 +160,13 @@ pub enum Warning {
         /// Element length \[m\].
         element_length: f64,
     },
+    /// The train runs faster than [`MAX_WAVE_SPEED_RATIO`] of the contact wire wave speed.
+    SpeedNearWaveSpeed {
+        /// Train speed \[m/s\].
+        speed: f64,
+        /// Contact wire wave speed \[m/s\].
+        wave_speed: f64,
+    },
     /// The display rate is not a whole number of steps; the effective rate is used.
     DisplayRateRounded {
         /// Requested rate \[Hz\].
@@ -144,6 +195,14 @@ impl std::fmt::Display for Warning {
                 "foundation segment {segment} starts at {start} m, not on a node (elements of \
                  {element_length:.4} m); the step then lies inside an element"
             ),
+            Self::SpeedNearWaveSpeed { speed, wave_speed } => write!(
+                f,
+                "speed {speed:.1} m/s is {:.2} of the contact wire wave speed {wave_speed:.1} m/s \
+                 (EN 50318 practice: at most {MAX_WAVE_SPEED_RATIO}); the contact force grows \
+                 sharply there and needs more Ritz terms (the paper's catenary at 100 m/s: at \
+                 least 120 per span)",
+                speed / wave_speed
+            ),
             Self::DisplayRateRounded { requested, effective } => write!(
                 f,
                 "display rate {requested} Hz is not a whole number of steps; using {effective:.4} Hz"
@@ -155,7 +214,11 @@ impl std::fmt::Display for Warning {
 /// Position of each pantograph base at t = 0: the leading wheelset at x = 0, units coupled
 /// end to end (body centres `car_length` apart) \[m\].
 pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
-    let train = &p.train_track.train;
+    train_pantograph_starts(&p.train_track.train)
+}
+
+/// [`pantograph_start_positions`] of a train \[m\].
+pub fn train_pantograph_starts(train: &TrainParams) -> Vec<f64> {
     let v = &train.vehicle;
     let first_centre = -(v.bogie_half_spacing + v.half_wheelbase);
     train
@@ -166,7 +229,7 @@ pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
 }
 
 /// Simulated duration \[s\]: the given one, or until the leading pantograph base passes the end
-/// of the section.
+/// of the section (the catenary section when (A) runs, else the track).
 pub fn duration(p: &SimulationParams) -> f64 {
     match p.end {
         EndCondition::Duration(d) => d,
@@ -174,9 +237,62 @@ pub fn duration(p: &SimulationParams) -> f64 {
             let lead = pantograph_start_positions(p)
                 .into_iter()
                 .fold(f64::NEG_INFINITY, f64::max);
-            (p.train_track.track.length - lead) / p.train_track.train.speed
+            let end = p
+                .catenary
+                .as_ref()
+                .map_or(p.train_track.track.length, |c| c.start + c.params.length());
+            ((end - lead) / p.train_track.train.speed).max(0.0)
         }
     }
+}
+
+/// The derived quantities of (A), if it runs, and its warning.
+fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<CatenaryInfo> {
+    let c = p.catenary.as_ref()?;
+    let cp = &c.params;
+    let st = CatenaryStatics::new(cp);
+    let wave = |w: &crate::catenary::Wire| (w.tension / w.mass_per_length).sqrt();
+    let contact_wave_speed = wave(&cp.contact_wire);
+    let speed = p.train_track.train.speed;
+    let wave_speed_ratio = speed / contact_wave_speed;
+    if wave_speed_ratio > MAX_WAVE_SPEED_RATIO {
+        warnings.push(Warning::SpeedNearWaveSpeed {
+            speed,
+            wave_speed: contact_wave_speed,
+        });
+    }
+    let range = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (from, to) = c.evaluation;
+    Some(CatenaryInfo {
+        track_dynamics: p.track_dynamics,
+        spans: cp.spans,
+        start: c.start,
+        end: c.start + cp.length(),
+        ritz_coordinates: cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span),
+        contact_wave_speed,
+        messenger_wave_speed: wave(&cp.messenger),
+        wave_speed_ratio,
+        messenger_sag: st.messenger_sag,
+        droppers: st.dropper_x.len(),
+        dropper_length: range(&st.dropper_lengths()),
+        dropper_tension: range(&st.dropper_tension),
+        evaluation: (c.start + from, c.start + to),
+        steady_arms_in_window: st
+            .steady_arm_x
+            .iter()
+            .filter(|&&x| x >= from - 1e-9 && x <= to + 1e-9)
+            .map(|x| x + c.start)
+            .collect(),
+        pantograph_start: pantograph_start_positions(p)
+            .into_iter()
+            .map(|x| x - c.start)
+            .collect(),
+    })
 }
 
 /// `ceil(x)` robust to rounding just above an integer.
@@ -217,14 +333,16 @@ pub fn derive(p: &SimulationParams) -> Derived {
         let moving_deflection =
             (alpha < 1.0).then(|| static_deflection / (1.0 - alpha * alpha).sqrt());
         let seg = i + 1;
-        if alpha >= 1.0 {
+        // With (B) switched off the track is only drawn: its warnings do not apply.
+        let b_on = p.track_dynamics;
+        if b_on && alpha >= 1.0 {
             warnings.push(Warning::SpeedAtOrAboveCritical {
                 segment: seg,
                 speed: train.speed,
                 critical_speed,
             });
         }
-        if h > MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH * characteristic_length {
+        if b_on && h > MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH * characteristic_length {
             warnings.push(Warning::ElementTooLong {
                 segment: seg,
                 element_length: h,
@@ -232,7 +350,7 @@ pub fn derive(p: &SimulationParams) -> Derived {
             });
         }
         let nodes_in = s.start / h;
-        if (nodes_in - nodes_in.round()).abs() > 1e-6 {
+        if b_on && (nodes_in - nodes_in.round()).abs() > 1e-6 {
             warnings.push(Warning::SegmentStartOffNode {
                 segment: seg,
                 start: s.start,
@@ -252,6 +370,7 @@ pub fn derive(p: &SimulationParams) -> Derived {
             moving_deflection,
         });
     }
+    let catenary = catenary_info(p, &mut warnings);
     if (display_rate - p.display_rate).abs() > 1e-9 * p.display_rate {
         warnings.push(Warning::DisplayRateRounded {
             requested: p.display_rate,
@@ -280,6 +399,7 @@ pub fn derive(p: &SimulationParams) -> Derived {
         .rigid_track_frequencies(),
         pantograph_start: pantograph_start_positions(p),
         segments,
+        catenary,
         warnings,
     }
 }

@@ -20,10 +20,11 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 pub use builtin::{Builtin, BUILTINS};
-pub use derived::{derive, Derived, SegmentInfo, Warning};
+pub use derived::{derive, CatenaryInfo, Derived, SegmentInfo, Warning, MAX_WAVE_SPEED_RATIO};
 pub use validate::{
-    DEFAULT_DISPLAY_RATE, DEFAULT_DT, DEFAULT_SPEED, DEFAULT_UNITS, MAX_DT, MAX_DURATION,
-    MAX_PANTOGRAPHS, MAX_UNITS,
+    DEFAULT_DISPLAY_RATE, DEFAULT_DT, DEFAULT_SPEED, DEFAULT_UNITS, MAX_DROPPERS_PER_SPAN, MAX_DT,
+    MAX_DURATION, MAX_PANTOGRAPHS, MAX_PRESAG, MAX_RITZ_COORDINATES, MAX_SPANS, MAX_SPAN_LENGTH,
+    MAX_SYSTEM_HEIGHT, MAX_TERMS_PER_SPAN, MAX_UNITS,
 };
 
 use crate::error::ScenarioError;

@@ -5,8 +5,9 @@
 //! [`Spanned`] so that validation (the private `scenario::validate` module) can name the line of a bad value.
 //! Nothing here is checked yet: the types only say what shape the text has.
 //!
-//! Room is left for the catenary: a `[catenary]` table will become one more optional field of
-//! [`ScenarioFile`]; until then the key is refused like any other unknown one.
+//! Subsystem (A) is the `[catenary]` table (with `[catenary.messenger]`, `[catenary.contact_wire]`,
+//! `[catenary.droppers]`, `[catenary.steady_arm]` and `[catenary.pantograph]`); defaults in
+//! [`crate::catenary::params`]. `run.subsystems` switches either subsystem off.
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -30,6 +31,8 @@ pub struct ScenarioFile {
     pub train: Option<TrainSection>,
     /// Pantograph bases (`[[pantograph]]`, at most two).
     pub pantograph: Option<Spanned<Vec<PantographEntry>>>,
+    /// Subsystem (A): the catenary section and the pantograph model.
+    pub catenary: Option<Spanned<CatenarySection>>,
 }
 
 /// `[run]`
@@ -44,6 +47,9 @@ pub struct RunSection {
     pub duration_s: Field<f64>,
     /// Spatial snapshots per simulated second \[Hz\].
     pub display_rate_hz: Field<f64>,
+    /// `"coupled"`, `"catenary_only"` (immovable pantograph base) or `"train_track_only"`;
+    /// default `"coupled"` with a `[catenary]` table, `"train_track_only"` without.
+    pub subsystems: Field<String>,
 }
 
 /// `[track]`
@@ -152,4 +158,122 @@ pub struct PantographEntry {
     pub unit: Field<i64>,
     /// Base position from the body centre, positive forwards \[m\].
     pub offset_from_body_centre_m: Field<f64>,
+}
+
+/// `[catenary]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CatenarySection {
+    /// `"paper"` (5 spans, the default) or `"en50318"` (10 spans): the default of `spans`.
+    pub preset: Field<String>,
+    /// Number of spans.
+    pub spans: Field<i64>,
+    /// Span length \[m\].
+    pub span_length_m: Field<f64>,
+    /// Start of the section along the track \[m\].
+    pub start_m: Field<f64>,
+    /// System height at the supports \[m\].
+    pub system_height_m: Field<f64>,
+    /// Contact wire pre-sag at mid-span \[m\].
+    pub presag_m: Field<f64>,
+    /// Ritz sine terms per span (contact wire).
+    pub terms_per_span: Field<i64>,
+    /// Ritz sine terms per span of the messenger (default: `terms_per_span`).
+    pub messenger_terms_per_span: Field<i64>,
+    /// Residual-flexibility correction of the truncated sine series.
+    pub residual_flexibility: Field<bool>,
+    /// `"window"` or `"all"`: which droppers are re-judged in every step.
+    pub dropper_check: Field<String>,
+    /// Window behind each pantograph \[m\] (`dropper_check = "window"`).
+    pub dropper_check_behind_m: Field<f64>,
+    /// Window ahead of each pantograph \[m\] (`dropper_check = "window"`).
+    pub dropper_check_ahead_m: Field<f64>,
+    /// Round-robin period of the droppers outside the window \[steps\].
+    pub dropper_check_sweep_every: Field<i64>,
+    /// Start of the evaluation window, catenary coordinates \[m\].
+    pub evaluation_from_m: Field<f64>,
+    /// End of the evaluation window, catenary coordinates \[m\].
+    pub evaluation_to_m: Field<f64>,
+    /// `[catenary.messenger]`
+    pub messenger: Option<MessengerSection>,
+    /// `[catenary.contact_wire]`
+    pub contact_wire: Option<WireSection>,
+    /// `[catenary.droppers]`
+    pub droppers: Option<DroppersSection>,
+    /// `[catenary.steady_arm]`
+    pub steady_arm: Option<SteadyArmSection>,
+    /// `[catenary.pantograph]`
+    pub pantograph: Option<CatenaryPantographSection>,
+}
+
+/// `[catenary.messenger]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MessengerSection {
+    /// \[kg/m\]
+    pub mass_kg_m: Field<f64>,
+    /// \[N\]
+    pub tension_n: Field<f64>,
+    /// Modal damping ratio \[-\].
+    pub damping_ratio: Field<f64>,
+    /// EA \[N\]
+    pub axial_stiffness_n: Field<f64>,
+}
+
+/// `[catenary.contact_wire]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireSection {
+    /// \[kg/m\]
+    pub mass_kg_m: Field<f64>,
+    /// \[N\]
+    pub tension_n: Field<f64>,
+    /// Modal damping ratio \[-\].
+    pub damping_ratio: Field<f64>,
+}
+
+/// `[catenary.droppers]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DroppersSection {
+    /// Tensile stiffness \[N/m\].
+    pub stiffness_n_m: Field<f64>,
+    /// Residual compressive stiffness factor κ \[-\].
+    pub compressive_factor: Field<f64>,
+    /// Positions from the left support of each span \[m\].
+    pub positions_m: Option<Spanned<Vec<Spanned<f64>>>>,
+}
+
+/// `[catenary.steady_arm]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteadyArmSection {
+    /// Lumped mass \[kg\].
+    pub mass_kg: Field<f64>,
+    /// Vertical stiffness \[N/m\].
+    pub stiffness_n_m: Field<f64>,
+}
+
+/// `[catenary.pantograph]`
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CatenaryPantographSection {
+    /// \[kg\]
+    pub head_mass_kg: Field<f64>,
+    /// \[kg\]
+    pub frame_mass_kg: Field<f64>,
+    /// Head–frame spring \[N/m\].
+    pub upper_stiffness_n_m: Field<f64>,
+    /// Head–frame damper \[N·s/m\].
+    pub upper_damping_ns_m: Field<f64>,
+    /// Frame–base spring \[N/m\].
+    pub lower_stiffness_n_m: Field<f64>,
+    /// Frame–base damper \[N·s/m\].
+    pub lower_damping_ns_m: Field<f64>,
+    /// Static uplift force \[N\].
+    pub static_force_n: Field<f64>,
+    /// Contact spring \[N/m\].
+    pub contact_stiffness_n_m: Field<f64>,
+    /// Unilateral contact (the spring lets go when it would pull).
+    pub unilateral: Field<bool>,
 }

@@ -7,11 +7,17 @@ use std::ops::Range;
 use toml::Spanned;
 
 use super::schema::{
-    Field, FoundationEntry, PantographEntry, RailSection, RunSection, ScenarioFile, TrackSection,
-    TrainSection, VehicleSection,
+    CatenaryPantographSection, CatenarySection, DroppersSection, Field, FoundationEntry,
+    MessengerSection, PantographEntry, RailSection, RunSection, ScenarioFile, SteadyArmSection,
+    TrackSection, TrainSection, VehicleSection, WireSection,
+};
+use crate::catenary::en50318::evaluation_window;
+use crate::catenary::{
+    CatenaryError, CatenaryParams, CatenaryStatics, DropperCheck, Droppers, PantographParams,
+    PantographPlacement, SteadyArm, Wire,
 };
 use crate::error::ScenarioError;
-use crate::simulation::{EndCondition, SimulationParams};
+use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
 use crate::train_track::params::{
     BeamEnds, FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
     TrainTrackParams, VehicleParams, BASIC_FOUNDATION_DAMPING, BASIC_FOUNDATION_STIFFNESS,
@@ -39,6 +45,22 @@ pub const MAX_LENGTH: f64 = 100_000.0;
 pub const MAX_SPEED: f64 = 1000.0;
 /// Largest number of pantographs (model.md §2).
 pub const MAX_PANTOGRAPHS: usize = 2;
+/// Largest number of catenary spans (6 km of 60 m spans).
+pub const MAX_SPANS: i64 = 100;
+/// Largest span length \[m\] (real spans are 40–80 m).
+pub const MAX_SPAN_LENGTH: f64 = 500.0;
+/// Largest number of Ritz sine terms per span and wire.
+pub const MAX_TERMS_PER_SPAN: i64 = 1000;
+/// Largest number of Ritz coordinates of the whole catenary, `spans × (terms_per_span +
+/// messenger_terms_per_span)`: the model is diagonalised once with a dense eigensolver, O(N³)
+/// in time and O(N²) in memory (6000 coordinates: about 300 MB per matrix).
+pub const MAX_RITZ_COORDINATES: i64 = 6000;
+/// Largest system height \[m\].
+pub const MAX_SYSTEM_HEIGHT: f64 = 10.0;
+/// Largest contact wire pre-sag \[m\].
+pub const MAX_PRESAG: f64 = 1.0;
+/// Largest number of droppers per span.
+pub const MAX_DROPPERS_PER_SPAN: usize = 100;
 
 /// An interval of allowed real values; prints as `(0, 0.01]`, `> 0`, `≥ 0`.
 #[derive(Debug, Clone, Copy)]
@@ -52,6 +74,8 @@ struct Interval {
 impl Interval {
     const POSITIVE: Self = Self::new(0.0, true, f64::INFINITY, true);
     const NON_NEGATIVE: Self = Self::new(0.0, false, f64::INFINITY, true);
+    /// \[0, 1): a damping ratio, the compressive factor κ.
+    const UNIT_RATIO: Self = Self::new(0.0, false, 1.0, true);
 
     const fn new(lo: f64, lo_open: bool, hi: f64, hi_open: bool) -> Self {
         Self {
@@ -287,13 +311,541 @@ pub(super) fn to_params(
     let track = track_section(ctx, track_s)?;
     let train = train_section(ctx, train_s, file.pantograph.as_ref())?;
 
+    let has_table = file.catenary.is_some();
+    let subsystems = ctx.word(
+        &run.subsystems,
+        "run.subsystems",
+        if has_table {
+            "coupled"
+        } else {
+            "train_track_only"
+        },
+        &["coupled", "catenary_only", "train_track_only"],
+    )?;
+    // A `[catenary]` table is checked even when `train_track_only` switches (A) off.
+    let default_catenary = CatenarySection::default();
+    let setup = match (&file.catenary, subsystems) {
+        (Some(c), _) => Some(catenary_section(
+            ctx,
+            c.get_ref(),
+            &c.span(),
+            &track,
+            span_of(&track_s.length_m),
+            &train,
+            dt,
+        )?),
+        (None, "train_track_only") => None,
+        (None, _) => {
+            let blame = span_of(&run.subsystems).unwrap_or(0..0);
+            Some(catenary_section(
+                ctx,
+                &default_catenary,
+                &blame,
+                &track,
+                span_of(&track_s.length_m),
+                &train,
+                dt,
+            )?)
+        }
+    };
+    let (track_dynamics, catenary) = match subsystems {
+        "coupled" => (true, setup),
+        "catenary_only" => (false, setup),
+        _ => (true, None),
+    };
+
     Ok(SimulationParams {
         name,
         train_track: TrainTrackParams { track, train, dt },
-        track_dynamics: true,
-        catenary: None,
+        track_dynamics,
+        catenary,
         end,
         display_rate,
+    })
+}
+
+/// `[catenary]` and its sub-tables. `table` is the span of the table (blamed for errors of
+/// defaulted values); `track_length_span` the span of `track.length_m`, if given.
+fn catenary_section(
+    ctx: &Ctx<'_>,
+    c: &CatenarySection,
+    table: &Range<usize>,
+    track: &TrackParams,
+    track_length_span: Option<Range<usize>>,
+    train: &TrainParams,
+    dt: f64,
+) -> Result<CatenarySetup, ScenarioError> {
+    let base = match ctx.word(&c.preset, "catenary.preset", "paper", &["paper", "en50318"])? {
+        "en50318" => CatenaryParams::default(),
+        _ => CatenaryParams::paper(),
+    };
+    let spans = ctx.integer(&c.spans, "catenary.spans", base.spans as i64, 1, MAX_SPANS)? as usize;
+    let span_length = ctx.real(
+        &c.span_length_m,
+        "catenary.span_length_m",
+        base.span_length,
+        Interval::open_closed(0.0, MAX_SPAN_LENGTH),
+    )?;
+    let (messenger, messenger_axial_stiffness) =
+        messenger_section(ctx, c.messenger.as_ref(), &base)?;
+    let contact_wire = wire_section(
+        ctx,
+        c.contact_wire.as_ref(),
+        "catenary.contact_wire",
+        &base.contact_wire,
+    )?;
+    let droppers = droppers_section(
+        ctx,
+        c.droppers.as_ref(),
+        &base.droppers,
+        span_length,
+        span_of(&c.span_length_m),
+    )?;
+    let steady_arm = steady_arm_section(ctx, c.steady_arm.as_ref(), &base.steady_arm)?;
+    let system_height = ctx.real(
+        &c.system_height_m,
+        "catenary.system_height_m",
+        base.system_height,
+        Interval::open_closed(0.0, MAX_SYSTEM_HEIGHT),
+    )?;
+    let presag = ctx.real(
+        &c.presag_m,
+        "catenary.presag_m",
+        base.presag,
+        Interval::closed(0.0, MAX_PRESAG),
+    )?;
+    let terms = ctx.integer(
+        &c.terms_per_span,
+        "catenary.terms_per_span",
+        base.terms_per_span as i64,
+        1,
+        MAX_TERMS_PER_SPAN,
+    )?;
+    let messenger_terms = ctx.integer(
+        &c.messenger_terms_per_span,
+        "catenary.messenger_terms_per_span",
+        terms,
+        1,
+        MAX_TERMS_PER_SPAN,
+    )?;
+    let coordinates = spans as i64 * (terms + messenger_terms);
+    if coordinates > MAX_RITZ_COORDINATES {
+        let (key, span) = [
+            ("catenary.terms_per_span", span_of(&c.terms_per_span)),
+            (
+                "catenary.messenger_terms_per_span",
+                span_of(&c.messenger_terms_per_span),
+            ),
+            ("catenary.spans", span_of(&c.spans)),
+        ]
+        .into_iter()
+        .find_map(|(k, s)| s.map(|s| (k, s)))
+        .unwrap_or(("catenary.terms_per_span", table.clone()));
+        return Err(ctx.conflict(
+            key,
+            &span,
+            format!(
+                "gives spans × (terms_per_span + messenger_terms_per_span) = {spans} × ({terms} + \
+                 {messenger_terms}) = {coordinates} Ritz coordinates; at most \
+                 {MAX_RITZ_COORDINATES} (the model is diagonalised with a dense solver)"
+            ),
+        ));
+    }
+    let residual_flexibility = c
+        .residual_flexibility
+        .as_ref()
+        .map_or(base.residual_flexibility, |b| *b.get_ref());
+    let dropper_check = dropper_check(ctx, c)?;
+
+    let params = CatenaryParams {
+        spans,
+        span_length,
+        messenger,
+        messenger_axial_stiffness,
+        contact_wire,
+        droppers,
+        steady_arm,
+        system_height,
+        presag,
+        terms_per_span: terms as usize,
+        messenger_terms_per_span: messenger_terms as usize,
+        dropper_check,
+        residual_flexibility,
+    };
+
+    // Every dropper has a positive length in the static state.
+    let statics = CatenaryStatics::new(&params);
+    let shortest = statics
+        .dropper_lengths()
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    if shortest <= 0.0 {
+        let (key, span) = match (&c.system_height_m, &c.presag_m) {
+            (Some(h), _) => ("catenary.system_height_m", h.span()),
+            (None, Some(p)) => ("catenary.presag_m", p.span()),
+            (None, None) => ("catenary.system_height_m", table.clone()),
+        };
+        return Err(ctx.conflict(
+            key,
+            &span,
+            format!(
+                "is too small: with a messenger sag of {:.3} m the shortest dropper would be \
+                 {shortest:.3} m long (it must be > 0)",
+                statics.messenger_sag
+            ),
+        ));
+    }
+
+    // The section lies on the track.
+    let length = params.length();
+    if length > track.length + 1e-9 {
+        let span = span_of(&c.spans)
+            .or(span_of(&c.span_length_m))
+            .or(track_length_span)
+            .unwrap_or(table.clone());
+        return Err(ctx.conflict(
+            "catenary.spans",
+            &span,
+            format!(
+                "× `catenary.span_length_m` = {spans} × {span_length} m = {length} m: the \
+                 catenary section must fit on the track (`track.length_m` = {} m)",
+                track.length
+            ),
+        ));
+    }
+    let start = ctx.real(&c.start_m, "catenary.start_m", 0.0, Interval::NON_NEGATIVE)?;
+    ctx.cross_check(
+        &c.start_m,
+        "catenary.start_m",
+        start,
+        Some(table),
+        Interval::closed(0.0, track.length - length),
+    )?;
+
+    // The evaluation window, catenary coordinates.
+    let (from_default, to_default) = evaluation_window(&params);
+    let from = ctx.real(
+        &c.evaluation_from_m,
+        "catenary.evaluation_from_m",
+        from_default,
+        Interval::closed(0.0, length),
+    )?;
+    let to = ctx.real(
+        &c.evaluation_to_m,
+        "catenary.evaluation_to_m",
+        to_default,
+        Interval::closed(0.0, length),
+    )?;
+    ctx.cross_check(
+        &c.evaluation_to_m,
+        "catenary.evaluation_to_m",
+        to,
+        span_of(&c.evaluation_from_m).as_ref().or(Some(table)),
+        Interval::open_closed(from, length),
+    )?;
+
+    let pantograph = pantograph_model(ctx, c.pantograph.as_ref())?;
+
+    // The model validates too: a valid scenario must build.
+    let placements: Vec<PantographPlacement> = super::derived::train_pantograph_starts(train)
+        .into_iter()
+        .map(|x| PantographPlacement {
+            params: pantograph,
+            start: x - start,
+        })
+        .collect();
+    crate::catenary::model::check_parameters(&params, &placements, train.speed, dt).map_err(
+        |e| match e {
+            CatenaryError::OutOfRange {
+                name,
+                value,
+                allowed,
+            } => ScenarioError::OutOfRange {
+                file: ctx.file.to_string(),
+                line: ctx.line_of(table.start),
+                key: format!("catenary ({name})"),
+                value: value.to_string(),
+                allowed: allowed.to_string(),
+            },
+            other => ScenarioError::Conflict {
+                file: ctx.file.to_string(),
+                line: ctx.line_of(table.start),
+                key: "catenary".to_string(),
+                reason: other.to_string(),
+            },
+        },
+    )?;
+
+    Ok(CatenarySetup {
+        params,
+        pantograph,
+        start,
+        evaluation: (from, to),
+    })
+}
+
+fn messenger_section(
+    ctx: &Ctx<'_>,
+    m: Option<&MessengerSection>,
+    base: &CatenaryParams,
+) -> Result<(Wire, f64), ScenarioError> {
+    let d = base.messenger;
+    let Some(m) = m else {
+        return Ok((d, base.messenger_axial_stiffness));
+    };
+    let k = |s: &str| format!("catenary.messenger.{s}");
+    Ok((
+        Wire {
+            mass_per_length: ctx.real(
+                &m.mass_kg_m,
+                &k("mass_kg_m"),
+                d.mass_per_length,
+                Interval::POSITIVE,
+            )?,
+            tension: ctx.real(&m.tension_n, &k("tension_n"), d.tension, Interval::POSITIVE)?,
+            damping_ratio: ctx.real(
+                &m.damping_ratio,
+                &k("damping_ratio"),
+                d.damping_ratio,
+                Interval::UNIT_RATIO,
+            )?,
+        },
+        ctx.real(
+            &m.axial_stiffness_n,
+            &k("axial_stiffness_n"),
+            base.messenger_axial_stiffness,
+            Interval::NON_NEGATIVE,
+        )?,
+    ))
+}
+
+fn wire_section(
+    ctx: &Ctx<'_>,
+    w: Option<&WireSection>,
+    table: &str,
+    d: &Wire,
+) -> Result<Wire, ScenarioError> {
+    let Some(w) = w else { return Ok(*d) };
+    let k = |s: &str| format!("{table}.{s}");
+    Ok(Wire {
+        mass_per_length: ctx.real(
+            &w.mass_kg_m,
+            &k("mass_kg_m"),
+            d.mass_per_length,
+            Interval::POSITIVE,
+        )?,
+        tension: ctx.real(&w.tension_n, &k("tension_n"), d.tension, Interval::POSITIVE)?,
+        damping_ratio: ctx.real(
+            &w.damping_ratio,
+            &k("damping_ratio"),
+            d.damping_ratio,
+            Interval::UNIT_RATIO,
+        )?,
+    })
+}
+
+fn droppers_section(
+    ctx: &Ctx<'_>,
+    s: Option<&DroppersSection>,
+    d: &Droppers,
+    span_length: f64,
+    span_length_span: Option<Range<usize>>,
+) -> Result<Droppers, ScenarioError> {
+    let default = DroppersSection::default();
+    let s = s.unwrap_or(&default);
+    let k = |s: &str| format!("catenary.droppers.{s}");
+    let stiffness = ctx.real(
+        &s.stiffness_n_m,
+        &k("stiffness_n_m"),
+        d.stiffness,
+        Interval::POSITIVE,
+    )?;
+    let compressive_factor = ctx.real(
+        &s.compressive_factor,
+        &k("compressive_factor"),
+        d.compressive_factor,
+        Interval::UNIT_RATIO,
+    )?;
+    let positions = match &s.positions_m {
+        None => {
+            // The default positions must fit a changed span length.
+            let last = d.positions.last().copied().unwrap_or(0.0);
+            if last >= span_length {
+                let span = span_length_span.unwrap_or(0..0);
+                return Err(ctx.conflict(
+                    "catenary.span_length_m",
+                    &span,
+                    format!(
+                        "is too short for the default dropper positions (the last at {last} m); \
+                         give `catenary.droppers.positions_m`"
+                    ),
+                ));
+            }
+            d.positions.clone()
+        }
+        Some(list) => {
+            let n = list.get_ref().len();
+            if n == 0 || n > MAX_DROPPERS_PER_SPAN {
+                return Err(ctx.out_of_range(
+                    &k("positions_m"),
+                    &list.span(),
+                    format!("1 to {MAX_DROPPERS_PER_SPAN} positions (found {n})"),
+                ));
+            }
+            let mut out: Vec<f64> = Vec::with_capacity(n);
+            for (i, x) in list.get_ref().iter().enumerate() {
+                let prev = out.last().copied().unwrap_or(0.0);
+                let allowed = Interval::open(prev, span_length);
+                if !allowed.contains(*x.get_ref()) {
+                    return Err(ctx.out_of_range(
+                        &format!("catenary.droppers.positions_m[{}]", i + 1),
+                        &x.span(),
+                        format!(
+                            "{allowed} (strictly increasing, inside the span of {span_length} m)"
+                        ),
+                    ));
+                }
+                out.push(*x.get_ref());
+            }
+            out
+        }
+    };
+    Ok(Droppers {
+        stiffness,
+        compressive_factor,
+        positions,
+    })
+}
+
+fn steady_arm_section(
+    ctx: &Ctx<'_>,
+    s: Option<&SteadyArmSection>,
+    d: &SteadyArm,
+) -> Result<SteadyArm, ScenarioError> {
+    let Some(s) = s else { return Ok(*d) };
+    Ok(SteadyArm {
+        mass: ctx.real(
+            &s.mass_kg,
+            "catenary.steady_arm.mass_kg",
+            d.mass,
+            Interval::NON_NEGATIVE,
+        )?,
+        stiffness: ctx.real(
+            &s.stiffness_n_m,
+            "catenary.steady_arm.stiffness_n_m",
+            d.stiffness,
+            Interval::NON_NEGATIVE,
+        )?,
+    })
+}
+
+fn dropper_check(ctx: &Ctx<'_>, c: &CatenarySection) -> Result<DropperCheck, ScenarioError> {
+    let word = ctx.word(
+        &c.dropper_check,
+        "catenary.dropper_check",
+        "window",
+        &["window", "all"],
+    )?;
+    if word == "all" {
+        for (key, span) in [
+            (
+                "catenary.dropper_check_behind_m",
+                span_of(&c.dropper_check_behind_m),
+            ),
+            (
+                "catenary.dropper_check_ahead_m",
+                span_of(&c.dropper_check_ahead_m),
+            ),
+            (
+                "catenary.dropper_check_sweep_every",
+                span_of(&c.dropper_check_sweep_every),
+            ),
+        ] {
+            if let Some(span) = span {
+                return Err(ctx.conflict(
+                    key,
+                    &span,
+                    "needs `catenary.dropper_check = \"window\"`",
+                ));
+            }
+        }
+        return Ok(DropperCheck::All);
+    }
+    let DropperCheck::Window {
+        behind,
+        ahead,
+        sweep_every,
+    } = DropperCheck::default()
+    else {
+        unreachable!("the default dropper check is a window")
+    };
+    Ok(DropperCheck::Window {
+        behind: ctx.real(
+            &c.dropper_check_behind_m,
+            "catenary.dropper_check_behind_m",
+            behind,
+            Interval::NON_NEGATIVE,
+        )?,
+        ahead: ctx.real(
+            &c.dropper_check_ahead_m,
+            "catenary.dropper_check_ahead_m",
+            ahead,
+            Interval::NON_NEGATIVE,
+        )?,
+        sweep_every: ctx.integer(
+            &c.dropper_check_sweep_every,
+            "catenary.dropper_check_sweep_every",
+            sweep_every as i64,
+            1,
+            1_000_000,
+        )? as usize,
+    })
+}
+
+fn pantograph_model(
+    ctx: &Ctx<'_>,
+    s: Option<&CatenaryPantographSection>,
+) -> Result<PantographParams, ScenarioError> {
+    let d = PantographParams::default();
+    let Some(s) = s else { return Ok(d) };
+    let p = Interval::POSITIVE;
+    let nn = Interval::NON_NEGATIVE;
+    let k = |s: &str| format!("catenary.pantograph.{s}");
+    Ok(PantographParams {
+        head_mass: ctx.real(&s.head_mass_kg, &k("head_mass_kg"), d.head_mass, p)?,
+        frame_mass: ctx.real(&s.frame_mass_kg, &k("frame_mass_kg"), d.frame_mass, p)?,
+        upper_stiffness: ctx.real(
+            &s.upper_stiffness_n_m,
+            &k("upper_stiffness_n_m"),
+            d.upper_stiffness,
+            nn,
+        )?,
+        upper_damping: ctx.real(
+            &s.upper_damping_ns_m,
+            &k("upper_damping_ns_m"),
+            d.upper_damping,
+            nn,
+        )?,
+        lower_stiffness: ctx.real(
+            &s.lower_stiffness_n_m,
+            &k("lower_stiffness_n_m"),
+            d.lower_stiffness,
+            nn,
+        )?,
+        lower_damping: ctx.real(
+            &s.lower_damping_ns_m,
+            &k("lower_damping_ns_m"),
+            d.lower_damping,
+            nn,
+        )?,
+        static_force: ctx.real(&s.static_force_n, &k("static_force_n"), d.static_force, p)?,
+        contact_stiffness: ctx.real(
+            &s.contact_stiffness_n_m,
+            &k("contact_stiffness_n_m"),
+            d.contact_stiffness,
+            p,
+        )?,
+        unilateral: s.unilateral.as_ref().map_or(d.unilateral, |b| *b.get_ref()),
     })
 }
 
