@@ -11,7 +11,8 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CheckArgs, RunArgs, Sink};
+use crate::catenary::en50318::{self, ValidationRow};
+use crate::cli::{CheckArgs, RunArgs, Sink, ValidateArgs};
 use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
 use crate::report::{StopReason, Summary};
 use crate::scenario::{self, Derived, Scenario, BUILTINS};
@@ -42,6 +43,103 @@ pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     let d = scenario::derive(&s.params);
     print!("{}", format_check(&s, &d));
     Ok(ExitCode::SUCCESS)
+}
+
+/// The speeds of the EN 50318 reference cases [km/h].
+pub const EN50318_SPEEDS_KMH: [f64; 2] = [250.0, 300.0];
+
+/// `ctsim validate [--speed-kmh S]`: runs the EN 50318 reference cases (both, on one thread
+/// each, or the one asked for) and prints one table per speed and the count of passing rows.
+/// A report: the exit code is 0 whether or not rows fail; 2 for a speed other than 250 or 300.
+pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
+    let speeds: Vec<f64> = match args.speed_kmh {
+        None => EN50318_SPEEDS_KMH.to_vec(),
+        Some(v) if en50318::ranges(v).is_some() => vec![v],
+        Some(v) => {
+            return Err(crate::error::ScenarioError::OutOfRange {
+                file: "command line".to_string(),
+                line: 1,
+                key: "--speed-kmh".to_string(),
+                value: v.to_string(),
+                allowed: "250 or 300 (the EN 50318 reference cases)".to_string(),
+            }
+            .into())
+        }
+    };
+    print!("{}", format_validation_header());
+    let tables: Vec<Result<Vec<ValidationRow>, crate::catenary::CatenaryError>> =
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = speeds
+                .iter()
+                .map(|&v| scope.spawn(move || en50318::validate(v)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("the validation thread panicked"))
+                .collect()
+        });
+    let (mut pass, mut total) = (0, 0);
+    for (&v, rows) in speeds.iter().zip(tables) {
+        let rows = rows.with_context(|| format!("the EN 50318 case at {v} km/h failed"))?;
+        pass += rows.iter().filter(|r| r.pass).count();
+        total += rows.len();
+        print!("{}", format_validation(v, &rows));
+    }
+    println!(
+        "total        {pass} of {total} rows pass, {} fail (a report: the exit code is 0 either way)",
+        total - pass
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What `ctsim validate` compares, printed before the tables.
+pub fn format_validation_header() -> String {
+    let p = crate::catenary::CatenaryParams::default();
+    let (from, to) = en50318::evaluation_window(&p);
+    format!(
+        "EN 50318:2002 reference model: {} spans of {} m, catenary and pantograph of Table 2, \
+         immovable base, dt = {} s,\n{} Ritz terms per span; contact force low-pass filtered at \
+         {} Hz and evaluated over {from}–{to} m;\nuplift: the largest at the steady arms of \
+         that window.\n\n",
+        p.spans,
+        p.span_length,
+        en50318::DT,
+        p.terms_per_span,
+        en50318::FILTER_HZ
+    )
+}
+
+/// The table of one reference case: a header, one [`ValidationRow`] per line, the count of
+/// passing rows and the names of the failing ones.
+pub fn format_validation(speed_kmh: f64, rows: &[ValidationRow]) -> String {
+    let mut o = String::new();
+    let pass = rows.iter().filter(|r| r.pass).count();
+    let _ = writeln!(o, "EN 50318, {speed_kmh} km/h");
+    let _ = writeln!(
+        o,
+        "  {:<30} {:>8} {:<3} {:<16}  result",
+        "quantity", "value", "", "range"
+    );
+    for r in rows {
+        let _ = writeln!(o, "  {r}");
+    }
+    let failing: Vec<&str> = rows
+        .iter()
+        .filter(|r| !r.pass)
+        .map(|r| r.quantity)
+        .collect();
+    if failing.is_empty() {
+        let _ = writeln!(o, "  {pass} of {} rows pass", rows.len());
+    } else {
+        let _ = writeln!(
+            o,
+            "  {pass} of {} rows pass; FAIL: {}",
+            rows.len(),
+            failing.join(", ")
+        );
+    }
+    let _ = writeln!(o);
+    o
 }
 
 /// `ctsim run`: loads and validates the scenario, runs it with the recording going to the

@@ -29,6 +29,17 @@ pub enum Command {
     List,
     /// Validate a scenario and print its derived quantities and warnings.
     Check(CheckArgs),
+    /// Run the EN 50318:2002 reference cases (250 and 300 km/h) and print each quantity
+    /// against its range (a report: exit code 0 even when rows fail).
+    Validate(ValidateArgs),
+}
+
+/// `ctsim validate`
+#[derive(Debug, Clone, Args)]
+pub struct ValidateArgs {
+    /// Run only this reference case: 250 or 300 [km/h].
+    #[arg(long, value_name = "KMH")]
+    pub speed_kmh: Option<f64>,
 }
 
 /// `ctsim run`
@@ -159,6 +170,20 @@ mod tests {
     fn two_sink_flags_are_refused() {
         assert!(run_args(&["run", "--spawn", "--stdout"]).is_err());
         assert!(run_args(&["run", "--save", "a.rrd", "--connect"]).is_err());
+    }
+
+    #[test]
+    fn validate_takes_an_optional_speed() {
+        let cli = Cli::try_parse_from(["ctsim", "validate", "--speed-kmh", "300"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Validate(ValidateArgs { speed_kmh: Some(s) }) if s == 300.0
+        ));
+        let cli = Cli::try_parse_from(["ctsim", "validate"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Validate(ValidateArgs { speed_kmh: None })
+        ));
     }
 
     #[test]

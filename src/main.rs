@@ -13,6 +13,7 @@ fn main() -> ExitCode {
         Command::Run(args) => ctsim::app::run_command(args),
         Command::List => ctsim::app::list_command(),
         Command::Check(args) => ctsim::app::check_command(args),
+        Command::Validate(args) => ctsim::app::validate_command(args),
     };
     match result {
         Ok(code) => code,

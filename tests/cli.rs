@@ -126,3 +126,45 @@ fn two_sink_flags_are_a_usage_error() {
     let out = ctsim(&["run", "--spawn", "--stdout"], &tmpdir("sinks"));
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `ctsim validate`: both EN 50318 reference cases (about 5 s each in release, run on two
+/// threads), one table per speed with every quantity, its range and pass/fail, and the count;
+/// exit code 0 even though rows fail (it is a report). The values are asserted in
+/// `tests/en50318.rs`; here only the shape of the report.
+#[test]
+fn validate_prints_both_reference_tables_and_exits_0() {
+    let out = ctsim(&["validate"], &tmpdir("validate"));
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in [
+        "EN 50318, 250 km/h",
+        "EN 50318, 300 km/h",
+        "mean contact force Fm",
+        "standard deviation σ",
+        "statistical maximum Fm + 3σ",
+        "statistical minimum Fm − 3σ",
+        "actual maximum",
+        "actual minimum",
+        "maximum uplift at support",
+        "contact loss",
+        "[ 110.0,  120.0]",
+        "240–360 m",
+        "rows pass",
+        "total ",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+    let rows = s
+        .lines()
+        .filter(|l| l.ends_with(" pass") || l.ends_with(" FAIL"))
+        .count();
+    assert_eq!(rows, 16, "{s}");
+}
+
+#[test]
+fn validate_at_another_speed_exits_2_naming_the_flag() {
+    let out = ctsim(&["validate", "--speed-kmh", "200"], &tmpdir("validate-bad"));
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(e.contains("--speed-kmh") && e.contains("250 or 300"), "{e}");
+}
