@@ -48,10 +48,69 @@ fn check_default_prints_the_derived_quantities_from_any_folder() {
         "788",
         "296",
         "0.749",
+        // Subsystem (A): coupled, 5 spans × (120 + 120) Ritz terms, c = 121.7 m/s, 45 droppers.
+        "subsystems   coupled",
+        "Ritz coordinates 1200",
+        "121.7 m/s",
+        "v/c = 0.822",
+        "45 (9 per span)",
+        "steady arms in it at 60, 120, 180, 240 m",
+        // 100 m/s is 82 % of the wave speed: the one warning of the default.
+        "warnings     1",
+        "wave speed",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn check_of_a_train_track_only_scenario_says_so_without_warnings() {
+    let out = ctsim(
+        &["check", "paper_b_type1_v60_two_stage"],
+        &tmpdir("check-b"),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in ["train–track only", "warnings     none"] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn check_of_a_catenary_only_scenario_says_the_base_is_immovable() {
+    let out = ctsim(&["check", "en50318_300kmh"], &tmpdir("check-a"));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in [
+        "catenary only",
+        "immovable pantograph base",
+        "10 spans of 60 m",
+        "evaluation 240 to 360 m",
+        "steady arms in it at 240, 300, 360 m",
         "warnings     none",
     ] {
         assert!(s.contains(needle), "missing {needle} in\n{s}");
     }
+}
+
+#[test]
+fn check_bad_catenary_value_exits_2_naming_file_line_key_and_range() {
+    let dir = tmpdir("bad-cat");
+    std::fs::write(
+        dir.join("cat.toml"),
+        "[catenary]\nspans = 5\n\n[catenary.droppers]\ncompressive_factor = 1.5\n",
+    )
+    .unwrap();
+    let out = ctsim(&["check", "cat.toml"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(
+        e.contains("cat.toml:5")
+            && e.contains("catenary.droppers.compressive_factor")
+            && e.contains("1.5")
+            && e.contains("[0, 1)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -127,18 +186,18 @@ fn two_sink_flags_are_a_usage_error() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// `ctsim validate`: both EN 50318 reference cases (about 5 s each in release, run on two
-/// threads), one table per speed with every quantity, its range and pass/fail, and the count;
-/// exit code 0 even though rows fail (it is a report). The values are asserted in
+/// `ctsim validate --speed-kmh 250`: one EN 50318 reference case (a full `ctsim validate` runs
+/// both on two threads, about 13 s on this machine; one speed keeps the test near 5 s). The
+/// table has every quantity, its range and pass/fail, then the count and the failing rows; the
+/// exit code is 0 although rows fail (it is a report). The values themselves are asserted in
 /// `tests/en50318.rs`; here only the shape of the report.
 #[test]
-fn validate_prints_both_reference_tables_and_exits_0() {
-    let out = ctsim(&["validate"], &tmpdir("validate"));
+fn validate_prints_the_reference_table_and_exits_0_even_with_failing_rows() {
+    let out = ctsim(&["validate", "--speed-kmh", "250"], &tmpdir("validate"));
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let s = text(&out.stdout);
     for needle in [
         "EN 50318, 250 km/h",
-        "EN 50318, 300 km/h",
         "mean contact force Fm",
         "standard deviation σ",
         "statistical maximum Fm + 3σ",
@@ -149,16 +208,25 @@ fn validate_prints_both_reference_tables_and_exits_0() {
         "contact loss",
         "[ 110.0,  120.0]",
         "240–360 m",
-        "rows pass",
+        "of 8 rows pass",
         "total ",
     ] {
         assert!(s.contains(needle), "missing {needle} in\n{s}");
     }
-    let rows = s
+    assert!(!s.contains("300 km/h"), "{s}");
+    let rows: Vec<&str> = s
         .lines()
-        .filter(|l| l.ends_with(" pass") || l.ends_with(" FAIL"))
-        .count();
-    assert_eq!(rows, 16, "{s}");
+        .filter(|l| l.contains('[') && (l.ends_with(" pass") || l.ends_with(" FAIL")))
+        .collect();
+    assert_eq!(rows.len(), 8, "{s}");
+    let failing = rows.iter().filter(|l| l.ends_with("FAIL")).count();
+    if failing > 0 {
+        assert!(s.contains("; FAIL: "), "the failing rows are named\n{s}");
+    }
+    assert!(
+        s.contains(&format!("{} of 8 rows pass, {failing} fail", 8 - failing)),
+        "{s}"
+    );
 }
 
 #[test]

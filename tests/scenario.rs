@@ -21,13 +21,28 @@ fn err(text: &str) -> ScenarioError {
     parse(text).expect_err("must be refused")
 }
 
+/// The only warning a built-in may carry: the paper's 100 m/s under the catenary is 82 % of the
+/// contact wire wave speed, above the 70 % of EN 50318 practice (that is the paper's point).
 #[test]
-fn every_builtin_parses_without_warnings() {
+fn every_builtin_parses_without_warnings_but_the_wave_speed_one_at_100_m_s() {
     for b in BUILTINS {
         let s = scenario::load_builtin(b).unwrap_or_else(|e| panic!("{}: {e}", b.name));
         assert_eq!(s.params.name, b.name, "name key equals the file stem");
         assert!(!s.description.is_empty(), "{} has a description", b.name);
-        assert!(s.warnings.is_empty(), "{}: {:?}", b.name, s.warnings);
+        let fast_under_catenary =
+            s.params.catenary.is_some() && s.params.train_track.train.speed == 100.0;
+        if fast_under_catenary {
+            assert!(
+                matches!(&s.warnings[..], [Warning::SpeedNearWaveSpeed { .. }]),
+                "{}: {:?}",
+                b.name,
+                s.warnings
+            );
+            // The catenary author's convergence note: at least 120 terms per span at 100 m/s.
+            assert!(s.params.catenary.as_ref().unwrap().params.terms_per_span >= 120);
+        } else {
+            assert!(s.warnings.is_empty(), "{}: {:?}", b.name, s.warnings);
+        }
     }
 }
 
@@ -119,12 +134,82 @@ fn default_scenario_equals_model_md_values() {
 }
 
 #[test]
-fn default_scenario_equals_empty_file_but_for_name_and_suspension() {
+fn default_scenario_equals_a_catenary_table_but_for_name_suspension_terms_and_window() {
     let d = scenario::load("default").unwrap().params;
-    let mut e = parse("").unwrap().params;
+    let mut e = parse("[catenary]\n").unwrap().params;
     e.name = d.name.clone();
     e.train_track.train.suspension = d.train_track.train.suspension;
+    let c = e.catenary.as_mut().unwrap();
+    c.params.terms_per_span = 120;
+    c.params.messenger_terms_per_span = 120;
+    c.evaluation = (30.0, 270.0);
     assert_eq!(e, d);
+}
+
+#[test]
+fn default_scenario_is_the_coupled_primary_only_type1_100_m_s_case() {
+    let d = scenario::load("default").unwrap().params;
+    let mut p = scenario::load("paper_type1_v100_primary_only")
+        .unwrap()
+        .params;
+    p.name = d.name.clone();
+    assert_eq!(p, d);
+    assert!(d.track_dynamics);
+    let c = d.catenary.unwrap();
+    assert_eq!(c.params.spans, 5);
+    assert_eq!(c.start, 0.0);
+    assert_eq!(c.params.length(), d.train_track.track.length);
+}
+
+#[test]
+fn paper_coupled_cases_share_track_and_train_with_step_1_and_the_catenary_with_the_reference() {
+    for typ in ["type1", "type2"] {
+        for v in [60, 100] {
+            let reference = scenario::load(&format!("paper_reference_v{v}"))
+                .unwrap()
+                .params;
+            assert!(
+                !reference.track_dynamics,
+                "the reference has an immovable base"
+            );
+            for susp in ["two_stage", "primary_only"] {
+                let coupled = scenario::load(&format!("paper_{typ}_v{v}_{susp}"))
+                    .unwrap()
+                    .params;
+                let b = scenario::load(&format!("paper_b_{typ}_v{v}_{susp}"))
+                    .unwrap()
+                    .params;
+                assert!(coupled.track_dynamics && b.catenary.is_none());
+                assert_eq!(coupled.train_track, b.train_track, "{typ} {v} {susp}");
+                assert_eq!(coupled.catenary, reference.catenary, "{typ} {v} {susp}");
+                assert_eq!(
+                    coupled.train_track.train.pantographs,
+                    reference.train_track.train.pantographs
+                );
+                assert_eq!(coupled.train_track.train.speed, v as f64);
+                assert_eq!(reference.train_track.train.speed, v as f64);
+                let c = coupled.catenary.as_ref().unwrap();
+                assert_eq!(c.params.spans, 5);
+                assert_eq!(c.params.terms_per_span, if v == 100 { 120 } else { 60 });
+            }
+        }
+    }
+}
+
+#[test]
+fn en50318_scenarios_are_the_reference_model_with_an_immovable_base() {
+    use ctsim::catenary::{en50318, CatenaryParams, PantographParams};
+    for kmh in [250.0, 300.0] {
+        let p = scenario::load(&format!("en50318_{kmh}kmh")).unwrap().params;
+        assert!(!p.track_dynamics);
+        let c = p.catenary.unwrap();
+        assert_eq!(c.params, CatenaryParams::default());
+        assert_eq!(c.pantograph, PantographParams::default());
+        assert_eq!(c.evaluation, en50318::evaluation_window(&c.params));
+        assert_eq!(c.evaluation, (240.0, 360.0));
+        assert!((p.train_track.train.speed - kmh / 3.6).abs() < 1e-12);
+        assert_eq!(p.train_track.dt, en50318::DT);
+    }
 }
 
 #[test]
@@ -153,9 +238,9 @@ fn unknown_key_is_refused_with_file_line_key_and_allowed_keys() {
 
 #[test]
 fn unknown_top_level_table_is_refused() {
-    let e = err("[catenary]\nspans = 5\n");
+    let e = err("[catenry]\nspans = 5\n");
     assert!(
-        matches!(&e, ScenarioError::UnknownKey { key, line: 1, .. } if key == "catenary"),
+        matches!(&e, ScenarioError::UnknownKey { key, line: 1, .. } if key == "catenry"),
         "{e:?}"
     );
 }

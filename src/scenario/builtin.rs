@@ -32,6 +32,18 @@ builtins!(
     "paper_b_type2_v60_primary_only",
     "paper_b_type2_v100_two_stage",
     "paper_b_type2_v100_primary_only",
+    "paper_type1_v60_two_stage",
+    "paper_type1_v60_primary_only",
+    "paper_type1_v100_two_stage",
+    "paper_type1_v100_primary_only",
+    "paper_type2_v60_two_stage",
+    "paper_type2_v60_primary_only",
+    "paper_type2_v100_two_stage",
+    "paper_type2_v100_primary_only",
+    "paper_reference_v60",
+    "paper_reference_v100",
+    "en50318_250kmh",
+    "en50318_300kmh",
 );
 
 /// The built-in named `name`.

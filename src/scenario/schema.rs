@@ -32,7 +32,8 @@ pub struct ScenarioFile {
     /// Pantograph bases (`[[pantograph]]`, at most two).
     pub pantograph: Option<Spanned<Vec<PantographEntry>>>,
     /// Subsystem (A): the catenary section and the pantograph model.
-    pub catenary: Option<Spanned<CatenarySection>>,
+    /// (Not spanned: toml cannot span a table defined only through its sub-tables.)
+    pub catenary: Option<CatenarySection>,
 }
 
 /// `[run]`

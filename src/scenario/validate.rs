@@ -264,6 +264,22 @@ impl Ctx<'_> {
     }
 }
 
+/// The span of the first header of table `name` or of one of its sub-tables (`[name]`,
+/// `[name.sub]`), for errors that blame the table; `0..0` if there is none.
+fn table_header_span(text: &str, name: &str) -> Range<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let l = line.trim_start();
+        if let Some(rest) = l.strip_prefix('[').and_then(|r| r.strip_prefix(name)) {
+            if rest.starts_with(']') || rest.starts_with('.') {
+                return offset..offset + line.trim_end().len();
+            }
+        }
+        offset += line.len();
+    }
+    0..0
+}
+
 fn span_of<T>(f: &Field<T>) -> Option<Range<usize>> {
     f.as_ref().map(Spanned::span)
 }
@@ -327,8 +343,8 @@ pub(super) fn to_params(
     let setup = match (&file.catenary, subsystems) {
         (Some(c), _) => Some(catenary_section(
             ctx,
-            c.get_ref(),
-            &c.span(),
+            c,
+            &table_header_span(ctx.text, "catenary"),
             &track,
             span_of(&track_s.length_m),
             &train,
