@@ -10,8 +10,9 @@ pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 /// ctsim: catenary–train–track simulator of high-speed railways (Bryja & Hylański 2019).
 ///
-/// Runs the train–track model of a high-speed trainset crossing a track stiffness
-/// discontinuity and records the pantograph-base vibrations as a Rerun recording.
+/// Runs a high-speed trainset crossing a track stiffness discontinuity (train–track) under the
+/// catenary (catenary–pantographs), coupled or either alone, and records it as a Rerun
+/// recording; validates the catenary model against EN 50318.
 #[derive(Debug, Parser)]
 #[command(name = "ctsim", version, propagate_version = true)]
 pub struct Cli {

@@ -164,7 +164,7 @@ fn help_describes_ctsim_and_its_commands() {
     let out = ctsim(&["--help"], &tmpdir("help"));
     assert!(out.status.success());
     let s = text(&out.stdout);
-    for needle in ["catenary–train–track", "run", "list", "check"] {
+    for needle in ["catenary–train–track", "run", "list", "check", "validate"] {
         assert!(s.contains(needle), "{s}");
     }
     let out = ctsim(&["run", "--help"], &tmpdir("help"));

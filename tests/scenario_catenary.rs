@@ -483,3 +483,54 @@ fn a_shorter_section_ends_the_run_at_its_end() {
     assert!((d.duration - 1.8125).abs() < 1e-12, "{}", d.duration);
     assert_eq!(d.catenary.unwrap().pantograph_start, vec![-61.25]);
 }
+
+mod properties {
+    //! Any in-range catenary values written into a file come back unchanged, and the model's
+    //! own check (`CatenaryPantographs::new`, run at validation) accepts them.
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn increasing_dropper_positions_inside_the_span_come_back_exactly(
+            mut xs in proptest::collection::vec(0.1..59.9f64, 1..12),
+        ) {
+            xs.sort_by(f64::total_cmp);
+            xs.dedup();
+            let list: Vec<String> = xs.iter().map(|x| format!("{x:e}")).collect();
+            let c = setup(&format!(
+                "[catenary]\nsystem_height_m = 2.0\n[catenary.droppers]\npositions_m = [{}]\n",
+                list.join(", ")
+            ));
+            prop_assert_eq!(c.params.droppers.positions, xs);
+        }
+
+        #[test]
+        fn compressive_factor_is_accepted_exactly_in_zero_to_one(kappa in -1.0..2.0f64) {
+            let r = parse(&format!("[catenary.droppers]\ncompressive_factor = {kappa:e}\n"));
+            if (0.0..1.0).contains(&kappa) {
+                prop_assert_eq!(r.unwrap().params.catenary.unwrap().params.droppers.compressive_factor, kappa);
+            } else {
+                let refused = matches!(r, Err(ScenarioError::OutOfRange { line: 2, .. }));
+                prop_assert!(refused);
+            }
+        }
+
+        #[test]
+        fn wire_values_come_back_exactly(
+            rho in 0.5..3.0f64,
+            t in 5e3..4e4f64,
+            zeta in 0.0..0.5f64,
+            terms in 1i64..200,
+        ) {
+            let c = setup(&format!(
+                "[catenary]\nterms_per_span = {terms}\n[catenary.contact_wire]\nmass_kg_m = {rho:e}\n\
+                 tension_n = {t:e}\ndamping_ratio = {zeta:e}\n"
+            ));
+            prop_assert_eq!(c.params.contact_wire.mass_per_length, rho);
+            prop_assert_eq!(c.params.contact_wire.tension, t);
+            prop_assert_eq!(c.params.contact_wire.damping_ratio, zeta);
+            prop_assert_eq!(c.params.terms_per_span as i64, terms);
+        }
+    }
+}

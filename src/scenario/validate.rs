@@ -1380,6 +1380,14 @@ mod tests {
     }
 
     #[test]
+    fn table_header_span_finds_the_table_or_its_first_sub_table() {
+        let text = "[run]\n[catenaryx]\n  [catenary.droppers]\nk = 1\n[catenary]\n";
+        let span = table_header_span(text, "catenary");
+        assert_eq!(&text[span], "  [catenary.droppers]");
+        assert_eq!(table_header_span("[run]\n", "catenary"), 0..0);
+    }
+
+    #[test]
     fn line_of_counts_newlines_before_the_offset() {
         let ctx = Ctx {
             file: "f",
