@@ -534,3 +534,18 @@ mod properties {
         }
     }
 }
+
+/// A validated catenary scenario builds: `CatenaryPantographs::new` accepts what the scenario
+/// validation let through (the smallest catenary built-in, 5 × (60 + 60) Ritz coordinates, so
+/// the test stays near a second; the validation runs the model's own parameter check on every
+/// built-in anyway).
+#[test]
+fn a_catenary_builtin_builds_and_steps() {
+    let s = scenario::load("paper_reference_v60").unwrap();
+    let mut sim = ctsim::simulation::Simulation::new(&s.params).expect("the model builds");
+    assert_eq!(sim.catenary().unwrap().dofs(), 600);
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.steps_taken(), 10);
+}
