@@ -58,7 +58,11 @@ fn catenary_step(c: &mut Criterion) {
     let mut warmed = CatenaryPantographs::new(&catenary(), &[placement], 100.0, 1e-4).unwrap();
     let base = |t: f64| BaseMotion {
         displacement: 5e-3 * (2.0 * std::f64::consts::PI * 2.4 * t).sin(),
-        velocity: 5e-3 * 2.0 * std::f64::consts::PI * 2.4 * (2.0 * std::f64::consts::PI * 2.4 * t).cos(),
+        velocity: 5e-3
+            * 2.0
+            * std::f64::consts::PI
+            * 2.4
+            * (2.0 * std::f64::consts::PI * 2.4 * t).cos(),
         acceleration: 0.0,
     };
     for _ in 0..15_000 {

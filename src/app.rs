@@ -11,12 +11,13 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CheckArgs, RunArgs, Sink};
+use crate::catenary::en50318::{self, ValidationRow};
+use crate::cli::{CheckArgs, RunArgs, Sink, ValidateArgs};
 use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
 use crate::report::{StopReason, Summary};
 use crate::scenario::{self, Derived, Scenario, BUILTINS};
 use crate::simulation::EndCondition;
-use crate::simulation::{self, Progress, Simulation, SimulationError};
+use crate::simulation::{self, Progress, Simulation, SimulationError, SimulationParams};
 use crate::train_track::params::Suspension;
 
 /// `ctsim list`: prints the built-in scenarios.
@@ -42,6 +43,103 @@ pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     let d = scenario::derive(&s.params);
     print!("{}", format_check(&s, &d));
     Ok(ExitCode::SUCCESS)
+}
+
+/// The speeds of the EN 50318 reference cases [km/h].
+pub const EN50318_SPEEDS_KMH: [f64; 2] = [250.0, 300.0];
+
+/// `ctsim validate [--speed-kmh S]`: runs the EN 50318 reference cases (both, on one thread
+/// each, or the one asked for) and prints one table per speed and the count of passing rows.
+/// A report: the exit code is 0 whether or not rows fail; 2 for a speed other than 250 or 300.
+pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
+    let speeds: Vec<f64> = match args.speed_kmh {
+        None => EN50318_SPEEDS_KMH.to_vec(),
+        Some(v) if en50318::ranges(v).is_some() => vec![v],
+        Some(v) => {
+            return Err(crate::error::ScenarioError::OutOfRange {
+                file: "command line".to_string(),
+                line: 1,
+                key: "--speed-kmh".to_string(),
+                value: v.to_string(),
+                allowed: "250 or 300 (the EN 50318 reference cases)".to_string(),
+            }
+            .into())
+        }
+    };
+    print!("{}", format_validation_header());
+    let tables: Vec<Result<Vec<ValidationRow>, crate::catenary::CatenaryError>> =
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = speeds
+                .iter()
+                .map(|&v| scope.spawn(move || en50318::validate(v)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("the validation thread panicked"))
+                .collect()
+        });
+    let (mut pass, mut total) = (0, 0);
+    for (&v, rows) in speeds.iter().zip(tables) {
+        let rows = rows.with_context(|| format!("the EN 50318 case at {v} km/h failed"))?;
+        pass += rows.iter().filter(|r| r.pass).count();
+        total += rows.len();
+        print!("{}", format_validation(v, &rows));
+    }
+    println!(
+        "total        {pass} of {total} rows pass, {} fail (a report: the exit code is 0 either way)",
+        total - pass
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What `ctsim validate` compares, printed before the tables.
+pub fn format_validation_header() -> String {
+    let p = crate::catenary::CatenaryParams::default();
+    let (from, to) = en50318::evaluation_window(&p);
+    format!(
+        "EN 50318:2002 reference model: {} spans of {} m, catenary and pantograph of Table 2, \
+         immovable base, dt = {} s,\n{} Ritz terms per span; contact force low-pass filtered at \
+         {} Hz and evaluated over {from}–{to} m;\nuplift: the largest at the steady arms of \
+         that window.\n\n",
+        p.spans,
+        p.span_length,
+        en50318::DT,
+        p.terms_per_span,
+        en50318::FILTER_HZ
+    )
+}
+
+/// The table of one reference case: a header, one [`ValidationRow`] per line, the count of
+/// passing rows and the names of the failing ones.
+pub fn format_validation(speed_kmh: f64, rows: &[ValidationRow]) -> String {
+    let mut o = String::new();
+    let pass = rows.iter().filter(|r| r.pass).count();
+    let _ = writeln!(o, "EN 50318, {speed_kmh} km/h");
+    let _ = writeln!(
+        o,
+        "  {:<30} {:>8} {:<3} {:<16}  result",
+        "quantity", "value", "", "range"
+    );
+    for r in rows {
+        let _ = writeln!(o, "  {r}");
+    }
+    let failing: Vec<&str> = rows
+        .iter()
+        .filter(|r| !r.pass)
+        .map(|r| r.quantity)
+        .collect();
+    if failing.is_empty() {
+        let _ = writeln!(o, "  {pass} of {} rows pass", rows.len());
+    } else {
+        let _ = writeln!(
+            o,
+            "  {pass} of {} rows pass; FAIL: {}",
+            rows.len(),
+            failing.join(", ")
+        );
+    }
+    let _ = writeln!(o);
+    o
 }
 
 /// `ctsim run`: loads and validates the scenario, runs it with the recording going to the
@@ -203,6 +301,90 @@ pub fn print_warnings(s: &Scenario) {
     }
 }
 
+/// The subsystem switches and the derived quantities of (A) in `ctsim check`.
+fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt::Result {
+    let Some((c, info)) = p.catenary.as_ref().zip(d.catenary.as_ref()) else {
+        writeln!(o, "subsystems   train–track only (no catenary)")?;
+        return writeln!(o);
+    };
+    if info.track_dynamics {
+        writeln!(
+            o,
+            "subsystems   coupled: train–track (B) and catenary–pantographs (A)"
+        )?;
+    } else {
+        writeln!(
+            o,
+            "subsystems   catenary only (A): immovable pantograph base, the train only places the pantographs"
+        )?;
+    }
+    let cp = &c.params;
+    writeln!(
+        o,
+        "catenary     {} spans of {} m, x = {} to {} m along the track",
+        cp.spans, cp.span_length, info.start, info.end
+    )?;
+    writeln!(
+        o,
+        "  Ritz coordinates {} ({} + {} sine terms per span, contact wire + messenger{})",
+        info.ritz_coordinates,
+        cp.terms_per_span,
+        cp.messenger_terms_per_span,
+        if cp.residual_flexibility {
+            ", residual-flexibility correction"
+        } else {
+            ""
+        }
+    )?;
+    writeln!(
+        o,
+        "  wave speed √(T/ρ) {:.1} m/s contact wire, {:.1} m/s messenger; v/c = {:.3}",
+        info.contact_wave_speed, info.messenger_wave_speed, info.wave_speed_ratio
+    )?;
+    writeln!(
+        o,
+        "  messenger sag {:.1} mm; system height {} m; pre-sag {} m",
+        info.messenger_sag * 1e3,
+        cp.system_height,
+        cp.presag
+    )?;
+    writeln!(
+        o,
+        "  droppers   {} ({} per span), {:.3}–{:.3} m long, pre-tension {:.1}–{:.1} N",
+        info.droppers,
+        cp.droppers.positions.len(),
+        info.dropper_length.0,
+        info.dropper_length.1,
+        info.dropper_tension.0,
+        info.dropper_tension.1
+    )?;
+    let arms: Vec<String> = info
+        .steady_arms_in_window
+        .iter()
+        .map(|x| format!("{x}"))
+        .collect();
+    writeln!(
+        o,
+        "  evaluation {} to {} m along the track; steady arms in it at {} m",
+        info.evaluation.0,
+        info.evaluation.1,
+        if arms.is_empty() {
+            "-".to_string()
+        } else {
+            arms.join(", ")
+        }
+    )?;
+    for (i, x) in info.pantograph_start.iter().enumerate() {
+        writeln!(
+            o,
+            "  pantograph {}: contact point at {:.2} m of the catenary at t = 0",
+            i + 1,
+            x
+        )?;
+    }
+    writeln!(o)
+}
+
 /// The text of `ctsim check`.
 pub fn format_check(s: &Scenario, d: &Derived) -> String {
     let p = &s.params;
@@ -274,6 +456,7 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
             d.total_dofs
         )?;
         writeln!(o)?;
+        write_catenary(&mut o, p, d)?;
         let end = match p.end {
             EndCondition::Duration(_) => "fixed duration",
             EndCondition::PantographLeavesSection => {

@@ -10,8 +10,9 @@ pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
 
 /// ctsim: catenary–train–track simulator of high-speed railways (Bryja & Hylański 2019).
 ///
-/// Runs the train–track model of a high-speed trainset crossing a track stiffness
-/// discontinuity and records the pantograph-base vibrations as a Rerun recording.
+/// Runs a high-speed trainset crossing a track stiffness discontinuity (train–track) under the
+/// catenary (catenary–pantographs), coupled or either alone, and records it as a Rerun
+/// recording; validates the catenary model against EN 50318.
 #[derive(Debug, Parser)]
 #[command(name = "ctsim", version, propagate_version = true)]
 pub struct Cli {
@@ -33,6 +34,9 @@ pub enum Command {
     /// base, same speed); with no SCENARIO, the paper's study. Writes `<name>.rrd` per scenario
     /// and `study.csv`, `study.json` into the output folder.
     Study(StudyArgs),
+    /// Run the EN 50318:2002 reference cases (250 and 300 km/h) and print each quantity
+    /// against its range (a report: exit code 0 even when rows fail).
+    Validate(ValidateArgs),
 }
 
 /// `ctsim study`
@@ -55,6 +59,14 @@ pub struct StudyArgs {
     /// Print nothing but the errors (no progress lines, no table).
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `ctsim validate`
+#[derive(Debug, Clone, Args)]
+pub struct ValidateArgs {
+    /// Run only this reference case: 250 or 300 [km/h].
+    #[arg(long, value_name = "KMH")]
+    pub speed_kmh: Option<f64>,
 }
 
 /// `ctsim run`
@@ -215,6 +227,20 @@ mod tests {
         assert_eq!(a.out, PathBuf::from("d"));
         assert!(a.no_recording);
         assert!(Cli::try_parse_from(["ctsim", "study", "--jobs", "0"]).is_err());
+    }
+
+    #[test]
+    fn validate_takes_an_optional_speed() {
+        let cli = Cli::try_parse_from(["ctsim", "validate", "--speed-kmh", "300"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Validate(ValidateArgs { speed_kmh: Some(s) }) if s == 300.0
+        ));
+        let cli = Cli::try_parse_from(["ctsim", "validate"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Validate(ValidateArgs { speed_kmh: None })
+        ));
     }
 
     #[test]

@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         Command::List => ctsim::app::list_command(),
         Command::Check(args) => ctsim::app::check_command(args),
         Command::Study(args) => ctsim::app::study_command(args),
+        Command::Validate(args) => ctsim::app::validate_command(args),
     };
     match result {
         Ok(code) => code,

@@ -48,10 +48,69 @@ fn check_default_prints_the_derived_quantities_from_any_folder() {
         "788",
         "296",
         "0.749",
+        // Subsystem (A): coupled, 5 spans × (120 + 120) Ritz terms, c = 121.7 m/s, 45 droppers.
+        "subsystems   coupled",
+        "Ritz coordinates 1200",
+        "121.7 m/s",
+        "v/c = 0.822",
+        "45 (9 per span)",
+        "steady arms in it at 60, 120, 180, 240 m",
+        // 100 m/s is 82 % of the wave speed: the one warning of the default.
+        "warnings     1",
+        "wave speed",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn check_of_a_train_track_only_scenario_says_so_without_warnings() {
+    let out = ctsim(
+        &["check", "paper_b_type1_v60_two_stage"],
+        &tmpdir("check-b"),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in ["train–track only", "warnings     none"] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+}
+
+#[test]
+fn check_of_a_catenary_only_scenario_says_the_base_is_immovable() {
+    let out = ctsim(&["check", "en50318_300kmh"], &tmpdir("check-a"));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in [
+        "catenary only",
+        "immovable pantograph base",
+        "10 spans of 60 m",
+        "evaluation 240 to 360 m",
+        "steady arms in it at 240, 300, 360 m",
         "warnings     none",
     ] {
         assert!(s.contains(needle), "missing {needle} in\n{s}");
     }
+}
+
+#[test]
+fn check_bad_catenary_value_exits_2_naming_file_line_key_and_range() {
+    let dir = tmpdir("bad-cat");
+    std::fs::write(
+        dir.join("cat.toml"),
+        "[catenary]\nspans = 5\n\n[catenary.droppers]\ncompressive_factor = 1.5\n",
+    )
+    .unwrap();
+    let out = ctsim(&["check", "cat.toml"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(
+        e.contains("cat.toml:5")
+            && e.contains("catenary.droppers.compressive_factor")
+            && e.contains("1.5")
+            && e.contains("[0, 1)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -105,7 +164,7 @@ fn help_describes_ctsim_and_its_commands() {
     let out = ctsim(&["--help"], &tmpdir("help"));
     assert!(out.status.success());
     let s = text(&out.stdout);
-    for needle in ["catenary–train–track", "run", "list", "check"] {
+    for needle in ["catenary–train–track", "run", "list", "check", "validate"] {
         assert!(s.contains(needle), "{s}");
     }
     let out = ctsim(&["run", "--help"], &tmpdir("help"));
@@ -176,4 +235,55 @@ fn study_reports_a_bad_file_and_keeps_the_other_results() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(dir.join("res2/study.csv").is_file());
     assert!(!dir.join("res2/short.rrd").exists());
+}
+
+/// `ctsim validate --speed-kmh 250`: one EN 50318 reference case (a full `ctsim validate` runs
+/// both on two threads, about 13 s on this machine; one speed keeps the test near 5 s). The
+/// table has every quantity, its range and pass/fail, then the count and the failing rows; the
+/// exit code is 0 although rows fail (it is a report). The values themselves are asserted in
+/// `tests/en50318.rs`; here only the shape of the report.
+#[test]
+fn validate_prints_the_reference_table_and_exits_0_even_with_failing_rows() {
+    let out = ctsim(&["validate", "--speed-kmh", "250"], &tmpdir("validate"));
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in [
+        "EN 50318, 250 km/h",
+        "mean contact force Fm",
+        "standard deviation σ",
+        "statistical maximum Fm + 3σ",
+        "statistical minimum Fm − 3σ",
+        "actual maximum",
+        "actual minimum",
+        "maximum uplift at support",
+        "contact loss",
+        "[ 110.0,  120.0]",
+        "240–360 m",
+        "of 8 rows pass",
+        "total ",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+    assert!(!s.contains("300 km/h"), "{s}");
+    let rows: Vec<&str> = s
+        .lines()
+        .filter(|l| l.contains('[') && (l.ends_with(" pass") || l.ends_with(" FAIL")))
+        .collect();
+    assert_eq!(rows.len(), 8, "{s}");
+    let failing = rows.iter().filter(|l| l.ends_with("FAIL")).count();
+    if failing > 0 {
+        assert!(s.contains("; FAIL: "), "the failing rows are named\n{s}");
+    }
+    assert!(
+        s.contains(&format!("{} of 8 rows pass, {failing} fail", 8 - failing)),
+        "{s}"
+    );
+}
+
+#[test]
+fn validate_at_another_speed_exits_2_naming_the_flag() {
+    let out = ctsim(&["validate", "--speed-kmh", "200"], &tmpdir("validate-bad"));
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(e.contains("--speed-kmh") && e.contains("250 or 300"), "{e}");
 }
