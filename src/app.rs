@@ -250,10 +250,8 @@ pub fn execute(
         rx,
     )?;
     let progress: Progress = Arc::new(AtomicU64::new(0));
-    let frames = tx.clone();
-    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| {
-        frames.send(RecorderMsg::Frame(frame)).is_ok()
-    })?;
+    let mut frames = recording::FrameBatcher::new(tx.clone());
+    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| frames.push(frame))?;
     let bar = options.progress.then(|| {
         let bar = ProgressBar::new(total);
         bar.set_style(

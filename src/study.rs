@@ -385,14 +385,16 @@ pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &AtomicBool) -> 
             }
         }
     };
+    let mut batcher = recorder
+        .as_ref()
+        .map(|(tx, _)| crate::recording::FrameBatcher::new(tx.clone()));
     let start = std::time::Instant::now();
     let outcome = simulation::run(&mut sim, stop, |frame| {
         observer.observe(&frame);
-        match &recorder {
-            Some((tx, _)) => tx.send(RecorderMsg::Frame(frame)).is_ok(),
-            None => true,
-        }
+        batcher.as_mut().is_none_or(|b| b.push(frame))
     });
+    // Sends the last frames before the summary.
+    drop(batcher);
     let summary = sim.summary(outcome.stop_reason, start.elapsed().as_secs_f64());
     result.status = match outcome.stop_reason {
         StopReason::Completed => CaseStatus::Completed,

@@ -803,6 +803,13 @@ impl CatenaryPantographs {
         self.phi.tr_mul(v).as_slice().to_vec()
     }
 
+    /// [`Self::modal_row`] of many functionals at once: column `i` of the result is the modal
+    /// row of column `i` of `functionals` (N × m). One matrix product (blocked, cache-friendly)
+    /// instead of m matrix–vector products.
+    pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> nalgebra::DMatrix<f64> {
+        self.phi.transpose() * functionals
+    }
+
     /// The modal coordinates η (q = Φη) of the current state.
     pub fn modal_coordinates(&self) -> &[f64] {
         &self.eta

@@ -67,8 +67,8 @@ use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamError};
 
 pub use blueprint::{default_blueprint, send_default_blueprint, PlotLayout};
 pub use recorder::{
-    record, recorder_channel, spawn_recorder, RecorderHandle, RecorderMsg, RecorderStats,
-    CHANNEL_CAPACITY,
+    record, recorder_channel, spawn_recorder, FrameBatcher, RecorderHandle, RecorderMsg,
+    RecorderStats, CHANNEL_CAPACITY, FRAME_BATCH,
 };
 pub use scene3d::TrainDrawing;
 pub use series::{position_mm, sim_time_nanos};

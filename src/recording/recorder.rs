@@ -21,9 +21,10 @@ use super::{paths, scene3d, text, RecorderConfig, RecordingError};
 use crate::report::Summary;
 use crate::simulation::{Frame, Scene};
 
-/// Capacity of the frame channel: 1024 frames, about 0.1 s of simulated time at dt = 1e-4 s.
-/// A frame without a snapshot is a few hundred bytes, a snapshot ~10 kB per 1000 rail nodes, so
-/// a full channel holds at most a few MB; when it is full the simulation waits (back-pressure).
+/// Capacity of the frame channel: 1024 messages. A frame without a snapshot is a few hundred
+/// bytes and a snapshot ~10 kB per 1000 rail nodes; with [`FRAME_BATCH`] frames per message a
+/// full channel holds about 6.5 s of simulated time at dt = 1e-4 s, some 20 MB at most; when it
+/// is full the simulation waits (back-pressure).
 pub const CHANNEL_CAPACITY: usize = 1024;
 
 /// A message to the recorder.
@@ -31,8 +32,57 @@ pub const CHANNEL_CAPACITY: usize = 1024;
 pub enum RecorderMsg {
     /// The output of one time step.
     Frame(Frame),
+    /// The outputs of consecutive time steps, in order (see [`FrameBatcher`]).
+    Frames(Vec<Frame>),
     /// The run is over: log the summary and close the recording.
     Finish(Summary),
+}
+
+/// Frames per [`RecorderMsg::Frames`] message sent by a [`FrameBatcher`]: 64 steps (6.4 ms of
+/// simulated time at dt = 1e-4 s). The recorder is faster than the simulation and waits on the
+/// channel, so every message wakes its thread; batching makes that 64 times rarer.
+pub const FRAME_BATCH: usize = 64;
+
+/// Sends frames to the recorder in batches of [`FRAME_BATCH`]; the frames still buffered are
+/// sent when it is dropped (at the end of a run, whatever ended it).
+#[derive(Debug)]
+pub struct FrameBatcher {
+    tx: Sender<RecorderMsg>,
+    buffer: Vec<Frame>,
+}
+
+impl FrameBatcher {
+    /// A batcher sending on `tx`.
+    pub fn new(tx: Sender<RecorderMsg>) -> Self {
+        Self {
+            tx,
+            buffer: Vec::with_capacity(FRAME_BATCH),
+        }
+    }
+
+    /// Buffers `frame`; returns false if the recorder is gone.
+    pub fn push(&mut self, frame: Frame) -> bool {
+        self.buffer.push(frame);
+        if self.buffer.len() >= FRAME_BATCH {
+            return self.flush();
+        }
+        true
+    }
+
+    /// Sends the buffered frames; returns false if the recorder is gone.
+    pub fn flush(&mut self) -> bool {
+        if self.buffer.is_empty() {
+            return true;
+        }
+        let batch = std::mem::replace(&mut self.buffer, Vec::with_capacity(FRAME_BATCH));
+        self.tx.send(RecorderMsg::Frames(batch)).is_ok()
+    }
+}
+
+impl Drop for FrameBatcher {
+    fn drop(&mut self) {
+        self.flush();
+    }
 }
 
 /// The bounded channel between the simulation and the recorder ([`CHANNEL_CAPACITY`]).
@@ -172,6 +222,11 @@ impl Recorder<'_> {
         for msg in rx {
             match msg {
                 RecorderMsg::Frame(frame) => self.frame(&frame)?,
+                RecorderMsg::Frames(frames) => {
+                    for frame in &frames {
+                        self.frame(frame)?;
+                    }
+                }
                 RecorderMsg::Finish(summary) => {
                     self.flush_series()?;
                     self.log_summary(&summary)?;

@@ -95,6 +95,8 @@ struct CatenaryRun {
     positions: Vec<Vec<f64>>,
     forces: Vec<Vec<f64>>,
     last: Vec<ContactSample>,
+    /// Uplift at the recorded steady arms after the last step.
+    last_uplift: Vec<f64>,
     sample_x: Vec<f64>,
     sampler: WireSampler,
 }
@@ -115,12 +117,18 @@ struct WireSampler {
 impl WireSampler {
     fn new(model: &CatenaryPantographs, xs: &[f64]) -> Self {
         let basis = model.basis();
+        let n = model.modal_coordinates().len();
         let rows = |f: &dyn Fn(f64) -> nalgebra::DVector<f64>, xs: &[f64]| -> Vec<f64> {
-            xs.iter().flat_map(|&x| model.modal_row(&f(x))).collect()
+            let mut shapes = nalgebra::DMatrix::zeros(n, xs.len());
+            for (i, &x) in xs.iter().enumerate() {
+                shapes.set_column(i, &f(x));
+            }
+            // Column i of the product is point i's modal row: contiguous, as `sample` reads it.
+            model.modal_rows(&shapes).as_slice().to_vec()
         };
         let dx: Vec<f64> = model.statics().dropper_x.clone();
         Self {
-            n: model.modal_coordinates().len(),
+            n,
             contact: rows(&|x| basis.contact_vector(x), xs),
             messenger: rows(&|x| basis.messenger_vector(x), xs),
             dropper_top: rows(&|x| basis.messenger_vector(x), &dx),
@@ -202,6 +210,7 @@ impl Simulation {
                         on_wire: (0.0..=length).contains(&pl.start),
                     })
                     .collect();
+                let n_arms = arms.len();
                 Some(CatenaryRun {
                     uplift: UpliftTracker::new(arms.iter().map(|a| a.1).collect()),
                     model,
@@ -211,6 +220,7 @@ impl Simulation {
                     positions: vec![Vec::new(); n_panto],
                     forces: vec![Vec::new(); n_panto],
                     last,
+                    last_uplift: vec![0.0; n_arms],
                     sample_x,
                     sampler,
                 })
@@ -397,12 +407,10 @@ impl Simulation {
                 .catenary
                 .as_ref()
                 .map_or_else(Vec::new, |c| c.last.clone()),
-            uplift: self.catenary.as_ref().map_or_else(Vec::new, |c| {
-                c.arms
-                    .iter()
-                    .map(|&(i, _)| c.model.steady_arm_uplift_at(i))
-                    .collect()
-            }),
+            uplift: self
+                .catenary
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.last_uplift.clone()),
             snapshot,
         }
     }
@@ -431,12 +439,10 @@ impl Simulation {
                     on_wire: st.on_wire,
                 };
             }
-            let uplift: Vec<f64> = c
-                .arms
-                .iter()
-                .map(|&(i, _)| c.model.steady_arm_uplift_at(i))
-                .collect();
-            c.uplift.update(&uplift);
+            c.last_uplift.clear();
+            c.last_uplift
+                .extend(c.arms.iter().map(|&(i, _)| c.model.steady_arm_uplift_at(i)));
+            c.uplift.update(&c.last_uplift);
         }
         let frame = self.frame();
         for (peak, b) in self.base_peaks.iter_mut().zip(&frame.pantographs) {
