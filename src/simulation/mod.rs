@@ -27,7 +27,7 @@ use crate::train_track::{TrainTrack, TrainTrackError};
 pub const CONTACT_WIRE_HEIGHT: f64 = 5.0;
 
 /// Spacing of the points where the wire shapes are sampled for a snapshot [m].
-pub const WIRE_SAMPLE_SPACING: f64 = 1.0;
+pub const WIRE_SAMPLE_SPACING: f64 = 2.0;
 
 /// Subsystem (A) of a run.
 #[derive(Debug, Clone, PartialEq)]
