@@ -165,10 +165,10 @@ impl SymBandMatrix {
     }
 }
 
-/// The product `y = A·x + B·z` of two symmetric band matrices of equal band, stored by
-/// diagonals (`2p + 1` of them, zero-padded) so the product is a few unit-stride streams with no
-/// scatter and no bounds tests: the Newmark right-hand side `M·p_a + C·p_v` of the track, once
-/// per step.
+/// The product `y = A·x + B·z` of two symmetric band matrices of equal band, stored by their
+/// `p + 1` lower diagonals (zero-padded; the upper ones are the same, shifted) so the product is
+/// a few unit-stride streams with no scatter and no bounds tests: the Newmark right-hand side
+/// `M·p_a + C·p_v` of the track, once per step.
 ///
 /// `x` and `z` are passed **padded**: `p` zeros, the `n` values, `p` zeros.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,20 +180,17 @@ pub struct BandPair {
 }
 
 impl BandPair {
-    /// Stores `a` and `b` as full rows.
+    /// Stores `a` and `b` by lower diagonals.
     pub fn new(a: &SymBandMatrix, b: &SymBandMatrix) -> Self {
         assert_eq!((a.n, a.p), (b.n, b.p));
         let (n, p) = (a.n, a.p);
-        let w = 2 * p + 1;
-        // Diagonal k holds A[i][i + k − p] at k·n + i.
+        // Lower diagonal k holds A[i][i − k] at k·(n + p) + i (zero for i < k and past n).
+        let stride = n + p;
         let full = |m: &SymBandMatrix| {
-            let mut out = vec![0.0; n * w];
-            for k in 0..w {
-                for i in 0..n {
-                    let j = i as isize + k as isize - p as isize;
-                    if j >= 0 && (j as usize) < n {
-                        out[k * n + i] = m.get(i, j as usize);
-                    }
+            let mut out = vec![0.0; (p + 1) * stride];
+            for k in 0..=p {
+                for i in k..n {
+                    out[k * stride + i] = m.get(i, i - k);
                 }
             }
             out
@@ -220,7 +217,7 @@ impl BandPair {
     pub fn apply(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
         assert!(x.len() == self.padded_len() && z.len() == self.padded_len());
         assert_eq!(y.len(), self.n);
-        super::kernels::band_pair(self.n, &self.a, &self.b, x, z, y);
+        super::kernels::band_pair(self.n, self.p, &self.a, &self.b, x, z, y);
     }
 }
 

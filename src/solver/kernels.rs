@@ -96,39 +96,55 @@ dispatch! {
 #[inline(always)]
 fn band_pair_kernel<M: MulAdd>(
     n: usize,
+    p: usize,
     da: &[f64],
     db: &[f64],
     x: &[f64],
     z: &[f64],
     y: &mut [f64],
 ) {
-    // Diagonal storage: diagonal k (offset k − p) is da[k·n .. (k+1)·n]; y_i += d_k[i]·x_{i+k}
-    // with x padded by p. Rows go in blocks small enough for y, x and z to stay in L1 while
-    // all the diagonals stream past once: unit-stride loops that vectorise, and each matrix
-    // entry read from memory once.
+    // Symmetric diagonal storage: lower diagonal k is d_k = da[k·(n+p) .. (k+1)·(n+p)] with
+    // d_k[i] = A[i][i−k] (zero where i < k and past n), so that
+    // y_i = d_0[i]·x_i + Σ_k (d_k[i]·x_{i−k} + d_k[i+k]·x_{i+k}), x padded by p on both sides.
+    // Rows go in blocks small enough for y, x, z and the diagonals' block to stay in L1: the
+    // loops are unit-stride and vectorise, and each stored entry comes from memory once.
     const BLOCK: usize = 256;
-    let w = da.len() / n;
+    let stride = n + p;
     let y = &mut y[..n];
     for b0 in (0..n).step_by(BLOCK) {
         let b1 = (b0 + BLOCK).min(n);
         let yb = &mut y[b0..b1];
-        yb.iter_mut().for_each(|v| *v = 0.0);
-        for k in 0..w {
-            let ra = &da[k * n + b0..k * n + b1];
-            let rb = &db[k * n + b0..k * n + b1];
-            let (xs, zs) = (&x[b0 + k..b1 + k], &z[b0 + k..b1 + k]);
+        {
+            let (ra, rb) = (&da[b0..b1], &db[b0..b1]);
+            let (xs, zs) = (&x[b0 + p..b1 + p], &z[b0 + p..b1 + p]);
             for ((yi, (a, b)), (xv, zv)) in
                 yb.iter_mut().zip(ra.iter().zip(rb)).zip(xs.iter().zip(zs))
             {
-                *yi = M::mul_add(*a, *xv, M::mul_add(*b, *zv, *yi));
+                *yi = M::mul_add(*a, *xv, *b * *zv);
+            }
+        }
+        for k in 1..=p {
+            let base = k * stride;
+            let (lo_a, lo_b) = (&da[base + b0..base + b1], &db[base + b0..base + b1]);
+            let (hi_a, hi_b) = (
+                &da[base + b0 + k..base + b1 + k],
+                &db[base + b0 + k..base + b1 + k],
+            );
+            let (xl, zl) = (&x[b0 + p - k..b1 + p - k], &z[b0 + p - k..b1 + p - k]);
+            let (xh, zh) = (&x[b0 + p + k..b1 + p + k], &z[b0 + p + k..b1 + p + k]);
+            for (i, yi) in yb.iter_mut().enumerate() {
+                let lower = M::mul_add(lo_a[i], xl[i], lo_b[i] * zl[i]);
+                let upper = M::mul_add(hi_a[i], xh[i], hi_b[i] * zh[i]);
+                *yi += lower + upper;
             }
         }
     }
 }
 
 dispatch! {
-    /// `y = A·x + B·z` for diagonal band storage of order `n` and padded `x`, `z`.
-    pub fn band_pair(n: usize, da: &[f64], db: &[f64], x: &[f64], z: &[f64], y: &mut [f64]) -> () => band_pair_kernel
+    /// `y = A·x + B·z` for symmetric diagonal band storage (order `n`, half-bandwidth `p`) and
+    /// padded `x`, `z`.
+    pub fn band_pair(n: usize, p: usize, da: &[f64], db: &[f64], x: &[f64], z: &[f64], y: &mut [f64]) -> () => band_pair_kernel
 }
 
 #[inline(always)]
