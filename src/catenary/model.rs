@@ -212,7 +212,7 @@ impl CatenaryPantographs {
                 / (em + ec);
         }
         let cmodal: Vec<f64> = omega.iter().zip(&zeta).map(|(w, z)| 2.0 * z * w).collect();
-        let (a0, a1) = (1.0 / (BETA * dt * dt), GAMMA / (BETA * dt));
+        let NewmarkConstants { a0, a1, .. } = NewmarkConstants::new(dt, GAMMA, BETA);
         let dinv: Vec<f64> = omega
             .iter()
             .zip(&cmodal)
@@ -372,12 +372,15 @@ impl CatenaryPantographs {
         let n = self.n;
         let nd = self.slack.len();
         let dt = self.dt;
-        let a0 = 1.0 / (BETA * dt * dt);
-        let a1 = GAMMA / (BETA * dt);
-        let a2 = 1.0 / (BETA * dt);
-        let a3 = 1.0 / (2.0 * BETA) - 1.0;
-        let a4 = GAMMA / BETA - 1.0;
-        let a5 = dt / 2.0 * (GAMMA / BETA - 2.0);
+        let NewmarkConstants {
+            a0,
+            a1,
+            a2,
+            a3,
+            a4,
+            a5,
+            ..
+        } = self.newmark_constants();
         let t1 = self.time + dt;
         // Contact point vectors at t1.
         let mut xs = [0.0; 2];
@@ -636,17 +639,7 @@ impl CatenaryPantographs {
     }
 
     fn newmark_constants(&self) -> NewmarkConstants {
-        let dt = self.dt;
-        NewmarkConstants {
-            a0: 1.0 / (BETA * dt * dt),
-            a1: GAMMA / (BETA * dt),
-            a2: 1.0 / (BETA * dt),
-            a3: 1.0 / (2.0 * BETA) - 1.0,
-            a4: GAMMA / BETA - 1.0,
-            a5: dt / 2.0 * (GAMMA / BETA - 2.0),
-            dt,
-            gamma: GAMMA,
-        }
+        NewmarkConstants::new(self.dt, GAMMA, BETA)
     }
 
     fn refresh_history(&mut self) {

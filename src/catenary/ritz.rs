@@ -180,47 +180,14 @@ pub fn sines(theta: f64, out: &mut [f64]) {
     }
 }
 
-/// Whether the AVX2 + FMA kernels can run (detected once by std, then a cached load).
+/// Whether the AVX2 + FMA kernels can run: the solver's detection (std's, cached).
 #[inline]
 fn has_avx2_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
+    crate::solver::kernels::has_fma()
 }
 
-/// Dot product (AVX2/FMA when available, else eight accumulators that SSE2 vectorises).
-#[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU supports avx2 and fma (checked above); slices are bounded by n.
-        return unsafe { simd::dot(&a[..n], &b[..n]) };
-    }
-    dot_generic(&a[..n], &b[..n])
-}
-
-fn dot_generic(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let ca = a.chunks_exact(8);
-    let cb = b.chunks_exact(8);
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut s = (acc[0] + acc[4]) + (acc[1] + acc[5]) + (acc[2] + acc[6]) + (acc[3] + acc[7]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
+/// Dot product: the solver's kernel (eight accumulators, fused multiply–add when available).
+pub use crate::solver::banded::dot;
 
 /// Four dot products of `rows` with the same `x` (shares the loads of x).
 #[inline]
@@ -231,7 +198,7 @@ pub fn dot4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
         // SAFETY: as in `dot`; every row holds at least n values.
         return unsafe { simd::dot4(rows, x) };
     }
-    rows.map(|r| dot_generic(&r[..n], x))
+    rows.map(|r| dot(&r[..n], x))
 }
 
 /// `out = a ∘ b` (element-wise product).
@@ -272,26 +239,8 @@ pub fn combine4(w: [f64; 4], rows: [&[f64]; 4], out: &mut [f64]) {
     }
 }
 
-/// Newmark constants of one step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NewmarkConstants {
-    /// 1/(β dt²).
-    pub a0: f64,
-    /// γ/(β dt).
-    pub a1: f64,
-    /// 1/(β dt).
-    pub a2: f64,
-    /// 1/(2β) − 1.
-    pub a3: f64,
-    /// γ/β − 1.
-    pub a4: f64,
-    /// dt/2·(γ/β − 2).
-    pub a5: f64,
-    /// dt.
-    pub dt: f64,
-    /// γ.
-    pub gamma: f64,
-}
+/// Newmark constants of one step: the solver's ([`crate::solver::Newmark`]).
+pub use crate::solver::Newmark as NewmarkConstants;
 
 /// The Newmark update of every mode to the new displacements `x`, fused with the history part
 /// of the next step's right-hand side, written to `rhist`:
@@ -375,39 +324,6 @@ mod simd {
         rhist: &mut [f64],
     ) {
         super::newmark_update_generic(k, x, c, eta, etad, etadd, rhist)
-    }
-
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn dot(a: &[f64], b: &[f64]) -> f64 {
-        let n = a.len();
-        let (pa, pb) = (a.as_ptr(), b.as_ptr());
-        let mut acc = [_mm256_setzero_pd(); 4];
-        let mut i = 0;
-        while i + 16 <= n {
-            for (k, acc) in acc.iter_mut().enumerate() {
-                let x = _mm256_loadu_pd(pa.add(i + 4 * k));
-                let y = _mm256_loadu_pd(pb.add(i + 4 * k));
-                *acc = _mm256_fmadd_pd(x, y, *acc);
-            }
-            i += 16;
-        }
-        while i + 4 <= n {
-            acc[0] = _mm256_fmadd_pd(
-                _mm256_loadu_pd(pa.add(i)),
-                _mm256_loadu_pd(pb.add(i)),
-                acc[0],
-            );
-            i += 4;
-        }
-        let s = _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
-        let mut lanes = [0.0; 4];
-        _mm256_storeu_pd(lanes.as_mut_ptr(), s);
-        let mut total = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-        while i < n {
-            total += a[i] * b[i];
-            i += 1;
-        }
-        total
     }
 
     #[target_feature(enable = "avx2,fma")]
@@ -609,7 +525,10 @@ mod tests {
             let b: Vec<f64> = (0..n).map(|i| 1.0 - i as f64).collect();
             let naive: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
             assert!((dot(&a, &b) - naive).abs() < 1e-9 * (1.0 + naive.abs()));
-            assert!((dot_generic(&a, &b) - naive).abs() < 1e-9 * (1.0 + naive.abs()));
+            if n > 1 {
+                let tail: f64 = a[1..].iter().zip(&b[1..]).map(|(x, y)| x * y).sum();
+                assert!((dot(&a[1..], &b[1..]) - tail).abs() < 1e-9 * (1.0 + tail.abs()));
+            }
             let mut y = b.clone();
             axpy(2.0, &a, &mut y);
             assert!(y
