@@ -1,0 +1,121 @@
+//! The lockstep coupling of (B) and (A) in `Simulation` (issue 4) and the catenary snapshot it
+//! emits. References: the catenary model's own shape synthesis (`wire_shapes`,
+//! `dropper_endpoints`), which the snapshot's precomputed modal rows must reproduce to rounding;
+//! and the one-way coupling itself: with (B) off the base never moves, with (B) on the base
+//! motion the catenary sees is the one (B) reports.
+
+use std::sync::atomic::AtomicBool;
+
+use ctsim::catenary::{CatenaryParams, PantographParams};
+use ctsim::simulation::{
+    self, CatenarySetup, EndCondition, Simulation, SimulationParams, CONTACT_WIRE_HEIGHT,
+};
+use ctsim::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
+
+fn params(track_dynamics: bool) -> SimulationParams {
+    let mut tt = TrainTrackParams::paper(
+        DiscontinuityType::Type2,
+        60.0,
+        Suspension::PrimaryOnly {
+            stiffness_factor: 1000.0,
+        },
+    );
+    tt.track.length = 120.0;
+    tt.track.segments[1].start = 60.0;
+    tt.train.units = 1;
+    let mut cat = CatenaryParams::paper();
+    cat.spans = 2;
+    cat.terms_per_span = 20;
+    cat.messenger_terms_per_span = 20;
+    SimulationParams {
+        name: "coupling".into(),
+        train_track: tt,
+        track_dynamics,
+        catenary: Some(CatenarySetup {
+            params: cat,
+            pantograph: PantographParams::default(),
+            start: 0.0,
+            evaluation: (30.0, 90.0),
+        }),
+        end: EndCondition::Duration(0.5),
+        display_rate: 100.0,
+    }
+}
+
+/// The snapshot's wire heights and dropper end points equal the model's synthesis of the Ritz
+/// series at the same points (static geometry + dynamic displacement), within 1e-12 m.
+#[test]
+fn catenary_snapshot_equals_the_models_shape_synthesis() {
+    let mut sim = Simulation::new(&params(true)).unwrap();
+    let stop = AtomicBool::new(false);
+    let outcome = simulation::run(&mut sim, &stop, |_| true);
+    assert!(outcome.error.is_none());
+    let frame = sim.frame();
+    let snap = frame
+        .snapshot
+        .expect("the last step is a display step")
+        .catenary
+        .unwrap();
+    let scene = sim.scene();
+    let sc = scene.catenary.unwrap();
+    let model = sim.catenary().unwrap();
+    let (contact, _) = model.wire_shapes(&sc.sample_x);
+    assert!(contact.iter().any(|w| w.abs() > 1e-4), "the wire has moved");
+    for ((z, u), w) in snap
+        .contact_wire
+        .iter()
+        .zip(&snap.contact_wire_uplift)
+        .zip(&contact)
+    {
+        assert!((u - w).abs() < 1e-12, "uplift {u} vs {w}");
+        assert!((z - CONTACT_WIRE_HEIGHT - w).abs() < 1e-12);
+    }
+    for (a, b) in snap.droppers.iter().zip(model.dropper_endpoints()) {
+        assert!((a.0 - b.0).abs() < 1e-12);
+        assert!(
+            (a.1 - CONTACT_WIRE_HEIGHT - b.1).abs() < 1e-12,
+            "top {a:?} vs {b:?}"
+        );
+        assert!(
+            (a.2 - CONTACT_WIRE_HEIGHT - b.2).abs() < 1e-12,
+            "bottom {a:?} vs {b:?}"
+        );
+    }
+    assert_eq!(snap.slack, model.slack_droppers());
+}
+
+/// One-way coupling: with (B) off every frame's base motion is zero; with (B) on it is
+/// (B)'s own base motion, and it changes the contact force.
+#[test]
+fn base_motion_from_the_track_drives_the_catenary() {
+    let stop = AtomicBool::new(false);
+    let mut off = Simulation::new(&params(false)).unwrap();
+    let mut force_off = Vec::new();
+    simulation::run(&mut off, &stop, |f| {
+        assert_eq!(f.pantographs[0].displacement, 0.0);
+        assert!(f.wheel_rail.is_empty());
+        force_off.push(f.contact[0].contact_force);
+        true
+    });
+    let mut on = Simulation::new(&params(true)).unwrap();
+    let mut force_on = Vec::new();
+    let mut moved = false;
+    loop {
+        if on.is_finished() {
+            break;
+        }
+        let f = on.step().unwrap();
+        assert_eq!(f.pantographs[0], on.train_track().base_motion(0));
+        moved |= f.pantographs[0].displacement.abs() > 1e-4;
+        force_on.push(f.contact[0].contact_force);
+    }
+    assert!(moved, "the base moved");
+    let diff = force_on
+        .iter()
+        .zip(&force_off[1..])
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        diff > 1e-3,
+        "the base motion reaches the contact force ({diff} N)"
+    );
+}
