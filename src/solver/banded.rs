@@ -103,27 +103,6 @@ impl SymBandMatrix {
         }
     }
 
-    /// `y = A·x + B·z` in one pass, for two matrices of the same band (the Newmark right-hand
-    /// side `M·p + C·s` of the track).
-    pub fn mul_vec_pair(a: &Self, x: &[f64], b: &Self, z: &[f64], y: &mut [f64]) {
-        assert_eq!((a.n, a.p), (b.n, b.p));
-        let n = a.n;
-        let p = a.p;
-        assert!(x.len() == n && z.len() == n && y.len() == n);
-        let w = p + 1;
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..n {
-            let ra = &a.lower[i * w..(i + 1) * w];
-            let rb = &b.lower[i * w..(i + 1) * w];
-            let mut acc = ra[0] * x[i] + rb[0] * z[i];
-            for k in 1..=p.min(i) {
-                acc += ra[k] * x[i - k] + rb[k] * z[i - k];
-                y[i - k] += ra[k] * x[i] + rb[k] * z[i];
-            }
-            y[i] += acc;
-        }
-    }
-
     /// LDLᵀ factorisation without pivoting. Fails if a pivot is not positive and finite, i.e.
     /// the matrix is not positive definite (within rounding).
     pub fn factor(&self) -> Result<BandedLdlt, NotPositiveDefinite> {
@@ -502,7 +481,7 @@ mod tests {
     }
 
     #[test]
-    fn mul_vec_pair_equals_two_products() {
+    fn band_pair_equals_two_products_at_another_size() {
         let a = test_matrix(17, 3);
         let b = a.linear_combination(0.5, &test_matrix(17, 3), -2.0);
         let x: Vec<f64> = (0..17).map(|i| i as f64).collect();
@@ -510,20 +489,26 @@ mod tests {
         let (mut y1, mut y2, mut y) = (vec![0.0; 17], vec![0.0; 17], vec![0.0; 17]);
         a.mul_vec(&x, &mut y1);
         b.mul_vec(&z, &mut y2);
-        SymBandMatrix::mul_vec_pair(&a, &x, &b, &z, &mut y);
+        let pad = |v: &[f64]| [vec![0.0; 3], v.to_vec(), vec![0.0; 3]].concat();
+        BandPair::new(&a, &b).apply(&pad(&x), &pad(&z), &mut y);
         for i in 0..17 {
             assert!((y[i] - y1[i] - y2[i]).abs() < 1e-12);
         }
     }
 
     #[test]
-    fn band_pair_equals_mul_vec_pair() {
+    fn band_pair_equals_two_products() {
         let a = test_matrix(19, 3);
         let b = a.linear_combination(0.3, &test_matrix(19, 3), 1.5);
         let x: Vec<f64> = (0..19).map(|i| (i as f64).sin()).collect();
         let z: Vec<f64> = (0..19).map(|i| (i as f64 * 0.2).cos()).collect();
         let mut expected = vec![0.0; 19];
-        SymBandMatrix::mul_vec_pair(&a, &x, &b, &z, &mut expected);
+        let (mut ax, mut bz) = (vec![0.0; 19], vec![0.0; 19]);
+        a.mul_vec(&x, &mut ax);
+        b.mul_vec(&z, &mut bz);
+        for i in 0..19 {
+            expected[i] = ax[i] + bz[i];
+        }
         let pair = BandPair::new(&a, &b);
         let pad = |v: &[f64]| [vec![0.0; 3], v.to_vec(), vec![0.0; 3]].concat();
         let mut y = vec![0.0; 19];
