@@ -150,6 +150,8 @@ pub struct Simulation {
     train_track: TrainTrack,
     catenary: Option<CatenaryRun>,
     base: Vec<BaseMotion>,
+    /// The units that carry pantographs, ascending (their wheel–rail contacts are reported).
+    carriers: Vec<usize>,
     steps: u64,
     total_steps: u64,
     snapshot_every: u64,
@@ -258,6 +260,18 @@ impl Simulation {
             train_track,
             catenary,
             base: vec![BaseMotion::default(); n_panto],
+            carriers: {
+                let mut c: Vec<usize> = params
+                    .train_track
+                    .train
+                    .pantographs
+                    .iter()
+                    .map(|m| m.unit)
+                    .collect();
+                c.sort_unstable();
+                c.dedup();
+                c
+            },
             steps: 0,
             total_steps,
             snapshot_every,
@@ -364,16 +378,6 @@ impl Simulation {
         let position = (0..n_panto)
             .map(|p| model.pantograph_x(p, time))
             .fold(f64::NEG_INFINITY, f64::max);
-        let mut carriers: Vec<usize> = self
-            .params
-            .train_track
-            .train
-            .pantographs
-            .iter()
-            .map(|m| m.unit)
-            .collect();
-        carriers.sort_unstable();
-        carriers.dedup();
         let b_on = self.params.track_dynamics;
         let snapshot = self.steps.is_multiple_of(self.snapshot_every).then(|| {
             let mut snap = tt.snapshot();
@@ -399,7 +403,10 @@ impl Simulation {
             },
             pantographs: self.base.clone(),
             wheel_rail: if b_on {
-                carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect()
+                self.carriers
+                    .iter()
+                    .flat_map(|&u| tt.wheel_rail(u))
+                    .collect()
             } else {
                 Vec::new()
             },
