@@ -186,7 +186,7 @@ fn has_avx2_fma() -> bool {
     crate::solver::kernels::has_fma()
 }
 
-/// Dot product: the solver's kernel (eight accumulators, fused multiply–add when available).
+/// Dot product: the solver's kernel (AVX2 + FMA when available).
 pub use crate::solver::banded::dot;
 
 /// Four dot products of `rows` with the same `x` (shares the loads of x).
