@@ -1,0 +1,537 @@
+//! Golden numbers: the results of three built-ins at a reduced but fixed duration, pinned so that
+//! a change of structure cannot change a number unnoticed.
+//!
+//! Reference: the program itself at the commit that introduced this test (no physics reference;
+//! the physics is verified by the other test files). What is checked, through the command line
+//! only (so that the test does not depend on the library's API, which moves):
+//! - every number of the summary JSON (but the wall time and the real-time factor) to 1e-12
+//!   relative, every string exactly, the length of every array;
+//! - a checksum (FNV-1a of the step and the bits of each value, in step order) and the row count
+//!   of every recorded time series (`plots/...` with `Scalars`).
+//!
+//! A key or a series added later is not a failure; one that disappears or changes is. A change
+//! that alters the arithmetic on purpose updates the pinned values in a commit that says why:
+//! `CTSIM_GOLDEN_PRINT=1 cargo test --release --test golden -- --nocapture` prints them.
+
+use std::collections::BTreeMap;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rerun::external::re_log_encoding::rrd::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+use rerun::StoreKind;
+
+/// Relative tolerance of the summary numbers.
+const RTOL: f64 = 1e-12;
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ctsim-golden-{name}"));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `ctsim run SCENARIO --duration-s D` and returns the summary JSON and the recording path.
+fn run(scenario: &str, duration_s: &str) -> (serde_json::Value, PathBuf) {
+    let dir = tmpdir(scenario);
+    let rrd = dir.join("run.rrd");
+    let json = dir.join("summary.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_ctsim"))
+        .args(["run", scenario, "--quiet", "--duration-s", duration_s])
+        .arg("--save")
+        .arg(&rrd)
+        .arg("--summary-json")
+        .arg(&json)
+        .output()
+        .expect("ctsim runs");
+    assert!(
+        out.status.success(),
+        "ctsim run {scenario} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&json).expect("summary JSON written");
+    (
+        serde_json::from_str(&text).expect("summary JSON parses"),
+        rrd,
+    )
+}
+
+/// What a summary holds, flattened: `path = number`, `path = "string"`, `path.len = n`.
+#[derive(Debug, Clone, PartialEq)]
+enum Leaf {
+    Number(f64),
+    Text(String),
+    Len(usize),
+}
+
+fn flatten(v: &serde_json::Value, path: &str, out: &mut BTreeMap<String, Leaf>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, v) in m {
+                if k == "wall_time_s" || k == "real_time_factor" {
+                    continue;
+                }
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                flatten(v, &p, out);
+            }
+        }
+        serde_json::Value::Array(a) => {
+            out.insert(format!("{path}.len"), Leaf::Len(a.len()));
+            for (i, v) in a.iter().enumerate() {
+                flatten(v, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::Number(n) => {
+            out.insert(path.to_owned(), Leaf::Number(n.as_f64().expect("finite")));
+        }
+        serde_json::Value::String(s) => {
+            out.insert(path.to_owned(), Leaf::Text(s.clone()));
+        }
+        serde_json::Value::Bool(b) => {
+            out.insert(path.to_owned(), Leaf::Text(b.to_string()));
+        }
+        serde_json::Value::Null => {
+            out.insert(path.to_owned(), Leaf::Text("null".into()));
+        }
+    }
+}
+
+/// FNV-1a, 64 bit.
+fn fnv(hash: &mut u64, bytes: &[u8]) {
+    for &b in bytes {
+        *hash ^= u64::from(b);
+        *hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
+
+/// Per `plots/...` entity: (rows, checksum) of its `Scalars` values in step order.
+fn series_checksums(path: &Path) -> BTreeMap<String, (usize, u64)> {
+    let file = std::fs::File::open(path).expect("the recording exists");
+    let mut rows: BTreeMap<String, Vec<(i64, u64)>> = BTreeMap::new();
+    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+        let LogMsg::ArrowMsg(store, arrow) = msg.expect("every message decodes") else {
+            continue;
+        };
+        if store.kind() == StoreKind::Blueprint {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk decodes");
+        let entity = chunk.entity_path().to_string();
+        let entity = entity.trim_start_matches('/').to_owned();
+        if chunk.is_static() || !entity.starts_with("plots/") {
+            continue;
+        }
+        let Some(steps) = chunk.timelines().get(&"step".into()) else {
+            continue;
+        };
+        let steps = steps.times_raw().to_vec();
+        for descriptor in chunk.component_descriptors() {
+            if descriptor.component.as_str() != "Scalars:scalars" {
+                continue;
+            }
+            let values = rows.entry(entity.clone()).or_default();
+            for (s, batch) in steps
+                .iter()
+                .zip(chunk.iter_slices::<f64>(descriptor.component))
+            {
+                for v in batch.iter() {
+                    values.push((*s, v.to_bits()));
+                }
+            }
+        }
+    }
+    rows.into_iter()
+        .map(|(e, mut v)| {
+            v.sort_unstable();
+            let mut h = 0xcbf2_9ce4_8422_2325_u64;
+            for (s, bits) in &v {
+                fnv(&mut h, &s.to_le_bytes());
+                fnv(&mut h, &bits.to_le_bytes());
+            }
+            (e, (v.len(), h))
+        })
+        .collect()
+}
+
+/// Prints the pinned values of a case as Rust source.
+fn print_golden(
+    name: &str,
+    summary: &BTreeMap<String, Leaf>,
+    series: &BTreeMap<String, (usize, u64)>,
+) {
+    println!("// ---- {name}: summary");
+    for (k, v) in summary {
+        match v {
+            Leaf::Number(x) => println!("    (\"{k}\", N({x:e})),"),
+            Leaf::Text(s) => println!("    (\"{k}\", T(\"{s}\")),"),
+            Leaf::Len(n) => println!("    (\"{k}\", L({n})),"),
+        }
+    }
+    println!("// ---- {name}: series");
+    for (k, (n, h)) in series {
+        println!("    (\"{k}\", {n}, 0x{h:016x}),");
+    }
+}
+
+/// A pinned summary value.
+enum Pinned {
+    N(f64),
+    T(&'static str),
+    L(usize),
+}
+use Pinned::{L, N, T};
+
+fn check(
+    scenario: &str,
+    duration_s: &str,
+    pinned: &[(&str, Pinned)],
+    series: &[(&str, usize, u64)],
+) {
+    let (json, rrd) = run(scenario, duration_s);
+    let mut summary = BTreeMap::new();
+    flatten(&json, "", &mut summary);
+    let checksums = series_checksums(&rrd);
+    if std::env::var_os("CTSIM_GOLDEN_PRINT").is_some() {
+        print_golden(scenario, &summary, &checksums);
+        return;
+    }
+    let mut failures = Vec::new();
+    for (key, want) in pinned {
+        let got = summary.get(*key);
+        let ok = match (want, got) {
+            (N(w), Some(Leaf::Number(g))) => {
+                (g - w).abs() <= RTOL * w.abs().max(g.abs()) || (w == g)
+            }
+            (T(w), Some(Leaf::Text(g))) => g == w,
+            (L(w), Some(Leaf::Len(g))) => g == w,
+            _ => false,
+        };
+        if !ok {
+            let w = match want {
+                N(x) => format!("{x:e}"),
+                T(s) => (*s).to_owned(),
+                L(n) => format!("length {n}"),
+            };
+            failures.push(format!("summary {key}: pinned {w}, now {got:?}"));
+        }
+    }
+    for (entity, rows, hash) in series {
+        match checksums.get(*entity) {
+            Some(&(n, h)) if n == *rows && h == *hash => {}
+            other => failures.push(format!(
+                "series {entity}: pinned {rows} rows, checksum 0x{hash:016x}; now {other:x?}"
+            )),
+        }
+    }
+    assert!(
+        !pinned.is_empty() && !series.is_empty(),
+        "nothing pinned for {scenario}"
+    );
+    assert!(
+        failures.is_empty(),
+        "{scenario} --duration-s {duration_s} moved from its golden numbers:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// The coupled default: 0.8 s takes the contact point to 78.75 m, across the first steady arm
+/// and 48.75 m into the evaluation window (30–270 m).
+#[test]
+fn golden_default_coupled() {
+    check("default", "0.8", DEFAULT_SUMMARY, DEFAULT_SERIES);
+}
+
+/// The EN 50318 reference at 300 km/h: 3.5 s takes the contact point about 51 m into the
+/// evaluation window (240–360 m), past the steady arm at 240 m.
+#[test]
+fn golden_en50318_300kmh() {
+    check("en50318_300kmh", "3.5", EN50318_SUMMARY, EN50318_SERIES);
+}
+
+/// Train–track only, soft to stiff at 60 m/s: 3 s takes the train across the step at 150 m.
+#[test]
+fn golden_paper_b_type2_v60_two_stage() {
+    check(
+        "paper_b_type2_v60_two_stage",
+        "3.0",
+        TRACK_SUMMARY,
+        TRACK_SERIES,
+    );
+}
+
+const DEFAULT_SUMMARY: &[(&str, Pinned)] = &[
+    ("dt_s", N(1e-4)),
+    ("pantographs.len", L(1)),
+    (
+        "pantographs[0].base.max_abs_acceleration_m_s2",
+        N(2.695458096025333e-1),
+    ),
+    (
+        "pantographs[0].base.max_abs_displacement_mm",
+        N(1.2667498238963075e0),
+    ),
+    (
+        "pantographs[0].base.max_abs_velocity_m_s",
+        N(1.0105932373636916e-2),
+    ),
+    ("pantographs[0].contact_force.contact_loss_percent", N(0e0)),
+    ("pantographs[0].contact_force.evaluation.filter_hz", N(2e1)),
+    ("pantographs[0].contact_force.evaluation.from_m", N(3e1)),
+    ("pantographs[0].contact_force.evaluation.to_m", N(2.7e2)),
+    ("pantographs[0].contact_force.loss_events.len", L(0)),
+    ("pantographs[0].contact_force.max_n", N(1.969810399343679e2)),
+    (
+        "pantographs[0].contact_force.mean_n",
+        N(1.1916363880395764e2),
+    ),
+    (
+        "pantographs[0].contact_force.min_n",
+        N(2.3974538125605676e1),
+    ),
+    (
+        "pantographs[0].contact_force.stat_max_n",
+        N(2.239194778935583e2),
+    ),
+    (
+        "pantographs[0].contact_force.stat_min_n",
+        N(1.4407799714356983e1),
+    ),
+    ("pantographs[0].contact_force.std_n", N(3.491861302986689e1)),
+    ("pantographs[0].id", N(1e0)),
+    ("pantographs[0].unit", N(1e0)),
+    ("scenario", T("default")),
+    ("simulated_time_s", N(8e-1)),
+    ("steady_arms.len", L(4)),
+    ("steady_arms[0].max_uplift_mm", N(8.944030804447043e1)),
+    ("steady_arms[0].x_m", N(6e1)),
+    ("steady_arms[1].max_uplift_mm", N(9.990249908099942e-4)),
+    ("steady_arms[1].x_m", N(1.2e2)),
+    ("steady_arms[2].max_uplift_mm", N(5.214508252058517e-4)),
+    ("steady_arms[2].x_m", N(1.8e2)),
+    ("steady_arms[3].max_uplift_mm", N(2.3933047673156075e-4)),
+    ("steady_arms[3].x_m", N(2.4e2)),
+    ("steps", N(8e3)),
+    ("stop_reason", T("completed")),
+];
+const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
+    ("plots/contact_force/pantograph_1", 8001, 0x1708167933149a7f),
+    (
+        "plots/pantograph_base/pantograph_1/acceleration",
+        8001,
+        0x3c32c7236d546182,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/displacement",
+        8001,
+        0xd138cea526383f94,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/velocity",
+        8001,
+        0x71bcd94b282d2a23,
+    ),
+    ("plots/uplift/steady_arm_120m", 8001, 0xa9f21f7bbb23dfc1),
+    ("plots/uplift/steady_arm_180m", 8001, 0xf81408d6e236f60e),
+    ("plots/uplift/steady_arm_240m", 8001, 0xd0098a50117f876c),
+    ("plots/uplift/steady_arm_60m", 8001, 0x3c6621708cf545a5),
+    (
+        "plots/wheel_rail/unit_1_axle_1/contact_force",
+        8001,
+        0x296e7ac26aa33284,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_1/rail_deflection",
+        8001,
+        0x9e09451466482ea5,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/contact_force",
+        8001,
+        0x3d030f8f881dc160,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/rail_deflection",
+        8001,
+        0x29c1466d25652ed2,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/contact_force",
+        8001,
+        0x906cd53db7742399,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/rail_deflection",
+        8001,
+        0x984b8ee52f32f772,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/contact_force",
+        8001,
+        0xc92a9e1f1c9db2c2,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/rail_deflection",
+        8001,
+        0x1bcec620729ff531,
+    ),
+];
+const EN50318_SUMMARY: &[(&str, Pinned)] = &[
+    ("dt_s", N(1e-4)),
+    ("pantographs.len", L(1)),
+    ("pantographs[0].base.max_abs_acceleration_m_s2", N(0e0)),
+    ("pantographs[0].base.max_abs_displacement_mm", N(0e0)),
+    ("pantographs[0].base.max_abs_velocity_m_s", N(0e0)),
+    ("pantographs[0].contact_force.contact_loss_percent", N(0e0)),
+    ("pantographs[0].contact_force.evaluation.filter_hz", N(2e1)),
+    ("pantographs[0].contact_force.evaluation.from_m", N(2.4e2)),
+    ("pantographs[0].contact_force.evaluation.to_m", N(3.6e2)),
+    ("pantographs[0].contact_force.loss_events.len", L(0)),
+    (
+        "pantographs[0].contact_force.max_n",
+        N(2.0571459610022305e2),
+    ),
+    (
+        "pantographs[0].contact_force.mean_n",
+        N(1.1261035208813708e2),
+    ),
+    ("pantographs[0].contact_force.min_n", N(4.103523526779464e1)),
+    (
+        "pantographs[0].contact_force.stat_max_n",
+        N(2.2119926890536192e2),
+    ),
+    (
+        "pantographs[0].contact_force.stat_min_n",
+        N(4.021435270912249e0),
+    ),
+    (
+        "pantographs[0].contact_force.std_n",
+        N(3.6196305605741614e1),
+    ),
+    ("pantographs[0].id", N(1e0)),
+    ("pantographs[0].unit", N(1e0)),
+    ("scenario", T("en50318_300kmh")),
+    ("simulated_time_s", N(3.5e0)),
+    ("steady_arms.len", L(3)),
+    ("steady_arms[0].max_uplift_mm", N(5.631457465007113e1)),
+    ("steady_arms[0].x_m", N(2.4e2)),
+    ("steady_arms[1].max_uplift_mm", N(2.9557353331943432e1)),
+    ("steady_arms[1].x_m", N(3e2)),
+    ("steady_arms[2].max_uplift_mm", N(1.0384854221941051e1)),
+    ("steady_arms[2].x_m", N(3.6e2)),
+    ("steps", N(3.5e4)),
+    ("stop_reason", T("completed")),
+];
+const EN50318_SERIES: &[(&str, usize, u64)] = &[
+    (
+        "plots/contact_force/pantograph_1",
+        35001,
+        0x68b4da574fa50aa8,
+    ),
+    (
+        "plots/contact_force/pantograph_1/loss",
+        2,
+        0x82e63bcea5b979f7,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/acceleration",
+        35001,
+        0x3143243ce22aa545,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/displacement",
+        35001,
+        0x3143243ce22aa545,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/velocity",
+        35001,
+        0x3143243ce22aa545,
+    ),
+    ("plots/uplift/steady_arm_240m", 35001, 0x14cfc8103ed8a9bd),
+    ("plots/uplift/steady_arm_300m", 35001, 0x38b0e36b0a51e803),
+    ("plots/uplift/steady_arm_360m", 35001, 0x4b415d034675ad50),
+];
+const TRACK_SUMMARY: &[(&str, Pinned)] = &[
+    ("dt_s", N(1e-4)),
+    ("pantographs.len", L(1)),
+    (
+        "pantographs[0].base.max_abs_acceleration_m_s2",
+        N(5.958473533431963e-1),
+    ),
+    (
+        "pantographs[0].base.max_abs_displacement_mm",
+        N(1.1616580703121954e1),
+    ),
+    (
+        "pantographs[0].base.max_abs_velocity_m_s",
+        N(5.155503312642605e-2),
+    ),
+    ("pantographs[0].id", N(1e0)),
+    ("pantographs[0].unit", N(1e0)),
+    ("scenario", T("paper_b_type2_v60_two_stage")),
+    ("simulated_time_s", N(3e0)),
+    ("steady_arms.len", L(0)),
+    ("steps", N(3e4)),
+    ("stop_reason", T("completed")),
+];
+const TRACK_SERIES: &[(&str, usize, u64)] = &[
+    (
+        "plots/pantograph_base/pantograph_1/acceleration",
+        30001,
+        0x653020e5e9a97582,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/displacement",
+        30001,
+        0x2e75ddbbabe8e1d4,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/velocity",
+        30001,
+        0x011f68d6f8e8ced8,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_1/contact_force",
+        30001,
+        0x4912b1e2a6732bde,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_1/rail_deflection",
+        30001,
+        0xc210a8cd1f093ffa,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/contact_force",
+        30001,
+        0x73dc3b672debe7ae,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/rail_deflection",
+        30001,
+        0x5a4be55a725ec6eb,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/contact_force",
+        30001,
+        0x3514c2f4b03c9436,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/rail_deflection",
+        30001,
+        0xd1404ff899d84849,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/contact_force",
+        30001,
+        0xcf7cb40ba0a56371,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/rail_deflection",
+        30001,
+        0xb02edba8fbe57e31,
+    ),
+];
