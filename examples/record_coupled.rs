@@ -14,9 +14,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
-use ctsim::app::{execute, RunOptions};
 use ctsim::catenary::{CatenaryParams, PantographParams};
 use ctsim::recording::Sink;
+use ctsim::runner::{execute, RunOptions};
 use ctsim::simulation::{CatenarySetup, EndCondition, Simulation, SimulationParams};
 use ctsim::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
 
@@ -48,15 +48,19 @@ fn main() -> anyhow::Result<()> {
         }),
         end: EndCondition::Duration(duration),
         display_rate: 100.0,
+        wire_sample_spacing: 2.0,
     };
     let sim = Simulation::new(&params)?;
     let start = Instant::now();
     let report = execute(
         sim,
         "name = \"coupled_seed\"\n",
-        &Sink::Save(out.clone().into()),
         Arc::new(AtomicBool::new(false)),
-        &RunOptions::default(),
+        &RunOptions {
+            sink: Some(Sink::Save(out.clone().into())),
+            ..RunOptions::default()
+        },
+        |_| {},
     )?;
     let wall = start.elapsed().as_secs_f64();
     let size = std::fs::metadata(&out)?.len();

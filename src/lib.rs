@@ -32,7 +32,8 @@
 //! * [`scenario`]: the TOML scenario format, validated once into
 //!   [`simulation::SimulationParams`] (valid by construction), the built-in scenarios, and the
 //!   derived quantities `ctsim check` prints; errors are [`error::ScenarioError`].
-//! * [`cli`] (clap definitions) and [`app`] (what the commands do): the command line only.
+//! * [`runner`]: one run with or without a recording (the API the binary, `study`, `validate`
+//!   and the tests use); the command line itself lives in the binary (`src/main.rs`, `src/cli/`).
 //! * [`study`]: the paper's study: many scenarios in parallel, compared with their reference
 //!   runs (`ctsim study`).
 //! * [`recording`]: the only module that imports Rerun: the recorder thread, the entity layout
@@ -44,14 +45,16 @@
 // Index loops over the 4 local DOFs of an element read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-pub mod app;
 pub mod catenary;
-pub mod cli;
+pub mod constants;
+pub mod coupling;
 pub mod error;
 pub mod recording;
 pub mod report;
+pub mod runner;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
 pub mod study;
 pub mod train_track;
+pub mod validation;

@@ -1,20 +1,22 @@
 //! The `ctsim` binary: parse the command line, run the command, map the error to an exit code
 //! (0 success, 2 bad input, 1 any other failure).
 
+mod cli;
+
 use std::process::ExitCode;
 
 use clap::Parser;
-use ctsim::cli::{Cli, Command};
+use cli::args::{Cli, Command};
 use ctsim::error::ScenarioError;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Run(args) => ctsim::app::run_command(args),
-        Command::List => ctsim::app::list_command(),
-        Command::Check(args) => ctsim::app::check_command(args),
-        Command::Study(args) => ctsim::app::study_command(args),
-        Command::Validate(args) => ctsim::app::validate_command(args),
+    let args = Cli::parse();
+    let result = match &args.command {
+        Command::Run(a) => cli::commands::run_command(a),
+        Command::List => cli::commands::list_command(),
+        Command::Check(a) => cli::commands::check_command(a),
+        Command::Study(a) => cli::commands::study_command(a),
+        Command::Validate(a) => cli::commands::validate_command(a),
     };
     match result {
         Ok(code) => code,

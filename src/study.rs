@@ -1,4 +1,4 @@
-//! The paper's study (model.md §4): a set of scenarios run in parallel on a bounded number of
+//! The paper's study (docs/model.md §4): a set of scenarios run in parallel on a bounded number of
 //! worker threads, each compared with its **reference run** (immovable pantograph base) of the
 //! same speed, in one table written as CSV and JSON.
 //!
@@ -27,15 +27,15 @@
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
-use crate::catenary::en50318::FILTER_HZ;
-use crate::recording::{self, RecorderConfig, RecorderMsg, Sink};
-use crate::report::statistics::{contact_force_statistics, ContactForceStatistics, LossEvent};
+use crate::recording::{RecorderConfig, Sink};
+use crate::report::statistics::{ContactForceStatistics, LossEvent};
 use crate::report::{BaseSummary, StopReason, Summary};
-use crate::simulation::{self, Frame, Simulation, SimulationParams};
+use crate::runner::{self, RunError, RunOptions};
+use crate::simulation::{Simulation, SimulationParams};
 use crate::train_track::params::Suspension;
 
 /// Length of the initial-transient window from the start of the run [s].
@@ -227,7 +227,7 @@ impl CaseResult {
 pub fn run_study(
     cases: &[CaseInput],
     options: &StudyOptions,
-    stop: &AtomicBool,
+    stop: &Arc<AtomicBool>,
     on_done: &(dyn Fn(&CaseResult) + Sync),
 ) -> Vec<CaseResult> {
     let next = AtomicUsize::new(0);
@@ -267,64 +267,8 @@ pub fn run_study(
         .collect()
 }
 
-/// Accumulates the per-pantograph measures from the frames.
-struct Observer {
-    window: f64,
-    transient: Vec<BaseSummary>,
-    positions: Vec<Vec<f64>>,
-    forces: Vec<Vec<f64>>,
-}
-
-impl Observer {
-    fn new(n_panto: usize, window: f64) -> Self {
-        Self {
-            window,
-            transient: vec![BaseSummary::default(); n_panto],
-            positions: vec![Vec::new(); n_panto],
-            forces: vec![Vec::new(); n_panto],
-        }
-    }
-
-    fn observe(&mut self, frame: &Frame) {
-        if frame.time <= self.window + 1e-12 {
-            for (t, b) in self.transient.iter_mut().zip(&frame.pantographs) {
-                t.max_abs_displacement_mm =
-                    t.max_abs_displacement_mm.max(b.displacement.abs() * 1e3);
-                t.max_abs_velocity_m_s = t.max_abs_velocity_m_s.max(b.velocity.abs());
-                t.max_abs_acceleration_m_s2 = t.max_abs_acceleration_m_s2.max(b.acceleration.abs());
-            }
-        }
-        // The samples of the steps, as the summary's statistics take them (not the initial
-        // frame).
-        if frame.step > 0 {
-            for (p, c) in frame.contact.iter().enumerate() {
-                self.positions[p].push(c.x);
-                self.forces[p].push(c.contact_force);
-            }
-        }
-    }
-
-    fn finish(self, dt: f64, zone: (f64, f64)) -> Vec<PantographMeasures> {
-        self.transient
-            .into_iter()
-            .enumerate()
-            .map(|(p, transient)| PantographMeasures {
-                transient,
-                zone: contact_force_statistics(
-                    &self.positions[p],
-                    &self.forces[p],
-                    dt,
-                    zone.0,
-                    zone.1,
-                    FILTER_HZ,
-                ),
-            })
-            .collect()
-    }
-}
-
-/// Runs one case on the calling thread (with its recorder thread when recording).
-pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &AtomicBool) -> CaseResult {
+/// Runs one case (with its recorder thread when recording), through [`runner::execute`].
+pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &Arc<AtomicBool>) -> CaseResult {
     let (params, scenario_text) = match case {
         CaseInput::Invalid { error, .. } => {
             return CaseResult::not_run(case, CaseStatus::Invalid, error.clone())
@@ -347,76 +291,51 @@ pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &AtomicBool) -> 
         measures: Vec::new(),
         recording: None,
     };
-    let mut sim = match Simulation::new(&params) {
-        Ok(sim) => sim,
+    let sim = match Simulation::new(&params) {
+        Ok(sim) => sim.with_initial_window(options.config.transient_window_s),
         Err(e) => {
             result.error = Some(format!("cannot build the model: {e}"));
             return result;
         }
     };
-    let n_panto = params.train_track.train.pantographs.len();
-    let mut observer = Observer::new(n_panto, options.config.transient_window_s);
-    let recorder = match &options.out_dir {
-        None => None,
-        Some(dir) => {
-            let path = dir.join(format!("{}.rrd", params.name));
-            let scene = sim.scene();
-            let opened =
-                recording::open_stream(&Sink::Save(path.clone()), &scene).and_then(|rec| {
-                    let (tx, rx) = recording::recorder_channel();
-                    recording::spawn_recorder(
-                        rec,
-                        scene,
-                        scenario_text.clone(),
-                        options.recorder.clone(),
-                        rx,
-                    )
-                    .map(|h| (tx, h))
-                });
-            match opened {
-                Ok(r) => {
-                    result.recording = Some(path);
-                    Some(r)
-                }
-                Err(e) => {
-                    result.error = Some(format!("cannot open the recording: {e}"));
-                    return result;
-                }
+    let path = options
+        .out_dir
+        .as_ref()
+        .map(|dir| dir.join(format!("{}.rrd", params.name)));
+    let run_options = RunOptions {
+        sink: path.clone().map(Sink::Save),
+        recorder: options.recorder.clone(),
+    };
+    let report = match runner::execute(sim, scenario_text, stop.clone(), &run_options, |_| {}) {
+        Ok(r) => r,
+        Err(e) => {
+            if !matches!(e, RunError::Open(_)) {
+                result.recording = path;
             }
+            result.error = Some(e.to_string());
+            return result;
         }
     };
-    let mut batcher = recorder
-        .as_ref()
-        .map(|(tx, _)| crate::recording::FrameBatcher::new(tx.clone()));
-    let start = std::time::Instant::now();
-    let outcome = simulation::run(&mut sim, stop, |frame| {
-        observer.observe(&frame);
-        batcher.as_mut().is_none_or(|b| b.push(frame))
-    });
-    // Sends the last frames before the summary.
-    drop(batcher);
-    let summary = sim.summary(outcome.stop_reason, start.elapsed().as_secs_f64());
-    result.status = match outcome.stop_reason {
+    result.recording = path;
+    result.status = match report.outcome.stop_reason() {
         StopReason::Completed => CaseStatus::Completed,
         StopReason::Interrupted => CaseStatus::Interrupted,
+        StopReason::RecorderGone => CaseStatus::Failed,
         StopReason::NumericalError => CaseStatus::NumericalError,
     };
-    result.error = outcome.error.map(|e| e.to_string());
-    if let Some((tx, handle)) = recorder {
-        // The recorder may have stopped on its own error; then the send fails and join says it.
-        let _ = tx.send(RecorderMsg::Finish(summary.clone()));
-        drop(tx);
-        if let Err(e) = handle.join() {
-            result.status = CaseStatus::Failed;
-            let msg = format!("the recording failed: {e}");
-            result.error = Some(match result.error.take() {
-                Some(prev) => format!("{prev}; {msg}"),
-                None => msg,
-            });
-        }
-    }
-    result.measures = observer.finish(params.train_track.dt, options.config.zone_m);
-    result.summary = Some(summary);
+    result.error = report.outcome.error().map(|e| e.to_string());
+    let observer = report.simulation.observer();
+    let zone = options.config.zone_m;
+    result.measures = observer
+        .initial_peaks()
+        .iter()
+        .enumerate()
+        .map(|(p, transient)| PantographMeasures {
+            transient: *transient,
+            zone: observer.contact_force_statistics(p, zone.0, zone.1),
+        })
+        .collect();
+    result.summary = Some(report.summary);
     result
 }
 
@@ -1000,6 +919,7 @@ mod tests {
             }),
             end: EndCondition::PantographLeavesSection,
             display_rate: 100.0,
+            wire_sample_spacing: 2.0,
         }
     }
 
@@ -1113,6 +1033,7 @@ mod tests {
                         max_uplift_mm: uplift_mm,
                     },
                 ],
+                dropper_iteration: None,
             }),
             measures: vec![PantographMeasures {
                 transient: BaseSummary::default(),
@@ -1245,9 +1166,14 @@ mod tests {
             jobs: 2,
             ..StudyOptions::default()
         };
-        let r = run_study(&cases, &options, &AtomicBool::new(false), &|_| {
-            done.fetch_add(1, Ordering::Relaxed);
-        });
+        let r = run_study(
+            &cases,
+            &options,
+            &std::sync::Arc::new(AtomicBool::new(false)),
+            &|_| {
+                done.fetch_add(1, Ordering::Relaxed);
+            },
+        );
         assert_eq!(done.load(Ordering::Relaxed), 3);
         assert_eq!(r[0].status, CaseStatus::Invalid);
         assert_eq!(r[2].status, CaseStatus::Completed, "{:?}", r[2].error);
@@ -1272,7 +1198,7 @@ mod tests {
         let r = run_study(
             &[CaseInput::from_params(p)],
             &options,
-            &AtomicBool::new(false),
+            &std::sync::Arc::new(AtomicBool::new(false)),
             &|_| {},
         );
         assert_eq!(r[0].status, CaseStatus::Completed, "{:?}", r[0].error);

@@ -51,7 +51,7 @@ proptest! {
         p.messenger.damping_ratio = 0.0;
         p.contact_wire.damping_ratio = 0.0;
         let mut m = CatenaryPantographs::new(&p, &[], 0.0, 1e-4).unwrap();
-        prop_assert_eq!(m.dofs(), 80);
+        prop_assert_eq!(m.model().dofs(), 80);
         let eta: Vec<f64> = seed.iter().map(|v| 1e-6 * v).collect();
         let etad: Vec<f64> = vseed.iter().map(|v| 1e-4 * v).collect();
         m.set_modal_state(&eta, &etad);

@@ -1,5 +1,5 @@
 //! The `ctsim` binary as a user runs it: `list`, `check`, `--help`, and exit code 2 with a
-//! message naming the file, line and key for bad input (design.md, "Command line").
+//! message naming the file, line and key for bad input (README, "Command line").
 
 use std::process::{Command, Output};
 
@@ -286,4 +286,63 @@ fn validate_at_another_speed_exits_2_naming_the_flag() {
     assert_eq!(out.status.code(), Some(2));
     let e = text(&out.stderr);
     assert!(e.contains("--speed-kmh") && e.contains("250 or 300"), "{e}");
+}
+
+/// One results path: `ctsim validate --speed-kmh 300` and `ctsim run en50318_300kmh
+/// --summary-json` report the same statistics and uplift (the table prints two decimals, so
+/// the JSON values rounded to two decimals must be the ones printed).
+#[test]
+fn validate_and_run_of_the_reference_scenario_give_the_same_statistics() {
+    let dir = tmpdir("validate-run");
+    let out = ctsim(&["validate", "--speed-kmh", "300"], &dir);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    let out = ctsim(
+        &[
+            "run",
+            "en50318_300kmh",
+            "--quiet",
+            "--save",
+            "ref.rrd",
+            "--summary-json",
+            "ref.json",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("ref.json")).unwrap()).unwrap();
+    let cf = &json["pantographs"][0]["contact_force"];
+    let uplift = json["steady_arms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["max_uplift_mm"].as_f64().unwrap())
+        .fold(f64::MIN, f64::max);
+    for (row, value) in [
+        ("mean contact force Fm", cf["mean_n"].as_f64().unwrap()),
+        ("standard deviation σ", cf["std_n"].as_f64().unwrap()),
+        (
+            "statistical maximum Fm + 3σ",
+            cf["stat_max_n"].as_f64().unwrap(),
+        ),
+        (
+            "statistical minimum Fm − 3σ",
+            cf["stat_min_n"].as_f64().unwrap(),
+        ),
+        ("actual maximum", cf["max_n"].as_f64().unwrap()),
+        ("actual minimum", cf["min_n"].as_f64().unwrap()),
+        ("maximum uplift at support", uplift),
+        ("contact loss", cf["contact_loss_percent"].as_f64().unwrap()),
+    ] {
+        let line = table
+            .lines()
+            .find(|l| l.trim_start().starts_with(row))
+            .unwrap_or_else(|| panic!("no row {row} in\n{table}"));
+        let printed = format!("{value:.2}");
+        assert!(
+            line.contains(&format!(" {printed} ")),
+            "{row}: the run gives {printed}, validate prints `{line}`"
+        );
+    }
 }

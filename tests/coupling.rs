@@ -7,9 +7,7 @@
 use std::sync::atomic::AtomicBool;
 
 use ctsim::catenary::{CatenaryParams, PantographParams};
-use ctsim::simulation::{
-    self, CatenarySetup, EndCondition, Simulation, SimulationParams, CONTACT_WIRE_HEIGHT,
-};
+use ctsim::simulation::{self, CatenarySetup, EndCondition, Simulation, SimulationParams};
 use ctsim::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
 
 fn params(track_dynamics: bool) -> SimulationParams {
@@ -39,6 +37,7 @@ fn params(track_dynamics: bool) -> SimulationParams {
         }),
         end: EndCondition::Duration(0.5),
         display_rate: 100.0,
+        wire_sample_spacing: 2.0,
     }
 }
 
@@ -49,7 +48,7 @@ fn catenary_snapshot_equals_the_models_shape_synthesis() {
     let mut sim = Simulation::new(&params(true)).unwrap();
     let stop = AtomicBool::new(false);
     let outcome = simulation::run(&mut sim, &stop, |_| true);
-    assert!(outcome.error.is_none());
+    assert!(outcome.error().is_none());
     let frame = sim.frame();
     let snap = frame
         .snapshot
@@ -68,18 +67,15 @@ fn catenary_snapshot_equals_the_models_shape_synthesis() {
         .zip(&contact)
     {
         assert!((u - w).abs() < 1e-12, "uplift {u} vs {w}");
-        assert!((z - CONTACT_WIRE_HEIGHT - w).abs() < 1e-12);
+        assert!(
+            (z - w).abs() < 1e-12,
+            "the level wire's height is its uplift"
+        );
     }
     for (a, b) in snap.droppers.iter().zip(model.dropper_endpoints()) {
         assert!((a.0 - b.0).abs() < 1e-12);
-        assert!(
-            (a.1 - CONTACT_WIRE_HEIGHT - b.1).abs() < 1e-12,
-            "top {a:?} vs {b:?}"
-        );
-        assert!(
-            (a.2 - CONTACT_WIRE_HEIGHT - b.2).abs() < 1e-12,
-            "bottom {a:?} vs {b:?}"
-        );
+        assert!((a.1 - b.1).abs() < 1e-12, "top {a:?} vs {b:?}");
+        assert!((a.2 - b.2).abs() < 1e-12, "bottom {a:?} vs {b:?}");
     }
     assert_eq!(snap.slack, model.slack_droppers());
 }
@@ -105,7 +101,7 @@ fn base_motion_from_the_track_drives_the_catenary() {
             break;
         }
         let f = on.step().unwrap();
-        assert_eq!(f.pantographs[0], on.train_track().base_motion(0));
+        assert_eq!(f.pantographs[0], on.train_track().unwrap().base_motion(0));
         moved |= f.pantographs[0].displacement.abs() > 1e-4;
         force_on.push(f.contact[0].contact_force);
     }

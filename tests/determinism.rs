@@ -1,4 +1,4 @@
-//! Determinism (style.md): the threaded run — the simulation on its own thread, frames through
+//! Determinism: the threaded run — the simulation on its own thread, frames through
 //! a bounded crossbeam channel to a consumer thread, as `ctsim run` does — gives frames equal
 //! bit for bit to a sequential run of the same scenario.
 
@@ -26,6 +26,7 @@ fn params() -> SimulationParams {
         catenary: None,
         end: EndCondition::Duration(0.3),
         display_rate: 100.0,
+        wire_sample_spacing: 2.0,
     }
 }
 
@@ -64,7 +65,7 @@ fn threaded_run_equals_the_sequential_run_bit_for_bit() {
         sequential.push(f);
         true
     });
-    assert_eq!(outcome.stop_reason, ctsim::report::StopReason::Completed);
+    assert_eq!(outcome, ctsim::simulation::RunOutcome::Completed);
 
     let (tx, rx) = crossbeam_channel::bounded::<Frame>(64);
     let consumer = std::thread::spawn(move || rx.iter().collect::<Vec<_>>());
@@ -78,7 +79,7 @@ fn threaded_run_equals_the_sequential_run_bit_for_bit() {
     .unwrap();
     let (_, outcome, _) = handle.join().unwrap();
     let threaded = consumer.join().unwrap();
-    assert_eq!(outcome.stop_reason, ctsim::report::StopReason::Completed);
+    assert_eq!(outcome, ctsim::simulation::RunOutcome::Completed);
     assert_eq!(threaded.len(), sequential.len());
     assert_eq!(threaded.len() as u64, 3001); // the initial frame and 0.3 s / 1e-4 s steps
     assert!(threaded.iter().filter(|f| f.snapshot.is_some()).count() == 31);

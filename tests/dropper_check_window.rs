@@ -7,27 +7,20 @@
 //! (they differ only if a dropper far from the pantograph goes slack between two of its
 //! round-robin checks, which then takes effect up to 16 steps = 1.6 ms late).
 
-use ctsim::catenary::en50318::{evaluation_window, simulate, DT};
-use ctsim::catenary::{CatenaryParams, DropperCheck, PantographParams};
+use ctsim::catenary::DropperCheck;
+
+mod common;
+
+use common::reference::{reference, statistics};
 
 #[test]
 fn windowed_dropper_check_gives_the_results_of_the_full_check() {
     let mut out = Vec::new();
     for check in [DropperCheck::All, DropperCheck::default()] {
-        let p = CatenaryParams {
-            dropper_check: check,
-            ..CatenaryParams::default()
-        };
-        let r = simulate(
-            &p,
-            PantographParams::default(),
-            300.0 / 3.6,
-            DT,
-            evaluation_window(&p),
-        )
-        .unwrap();
-        let s = r.statistics;
-        let u = r.max_uplift.iter().copied().fold(f64::MIN, f64::max);
+        let summary = reference(300.0, |p| {
+            p.catenary.as_mut().unwrap().params.dropper_check = check;
+        });
+        let (s, u) = statistics(&summary);
         println!("{check:?}: {s:?}, uplift {u}");
         out.push([
             s.mean_n,

@@ -1,4 +1,4 @@
-//! Reference: the dropper law of the paper (§2.2) and model.md §3: a dropper is slack exactly
+//! Reference: the dropper law of the paper (§2.2) and docs/model.md §3: a dropper is slack exactly
 //! when its total force — static pre-tension N₀ plus the dynamic increment k·Δ — would be
 //! compressive; a slack dropper carries κ·(N₀ + k·Δ) (κ = 0: nothing). The per-step iteration
 //! must end with a set of slack droppers consistent with the state it produced.
@@ -39,10 +39,11 @@ fn model(kappa: f64) -> CatenaryPantographs {
 }
 
 fn total_forces(m: &CatenaryPantographs) -> Vec<f64> {
-    m.dropper_pretensions()
+    m.model()
+        .dropper_pretensions()
         .iter()
         .zip(m.dropper_elongations())
-        .zip(m.dropper_stiffness())
+        .zip(m.model().dropper_stiffness())
         .map(|((n0, d), k)| n0 + k * d)
         .collect()
 }

@@ -1,6 +1,6 @@
 //! Reference: EN 50318:2002, reference model of the catenary–pantograph interaction (10 spans,
 //! Table 2 catenary and pantograph, 250 and 300 km/h), result ranges as tabulated in the
-//! literature (model.md §5). Statistics of the 20 Hz low-pass filtered contact force over spans
+//! literature (docs/model.md §5). Statistics of the 20 Hz low-pass filtered contact force over spans
 //! 5–6 (240–360 m); uplift: the largest at the steady arms 240, 300, 360 m.
 //!
 //! Nothing the standard fixes was tuned. Open values (documented in `catenary::params`): steady
@@ -12,7 +12,7 @@
 //! still fail by less than 20 % of the bound, so a change of the model that moves them is seen.
 //! The full table is printed (`cargo test --release --test en50318 -- --nocapture`).
 
-use ctsim::catenary::en50318::validate;
+use ctsim::validation::validate;
 
 const EXPECTED_PASS_300: &[&str] = &[
     "mean contact force Fm",

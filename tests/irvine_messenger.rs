@@ -13,8 +13,8 @@
 //! the spans in the multispan messenger. The Ritz error of the symmetric mode falls like 1/N³
 //! (the rank-one term's coefficients decay like 1/j), so 60 terms are ample.
 
-use ctsim::catenary::params::GRAVITY;
 use ctsim::catenary::{CatenaryPantographs, CatenaryParams, Droppers, SteadyArm};
+use ctsim::constants::GRAVITY;
 
 fn irvine_first_symmetric(lambda2: f64) -> f64 {
     let f = |w: f64| (w / 2.0).tan() - w / 2.0 + 4.0 / lambda2 * (w / 2.0).powi(3);
@@ -63,7 +63,7 @@ fn messenger_symmetric_mode_follows_irvine() {
         p.messenger.tension,
         p.span_length,
     );
-    let sag = m.statics().messenger_sag;
+    let sag = m.model().statics().messenger_sag;
     assert!((sag - rho * GRAVITY * l * l / (8.0 * h)).abs() < 1e-12);
     let le = l * (1.0 + 8.0 * (sag / l).powi(2));
     let lambda2 = (8.0 * sag / l).powi(2) * l * p.messenger_axial_stiffness / (h * le);
@@ -71,7 +71,7 @@ fn messenger_symmetric_mode_follows_irvine() {
     let f_sym = irvine_first_symmetric(lambda2) * c / (2.0 * std::f64::consts::PI * l);
     let f_string = c / (2.0 * l);
     let f_anti = 2.0 * c / (2.0 * l);
-    let freqs = m.natural_frequencies();
+    let freqs = m.model().natural_frequencies();
     let nearest = |x: f64| {
         freqs
             .iter()

@@ -1,4 +1,4 @@
-//! The paper's study (model.md §4) run by the study runner ([`ctsim::study`]), and the
+//! The paper's study (docs/model.md §4) run by the study runner ([`ctsim::study`]), and the
 //! paper's qualitative findings checked against what our physics gives.
 //!
 //! The 10 runs (8 coupled cases: 60 and 100 m/s × type 1 and 2 × two-stage and primary only;
@@ -69,6 +69,7 @@ fn case(
         }),
         end: EndCondition::PantographLeavesSection,
         display_rate: 1.0,
+        wire_sample_spacing: 2.0,
     }
 }
 
@@ -115,7 +116,12 @@ fn paper_study_findings() {
         out_dir: None,
         ..StudyOptions::default()
     };
-    let results = study::run_study(&cases, &options, &AtomicBool::new(false), &|_| {});
+    let results = study::run_study(
+        &cases,
+        &options,
+        &std::sync::Arc::new(AtomicBool::new(false)),
+        &|_| {},
+    );
     let rows = study::table(&results, &options.config);
     println!("{}", study::format_table(&rows, &options.config));
     println!("{}", study::to_json(&rows, &options.config));

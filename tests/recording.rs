@@ -1,6 +1,6 @@
 //! Recording tests: run the recorder on synthetic frames into a saved `.rrd`, decode the file
 //! with Rerun's own decoder (`re_log_encoding`, as the viewer does) and check the recording
-//! contract of design.md: stores, application id, entity paths, timelines, row counts, footer.
+//! contract of the README: stores, application id, entity paths, timelines, row counts, footer.
 
 mod common;
 
@@ -459,7 +459,7 @@ fn unwritable_path_is_reported_with_the_path() {
     );
 }
 
-/// End to end through `app::execute`, as `ctsim run` does: a small coupled run (60 m track,
+/// End to end through `runner::execute`, as `ctsim run` does: a small coupled run (60 m track,
 /// two 30 m spans so that one steady arm, at 30 m, is recorded; one unit; 0.2 s) saved and
 /// decoded; the catenary entities and series of the contract are there, the series with one
 /// row per frame.
@@ -495,6 +495,7 @@ fn coupled_run_records_the_catenary_end_to_end() {
         }),
         end: EndCondition::Duration(0.2),
         display_rate: 100.0,
+        wire_sample_spacing: 2.0,
     };
     let sim = Simulation::new(&params).expect("valid");
     let scene = sim.scene();
@@ -508,12 +509,15 @@ fn coupled_run_records_the_catenary_end_to_end() {
         .collect();
     assert_eq!(arms, ["plots/uplift/steady_arm_30m"]);
     let path = rrd_path("coupled_small");
-    let report = ctsim::app::execute(
+    let report = ctsim::runner::execute(
         sim,
         "name = \"coupled_small\"\n",
-        &Sink::Save(path.clone()),
         Arc::new(AtomicBool::new(false)),
-        &ctsim::app::RunOptions::default(),
+        &ctsim::runner::RunOptions {
+            sink: Some(ctsim::recording::Sink::Save(path.clone())),
+            ..Default::default()
+        },
+        |_| {},
     )
     .expect("run succeeds");
     let frames = report.recorder.frames as usize;

@@ -10,35 +10,26 @@
 //! asserted (about 3 % and 7 % in our runs; see the report of the catenary branch).
 //! This test builds a 2400-coordinate model (about a minute).
 
-use ctsim::catenary::en50318::{evaluation_window, simulate, DT};
-use ctsim::catenary::{CatenaryParams, PantographParams};
+mod common;
+
+use common::reference::{reference, statistics};
 
 #[test]
 fn statistics_change_less_than_one_percent_when_the_terms_are_doubled() {
-    let base = CatenaryParams::default();
-    let n = base.terms_per_span;
+    let n = ctsim::catenary::CatenaryParams::default().terms_per_span;
     let mut runs = Vec::new();
     for terms in [n, 2 * n] {
-        let p = CatenaryParams {
-            terms_per_span: terms,
-            messenger_terms_per_span: terms,
-            ..base.clone()
-        };
-        let r = simulate(
-            &p,
-            PantographParams::default(),
-            300.0 / 3.6,
-            DT,
-            evaluation_window(&p),
-        )
-        .unwrap();
-        let s = &r.statistics;
-        let uplift = r.max_uplift.iter().copied().fold(f64::MIN, f64::max);
+        let summary = reference(300.0, |p| {
+            let c = &mut p.catenary.as_mut().unwrap().params;
+            c.terms_per_span = terms;
+            c.messenger_terms_per_span = terms;
+        });
+        let (s, uplift) = statistics(&summary);
         println!(
-            "terms {terms} ({} dofs): mean {:.2} std {:.2} max3s {:.2} min3s {:.2} max {:.2} min {:.2} uplift {:.2} mm",
-            r.dofs, s.mean_n, s.std_n, s.stat_max_n, s.stat_min_n, s.max_n, s.min_n, uplift * 1e3
+            "terms {terms}: mean {:.2} std {:.2} max3s {:.2} min3s {:.2} max {:.2} min {:.2} uplift {:.2} mm",
+            s.mean_n, s.std_n, s.stat_max_n, s.stat_min_n, s.max_n, s.min_n, uplift * 1e3
         );
-        runs.push((s.clone(), uplift));
+        runs.push((s, uplift));
     }
     let (a, ua) = &runs[0];
     let (b, ub) = &runs[1];

@@ -1,5 +1,5 @@
 //! `ctsim run` end to end (issue 2): the recording is saved where asked, holds the recording
-//! contract of design.md and is always finalised — at the end, on Ctrl-C, and when the run stops
+//! contract of the README and is always finalised — at the end, on Ctrl-C, and when the run stops
 //! on a numerical error — and the summary JSON has the keys other tools read.
 
 mod common;
@@ -10,9 +10,9 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use common::decode::decode;
-use ctsim::app::{execute, RunOptions};
 use ctsim::recording::Sink;
 use ctsim::report::StopReason;
+use ctsim::runner::{execute, RunOptions};
 use ctsim::simulation::{EndCondition, Simulation, SimulationParams};
 use ctsim::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
 use ctsim::train_track::{TrainTrack, TrainTrackError, TrainTrackModel};
@@ -110,6 +110,7 @@ fn numerical_error_stops_the_run_with_a_finalised_recording() {
         catenary: None,
         end: EndCondition::Duration(0.1),
         display_rate: 100.0,
+        wire_sample_spacing: 2.0,
     };
     let model = TrainTrackModel::new(&tt).unwrap();
     let mut state = model.initial_state();
@@ -120,18 +121,21 @@ fn numerical_error_stops_the_run_with_a_finalised_recording() {
     let report = execute(
         sim,
         "name = \"nan\"",
-        &Sink::Save(path.clone()),
         stop,
-        &RunOptions::default(),
+        &RunOptions {
+            sink: Some(Sink::Save(path.clone())),
+            ..RunOptions::default()
+        },
+        |_| {},
     )
     .unwrap();
     assert_eq!(report.summary.stop_reason, StopReason::NumericalError);
-    match report.error {
+    match report.outcome.error() {
         Some(ctsim::simulation::SimulationError::TrainTrack(TrainTrackError::NonFinite {
             step,
             ..
         })) => {
-            assert_eq!(step, 1)
+            assert_eq!(*step, 1)
         }
         other => panic!("{other:?}"),
     }
@@ -149,6 +153,38 @@ fn numerical_error_stops_the_run_with_a_finalised_recording() {
     let d = decode(&path);
     assert!(d.manifests >= 1);
     assert!(d.entities.contains("summary") && d.entities.contains("world/track/rail"));
+}
+
+/// A NaN anywhere in the track's state — in either half of the split solve or at the separator
+/// between them, in a displacement, a velocity or an acceleration — stops the first step with
+/// `NonFinite`, before any frame of that step exists.
+#[test]
+fn a_nan_anywhere_in_the_track_state_is_caught_in_the_first_step() {
+    let mut tt = TrainTrackParams::paper(DiscontinuityType::Type1, 100.0, Suspension::TwoStage);
+    tt.track.length = 30.0;
+    tt.track.segments[1].start = 15.0;
+    tt.train.units = 1;
+    let model = std::sync::Arc::new(TrainTrackModel::new(&tt).unwrap());
+    let n = model.initial_state().q.len();
+    assert!(n > 16, "the split solver is used from 16 DOFs on");
+    for field in 0..3 {
+        for i in 0..n {
+            let mut state = model.initial_state();
+            match field {
+                0 => state.q[i] = f64::NAN,
+                1 => state.qd[i] = f64::NAN,
+                _ => state.qdd[i] = f64::NAN,
+            }
+            let mut track = TrainTrack::from_parts(model.clone(), state);
+            assert!(
+                matches!(
+                    track.step(),
+                    Err(TrainTrackError::NonFinite { step: 1, .. })
+                ),
+                "NaN in field {field} at DOF {i} of {n} not caught"
+            );
+        }
+    }
 }
 
 /// Ctrl-C (SIGINT) during a run: the run stops, exit code 1, and the saved file is complete.

@@ -1,5 +1,5 @@
-//! Scenario format: the built-ins, the defaults against model.md, and the refusals at the
-//! boundary. Reference: `shared/docs/model.md` §2 and §4 (parameters and the seed scenarios),
+//! Scenario format: the built-ins, the defaults against docs/model.md, and the refusals at the
+//! boundary. Reference: `docs/model.md` §2 and §4 (parameters and the seed scenarios),
 //! issue 2 (every error names the file, line, key, value and allowed range; speed at or above the
 //! critical speed is a warning, not an error). Exact comparisons: the values are copied, not
 //! computed, so any difference is a bug.
@@ -279,7 +279,7 @@ fn zero_time_step_is_refused() {
 
 #[test]
 fn speed_at_or_above_critical_speed_is_a_warning_not_an_error() {
-    // v_cr = (4 k EI / m²)^¼ = 296 m/s on k_f/50 (model.md §5).
+    // v_cr = (4 k EI / m²)^¼ = 296 m/s on k_f/50 (docs/model.md §5).
     let s = parse("[train]\nspeed_m_s = 300.0\n").unwrap();
     assert!(
         s.warnings
@@ -499,7 +499,7 @@ fn derived_quantities_of_the_default_scenario_match_model_md() {
     assert_eq!(d.beam_dofs, 2398);
     assert_eq!(d.vehicle_dofs, 80);
     assert_eq!(d.total_dofs, 2398 + 48);
-    // model.md §2/§5: 136.1 kN; (4EI/k)^¼ 0.83 m and 2.2 m; v_cr 788 and 296 m/s;
+    // docs/model.md §2/§5: 136.1 kN; (4EI/k)^¼ 0.83 m and 2.2 m; v_cr 788 and 296 m/s;
     // static deflection 0.749 mm and 14.08 mm.
     assert!((d.static_wheel_load / 1e3 - 136.1).abs() < 0.05);
     let [stiff, soft] = &d.segments[..] else {

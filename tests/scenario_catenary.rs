@@ -1,5 +1,5 @@
 //! Scenario format of subsystem (A) and the subsystem switches: `[catenary]` and its sub-tables,
-//! `run.subsystems`. Reference: `shared/docs/model.md` §3 (Table 2, the dropper positions) and
+//! `run.subsystems`. Reference: `docs/model.md` §3 (Table 2, the dropper positions) and
 //! §5 (EN 50318), `ctsim::catenary::params` (the sourced defaults), issues 3 and 4 (every key
 //! optional, errors naming file, line, key, value and allowed range; (B) or (A) can be switched
 //! off; a file without `[catenary]` keeps meaning train–track only). Exact comparisons: the
@@ -458,7 +458,7 @@ fn derived_quantities_of_the_default_catenary() {
     assert!(c.track_dynamics);
     assert_eq!(c.ritz_coordinates, 5 * (120 + 120));
     assert_eq!(c.droppers, 45);
-    // model.md §5: √(T/ρ) = 121.7 m/s.
+    // docs/model.md §5: √(T/ρ) = 121.7 m/s.
     assert!((c.contact_wave_speed - 121.7).abs() < 0.05);
     assert!((c.wave_speed_ratio - 100.0 / c.contact_wave_speed).abs() < 1e-12);
     assert!(
@@ -543,7 +543,7 @@ mod properties {
 fn a_catenary_builtin_builds_and_steps() {
     let s = scenario::load("paper_reference_v60").unwrap();
     let mut sim = ctsim::simulation::Simulation::new(&s.params).expect("the model builds");
-    assert_eq!(sim.catenary().unwrap().dofs(), 600);
+    assert_eq!(sim.catenary().unwrap().model().dofs(), 600);
     for _ in 0..10 {
         sim.step().unwrap();
     }

@@ -1,4 +1,4 @@
-//! Reference: a direct static solve of the same cable equations (model.md §5, "static
+//! Reference: a direct static solve of the same cable equations (docs/model.md §5, "static
 //! elasticity"). Messenger: strings of tension H between rigid supports plus the common tension
 //! increment (EA/L_e)(∫z₀'w)²; contact wire: a string of tension T fixed at the section ends with
 //! the steady-arm springs; droppers: springs of stiffness k between the wires. The direct solve
@@ -112,7 +112,7 @@ fn ritz_elasticity_matches_the_direct_static_solve() {
             ..p.clone()
         };
         let m = CatenaryPantographs::new(&q, &[], 0.0, 1e-4).unwrap();
-        let ritz = m.static_elasticity(&xs);
+        let ritz = m.model().static_elasticity(&xs);
         let err = ritz
             .iter()
             .zip(&direct)

@@ -7,24 +7,16 @@
 //! reference step) the change to 5e-5 s must stay below 1 % for the mean, the standard deviation,
 //! the statistical maximum and the uplift.
 
-use ctsim::catenary::en50318::{evaluation_window, simulate};
-use ctsim::catenary::{CatenaryParams, PantographParams};
+mod common;
+
+use common::reference::{reference, statistics};
 
 #[test]
 fn statistics_converge_with_the_time_step() {
-    let p = CatenaryParams::default();
     let mut v = Vec::new();
     for dt in [2e-4, 1e-4, 5e-5] {
-        let r = simulate(
-            &p,
-            PantographParams::default(),
-            300.0 / 3.6,
-            dt,
-            evaluation_window(&p),
-        )
-        .unwrap();
-        let s = &r.statistics;
-        let u = r.max_uplift.iter().copied().fold(f64::MIN, f64::max);
+        let summary = reference(300.0, |p| p.train_track.dt = dt);
+        let (s, u) = statistics(&summary);
         println!(
             "dt {dt:e}: mean {:.3} std {:.3} max3s {:.3} uplift {:.3} mm",
             s.mean_n,

@@ -1,7 +1,8 @@
-//! Verification of subsystem (B) against analytic references (model.md §5).
+//! Verification of subsystem (B) against analytic references (docs/model.md §5).
 //!
 //! Each test names its reference, what it checks, the tolerance and why.
 
+use ctsim::constants::GRAVITY;
 use ctsim::solver::SymBandMatrix;
 use ctsim::train_track::beam::{assemble, TrackMesh};
 use ctsim::train_track::params::*;
@@ -62,7 +63,7 @@ fn static_deflection(track: &TrackParams, loads: &[(f64, f64)], at: &[f64]) -> V
         .collect()
 }
 
-/// Reference: Hetényi (1946), model.md §5: 0.749 mm on k_f, 14.08 mm on k_f/50 under
+/// Reference: Hetényi (1946), docs/model.md §5: 0.749 mm on k_f, 14.08 mm on k_f/50 under
 /// P = 136.1 kN. Checked: the FEM deflection under the load and at ±1, ±3 m on a 300 m
 /// clamped beam with 0.25 m elements, within 0.5 % of the load point value (the ends are
 /// 150 m ≫ the characteristic lengths 0.83 m and 2.2 m away, so the infinite-beam solution
@@ -207,7 +208,7 @@ fn fryba_simply_supported_midspan(rail: &RailBeam, l: f64, p: f64, v: f64, t: f6
 }
 
 /// Reference: Frýba (1999), the simply supported beam under a moving constant force; the
-/// maximum midspan dynamic amplification is ≈ 1.73 at α = v/(2f₁L) ≈ 0.6 (model.md §5).
+/// maximum midspan dynamic amplification is ≈ 1.73 at α = v/(2f₁L) ≈ 0.6 (docs/model.md §5).
 /// Checked: the FEM midspan deflection history (25 m Yang & Wu beam, 0.25 m elements, the force
 /// crossing in 2000 steps, then one period of free vibration) against the modal closed form,
 /// within 1 % of the static midspan deflection PL³/48EI at every step, at α = 0.2, 0.6, 0.9;
@@ -329,7 +330,7 @@ fn yang_wu_sprung_mass_crossing_a_simply_supported_beam() {
 }
 
 /// Reference: the eigen-analysis of the unit's 6×6 sprung matrices on a rigid track
-/// (`K·φ = ω²·M·φ`), and model.md §2 (body bounce ≈ 1.03 Hz, pitch ≈ 1.24 Hz, bogies
+/// (`K·φ = ω²·M·φ`), and docs/model.md §2 (body bounce ≈ 1.03 Hz, pitch ≈ 1.24 Hz, bogies
 /// 5.5–5.7 Hz). Checked: released from each undamped mode shape with the train on rigid ground,
 /// the coupled step oscillates at that mode's frequency (zero crossings of the modal coordinate
 /// over four periods) within 0.1 %; Newmark's period elongation at dt = 1e-3 s is

@@ -1,6 +1,6 @@
 //! The EN 50318:2002 reference cases: 10 spans of the catenary of Table 2, the two-mass
 //! pantograph, 250 and 300 km/h, immovable base, and the result ranges the standard gives
-//! (model.md §5).
+//! (docs/model.md §5).
 //!
 //! Evaluation (stated, the standard's usual reading): the contact force is low-pass filtered at
 //! 20 Hz (zero-phase 4th-order Butterworth, [`crate::report::statistics`]) and evaluated while
@@ -15,16 +15,10 @@
 //! max 188.8 N and the contact loss pass; Fm+3σ (211.1 N, range ≤ 210), the actual minimum
 //! (42.2 N, range ≥ 50) and the uplift (55.2 mm, range ≤ 55) do not.
 
-use super::model::CatenaryPantographs;
-use super::params::{CatenaryParams, PantographParams, PantographPlacement};
-use super::CatenaryError;
-use crate::report::statistics::{contact_force_statistics, ContactForceStatistics};
-use crate::simulation::BaseMotion;
+use super::params::CatenaryParams;
 
 /// The time step of the reference runs [s].
 pub const DT: f64 = 1e-4;
-/// The low-pass cut-off of the statistics [Hz].
-pub const FILTER_HZ: f64 = 20.0;
 
 /// The default evaluation window `(from, to)` [m]: the two central spans for an even number of
 /// spans (spans 5–6 of 10), the central span for an odd number.
@@ -35,106 +29,6 @@ pub fn evaluation_window(params: &CatenaryParams) -> (f64, f64) {
         ((s / 2 - 1) as f64 * l, (s / 2 + 1) as f64 * l)
     } else {
         ((s / 2) as f64 * l, (s / 2 + 1) as f64 * l)
-    }
-}
-
-/// The outcome of a single-pantograph run with an immovable base.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReferenceRun {
-    /// Pantograph position at every step [m].
-    pub position: Vec<f64>,
-    /// Contact force at every step [N] (unfiltered).
-    pub contact_force: Vec<f64>,
-    /// Positions of the steady arms inside the window [m].
-    pub steady_arm_x: Vec<f64>,
-    /// Largest uplift during the run at each of those steady arms [m].
-    pub max_uplift: Vec<f64>,
-    /// Contact-force statistics over the window.
-    pub statistics: ContactForceStatistics,
-    /// Most droppers slack at once.
-    pub max_slack_droppers: usize,
-    /// Most dropper iterations in one step.
-    pub max_iterations: usize,
-    /// Every step's dropper iteration converged.
-    pub converged: bool,
-    /// Ritz coordinates of the model.
-    pub dofs: usize,
-}
-
-/// Run one pantograph from x = 0 at `speed` [m/s] over the catenary `params` with an immovable
-/// base, until 30 m past the evaluation `window`, and evaluate.
-pub fn simulate(
-    params: &CatenaryParams,
-    pantograph: PantographParams,
-    speed: f64,
-    dt: f64,
-    window: (f64, f64),
-) -> Result<ReferenceRun, CatenaryError> {
-    let placement = PantographPlacement {
-        params: pantograph,
-        start: 0.0,
-    };
-    let mut model = CatenaryPantographs::new(params, &[placement], speed, dt)?;
-    let arms: Vec<(usize, f64)> = model
-        .statics()
-        .steady_arm_x
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|&(_, x)| x >= window.0 - 1e-9 && x <= window.1 + 1e-9)
-        .collect();
-    let end = (window.1 + 30.0).min(params.length());
-    let steps = if speed > 0.0 {
-        (end / speed / dt).ceil() as usize
-    } else {
-        0
-    };
-    let mut position = Vec::with_capacity(steps);
-    let mut force = Vec::with_capacity(steps);
-    let mut max_uplift = vec![f64::MIN; arms.len()];
-    let (mut max_slack, mut max_it, mut converged) = (0, 0, true);
-    let base = [BaseMotion::default()];
-    for _ in 0..steps {
-        let s = model.step(&base)?;
-        position.push(s.pantographs[0].position);
-        force.push(s.pantographs[0].contact_force);
-        for (m, &(i, _)) in max_uplift.iter_mut().zip(&arms) {
-            *m = m.max(model.steady_arm_uplift_at(i));
-        }
-        max_slack = max_slack.max(s.slack_droppers);
-        max_it = max_it.max(s.iterations);
-        converged &= s.converged;
-    }
-    let statistics = contact_force_statistics(&position, &force, dt, window.0, window.1, FILTER_HZ)
-        .ok_or(CatenaryError::OutOfRange {
-            name: "evaluation window",
-            value: window.0,
-            allowed: "inside the run",
-        })?;
-    Ok(ReferenceRun {
-        position,
-        contact_force: force,
-        steady_arm_x: arms.iter().map(|a| a.1).collect(),
-        max_uplift,
-        statistics,
-        max_slack_droppers: max_slack,
-        max_iterations: max_it,
-        converged,
-        dofs: model.dofs(),
-    })
-}
-
-impl ReferenceRun {
-    /// The steady arms of the window with their largest uplift (summary JSON shape).
-    pub fn steady_arms(&self) -> Vec<crate::report::statistics::SteadyArmUplift> {
-        self.steady_arm_x
-            .iter()
-            .zip(&self.max_uplift)
-            .map(|(&x_m, &u)| crate::report::statistics::SteadyArmUplift {
-                x_m,
-                max_uplift_mm: 1e3 * u,
-            })
-            .collect()
     }
 }
 
@@ -218,21 +112,11 @@ pub fn ranges(speed_kmh: f64) -> Option<[Range; 8]> {
     Some(out)
 }
 
-/// The validation rows of a finished run against the ranges of `speed_kmh` (250 or 300).
-pub fn validation_rows(run: &ReferenceRun, speed_kmh: f64) -> Option<Vec<ValidationRow>> {
+/// The validation rows of measured values against the ranges of `speed_kmh` (250 or 300):
+/// `values` in the order of [`ranges`] (mean, σ, Fm + 3σ, Fm − 3σ, actual max, actual min [N],
+/// the largest uplift at the steady arms of the window [mm], contact loss [%]).
+pub fn validation_rows(values: [f64; 8], speed_kmh: f64) -> Option<Vec<ValidationRow>> {
     let r = ranges(speed_kmh)?;
-    let s = &run.statistics;
-    let uplift_mm = 1e3 * run.max_uplift.iter().copied().fold(f64::MIN, f64::max);
-    let values = [
-        s.mean_n,
-        s.std_n,
-        s.stat_max_n,
-        s.stat_min_n,
-        s.max_n,
-        s.min_n,
-        uplift_mm,
-        s.contact_loss_percent,
-    ];
     Some(
         r.iter()
             .zip(values)
@@ -245,35 +129,6 @@ pub fn validation_rows(run: &ReferenceRun, speed_kmh: f64) -> Option<Vec<Validat
             })
             .collect(),
     )
-}
-
-/// Run the EN 50318 reference case at `speed_kmh` (250 or 300) with the default parameters and
-/// return the table.
-pub fn validate(speed_kmh: f64) -> Result<Vec<ValidationRow>, CatenaryError> {
-    validate_with(&CatenaryParams::default(), speed_kmh, DT)
-}
-
-/// [`validate`] with other catenary parameters or time step (numerical studies).
-pub fn validate_with(
-    params: &CatenaryParams,
-    speed_kmh: f64,
-    dt: f64,
-) -> Result<Vec<ValidationRow>, CatenaryError> {
-    if ranges(speed_kmh).is_none() {
-        return Err(CatenaryError::OutOfRange {
-            name: "speed_kmh",
-            value: speed_kmh,
-            allowed: "250 or 300 (the EN 50318 reference cases)",
-        });
-    }
-    let run = simulate(
-        params,
-        PantographParams::default(),
-        speed_kmh / 3.6,
-        dt,
-        evaluation_window(params),
-    )?;
-    Ok(validation_rows(&run, speed_kmh).unwrap_or_default())
 }
 
 #[cfg(test)]
@@ -290,7 +145,18 @@ mod tests {
     }
 
     #[test]
-    fn other_speeds_are_refused() {
-        assert!(validate(200.0).is_err());
+    fn other_speeds_have_no_ranges() {
+        assert!(ranges(200.0).is_none());
+        assert!(validation_rows([0.0; 8], 200.0).is_none());
+    }
+
+    #[test]
+    fn a_row_passes_inside_its_inclusive_range() {
+        let mut v = [115.0, 35.0, 220.0, 10.0, 200.0, 40.0, 60.0, 0.0];
+        assert!(validation_rows(v, 300.0).unwrap().iter().all(|r| r.pass));
+        v[1] = 40.0; // the upper bound itself
+        assert!(validation_rows(v, 300.0).unwrap()[1].pass);
+        v[7] = 0.1;
+        assert!(!validation_rows(v, 300.0).unwrap()[7].pass);
     }
 }

@@ -1,4 +1,4 @@
-//! Subsystem (A): the catenary and its pantographs (model.md §3).
+//! Subsystem (A): the catenary and its pantographs (docs/model.md §3).
 //!
 //! * [`params`]: [`CatenaryParams`], [`PantographParams`], [`PantographPlacement`] with
 //!   sourced defaults (Table 2 of the paper = EN 50318:2002 reference model).
@@ -20,12 +20,14 @@
 
 pub mod en50318;
 pub mod model;
+pub mod output;
 pub mod pantograph;
 pub mod params;
 pub mod ritz;
 pub mod statics;
 
-pub use model::{CatenaryPantographs, CatenaryStep, PantographState};
+pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, MAX_PANTOGRAPHS};
+pub use output::{CatenaryStep, PantographState};
 pub use params::{
     CatenaryParams, DropperCheck, Droppers, PantographParams, PantographPlacement, SteadyArm, Wire,
 };

@@ -21,85 +21,39 @@
 //! **Contact.** `F = F₀ + k_s(y_h − w_c)`; `F ≤ 0` is a loss of contact. With the unilateral
 //! option the spring lets go while `F < 0` (same iteration as the droppers).
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, SymmetricEigen};
 
+use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
 use super::params::{CatenaryParams, DropperCheck, PantographPlacement};
-use super::ritz::{
-    assemble, axpy, combine4, dot, dot4, mul_into, newmark_history, newmark_update,
-    NewmarkConstants, RitzBasis,
-};
+use super::ritz::{assemble, RitzBasis};
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
-use crate::simulation::BaseMotion;
+use crate::coupling::BaseMotion;
+use crate::solver::kernels::{axpy, combine4, dot, dot4, mul_into};
+use crate::solver::Newmark;
 
-/// Newmark parameters of the average-acceleration method.
-const GAMMA: f64 = 0.5;
-/// Newmark β.
-const BETA: f64 = 0.25;
+/// Largest number of pantographs on one catenary (the step keeps their unknowns in fixed-size
+/// arrays; the paper's trains carry one or two).
+pub const MAX_PANTOGRAPHS: usize = 2;
 /// Maximum number of dropper-state iterations per step.
 pub const MAX_ITERATIONS: usize = 50;
 /// Grid refinement of the contact-point table: grid points per contact wire half-wavelength of
 /// the highest term (cubic interpolation error ≈ 5e-4 for the highest term, far less below).
 pub const TABLE_REFINEMENT: usize = 8;
 
-/// The state of one pantograph after a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PantographState {
-    /// Position of the contact point along the section [m].
-    pub position: f64,
-    /// Contact force F [N] (positive: pushing the wire up). Under the unilateral option 0 while
-    /// separated.
-    pub contact_force: f64,
-    /// Head displacement from static equilibrium, upward [m].
-    pub head: f64,
-    /// Frame displacement from static equilibrium, upward [m].
-    pub frame: f64,
-    /// Contact wire displacement at the contact point, upward [m].
-    pub wire: f64,
-    /// The head is under the wire (0 ≤ x ≤ L); elsewhere it runs on a rigid level extension.
-    pub on_wire: bool,
-}
-
-impl PantographState {
-    /// Loss of contact: contact force zero or negative (model.md §3).
-    pub fn contact_lost(&self) -> bool {
-        self.contact_force <= 0.0
-    }
-}
-
-/// What one step produced.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CatenaryStep {
-    /// Time at the end of the step [s].
-    pub time: f64,
-    /// Every pantograph, in the order given.
-    pub pantographs: Vec<PantographState>,
-    /// Number of slack droppers.
-    pub slack_droppers: usize,
-    /// Dropper-state iterations this step took (1 = the guess was consistent).
-    pub iterations: usize,
-    /// False if the iteration hit [`MAX_ITERATIONS`] (the last set was kept).
-    pub converged: bool,
-}
-
+/// The constant part of subsystem (A): parameters, statics, the Ritz basis, the modal
+/// decomposition of the linear catenary and the tables of the step, for one time step. Built
+/// once and never changed: several runs (and threads) share it behind an [`Arc`].
 #[derive(Debug, Clone)]
-struct Pantograph {
-    placement: PantographPlacement,
-    mats: PantographMatrices,
-    ainv: [[f64; 2]; 2],
-}
-
-/// The catenary–pantographs subsystem (A): model, state and scratch space.
-#[derive(Debug, Clone)]
-pub struct CatenaryPantographs {
+pub struct CatenaryModel {
     params: CatenaryParams,
     statics: CatenaryStatics,
     basis: RitzBasis,
-    speed: f64,
     dt: f64,
     n: usize,
-    // Model (constant).
     omega: Vec<f64>,
     zeta: Vec<f64>,
     cmodal: Vec<f64>,
@@ -121,28 +75,67 @@ pub struct CatenaryPantographs {
     residual_table: Vec<f64>,
     n0: Vec<f64>,
     kdrop: Vec<f64>,
-    pantographs: Vec<Pantograph>,
-    // State.
-    time: f64,
-    steps: u64,
-    eta: Vec<f64>,
-    etad: Vec<f64>,
-    etadd: Vec<f64>,
-    y: Vec<f64>,
-    yd: Vec<f64>,
-    ydd: Vec<f64>,
-    slack: Vec<bool>,
-    lost: Vec<bool>,
-    delta: Vec<f64>,
-    last: Vec<PantographState>,
-    check: Vec<usize>,
-    mark: Vec<bool>,
-    // Scratch.
+}
+
+/// The state of subsystem (A) at one instant: plain data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenaryState {
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Modal coordinates η (q = Φη).
+    pub eta: Vec<f64>,
+    /// Their velocities.
+    pub etad: Vec<f64>,
+    /// Their accelerations.
+    pub etadd: Vec<f64>,
+    /// Pantograph DOFs (head, frame of each pantograph), upward [m].
+    pub y: Vec<f64>,
+    /// Their velocities.
+    pub yd: Vec<f64>,
+    /// Their accelerations.
+    pub ydd: Vec<f64>,
+    /// Which droppers are slack.
+    pub slack: Vec<bool>,
+    /// Which contact springs have let go (unilateral contact only).
+    pub lost: Vec<bool>,
+    /// Dynamic elongation of each dropper when it was last judged [m].
+    pub delta: Vec<f64>,
+    /// The pantographs after the last step (or at t = 0).
+    pub last: Vec<PantographState>,
+}
+
+/// Per-step work buffers, kept so the hot loop does not allocate.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
     g: Vec<Vec<f64>>,
     gd: Vec<Vec<f64>>,
+    /// History part of the next step's modal right-hand side (a function of the state,
+    /// written by each Newmark update).
     rw: Vec<f64>,
     zw: Vec<f64>,
     xw: Vec<f64>,
+    check: Vec<usize>,
+    mark: Vec<bool>,
+}
+
+#[derive(Debug, Clone)]
+struct Pantograph {
+    placement: PantographPlacement,
+    mats: PantographMatrices,
+    ainv: [[f64; 2]; 2],
+}
+
+/// Subsystem (A) in a run: the shared model, the pantographs running along it at one speed,
+/// the state and the scratch space. A clone copies the state, not the model.
+#[derive(Debug, Clone)]
+pub struct CatenaryPantographs {
+    model: Arc<CatenaryModel>,
+    pantographs: Vec<Pantograph>,
+    speed: f64,
+    state: CatenaryState,
+    scratch: Scratch,
 }
 
 fn check(
@@ -162,16 +155,13 @@ fn check(
     }
 }
 
-impl CatenaryPantographs {
-    /// Build the model: statics, Ritz matrices, the modal decomposition and the tables.
-    /// `speed` [m/s] is the common speed of the pantographs, `dt` [s] the time step.
-    pub fn new(
-        params: &CatenaryParams,
-        pantographs: &[PantographPlacement],
-        speed: f64,
-        dt: f64,
-    ) -> Result<Self, CatenaryError> {
-        validate(params, pantographs, speed, dt)?;
+impl CatenaryModel {
+    /// Builds the model: statics, Ritz matrices, the modal decomposition and the tables, for
+    /// the time step `dt` [s] (the Newmark constants enter the modal effective matrix). It
+    /// depends neither on the speed nor on the pantographs, so one model serves every run with
+    /// the same catenary and time step ([`CatenaryPantographs::with_model`]).
+    pub fn new(params: &CatenaryParams, dt: f64) -> Result<Self, CatenaryError> {
+        validate_model(params, dt)?;
         let statics = CatenaryStatics::new(params);
         let basis = RitzBasis::new(params);
         let n = basis.dofs();
@@ -212,7 +202,7 @@ impl CatenaryPantographs {
                 / (em + ec);
         }
         let cmodal: Vec<f64> = omega.iter().zip(&zeta).map(|(w, z)| 2.0 * z * w).collect();
-        let NewmarkConstants { a0, a1, .. } = NewmarkConstants::new(dt, GAMMA, BETA);
+        let Newmark { a0, a1, .. } = Newmark::average_acceleration(dt);
         let dinv: Vec<f64> = omega
             .iter()
             .zip(&cmodal)
@@ -263,25 +253,12 @@ impl CatenaryPantographs {
                 basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)
             })
             .collect();
-        let pants: Vec<Pantograph> = pantographs
-            .iter()
-            .map(|pl| {
-                let mats = PantographMatrices::new(&pl.params);
-                Pantograph {
-                    placement: *pl,
-                    mats,
-                    ainv: mats.effective_inverse(a0, a1),
-                }
-            })
-            .collect();
-        let np = pants.len();
-        let mut model = Self {
+        Ok(Self {
             params: params.clone(),
             n0: statics.dropper_tension.clone(),
             kdrop: lin.dropper_stiffness_eff.clone(),
             statics,
             basis,
-            speed,
             dt,
             n,
             omega,
@@ -297,41 +274,16 @@ impl CatenaryPantographs {
             table_dx,
             table_rows,
             residual_table,
-            pantographs: pants,
-            time: 0.0,
-            steps: 0,
-            eta: vec![0.0; n],
-            etad: vec![0.0; n],
-            etadd: vec![0.0; n],
-            y: vec![0.0; 2 * np],
-            yd: vec![0.0; 2 * np],
-            ydd: vec![0.0; 2 * np],
-            slack: vec![false; nd],
-            lost: vec![false; np],
-            delta: vec![0.0; nd],
-            last: Vec::new(),
-            check: Vec::with_capacity(nd),
-            mark: vec![false; nd],
-            g: vec![vec![0.0; n]; np],
-            gd: vec![vec![0.0; n]; np],
-            rw: vec![0.0; n],
-            zw: vec![0.0; n],
-            xw: vec![0.0; n],
-        };
-        // Initial state: static equilibrium; a pantograph starting inside the section applies
-        // its static force suddenly, so the initial modal acceleration is F₀·g(x₀).
-        model.apply_initial_acceleration();
-        model.refresh_history();
-        model.last = model.pantograph_states();
-        Ok(model)
+        })
     }
 
-    fn on_wire(&self, x: f64) -> bool {
+    /// Whether x lies on the section, 0 ≤ x ≤ L.
+    pub fn on_wire(&self, x: f64) -> bool {
         (0.0..=self.basis.length()).contains(&x)
     }
 
     /// Grid node i and the 4-point Lagrange weights of nodes i−1..=i+2 at x.
-    fn table_weights(&self, x: f64) -> (usize, [f64; 4]) {
+    pub(crate) fn table_weights(&self, x: f64) -> (usize, [f64; 4]) {
         let s = x / self.table_dx;
         let i = (s.floor() as isize).clamp(1, self.table_rows as isize - 3) as usize;
         let t = s - i as f64; // node i at t=0; nodes at -1,0,1,2
@@ -347,7 +299,7 @@ impl CatenaryPantographs {
     }
 
     /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
-    fn interpolate(&self, x: f64, out: &mut [f64]) {
+    pub(crate) fn interpolate(&self, x: f64, out: &mut [f64]) {
         let n = self.n;
         let (i, w) = self.table_weights(x);
         let rows = [
@@ -359,339 +311,13 @@ impl CatenaryPantographs {
         combine4(w, rows, &mut out[..n]);
     }
 
-    /// Advance one time step. `base` holds the base motion of every pantograph at the end of
-    /// the step (upward positive; all zero for an immovable base).
-    pub fn step(&mut self, base: &[BaseMotion]) -> Result<CatenaryStep, CatenaryError> {
-        let np = self.pantographs.len();
-        if base.len() != np {
-            return Err(CatenaryError::BaseMotionCount {
-                expected: np,
-                got: base.len(),
-            });
-        }
-        let n = self.n;
-        let nd = self.slack.len();
-        let dt = self.dt;
-        let NewmarkConstants {
-            a0,
-            a1,
-            a2,
-            a3,
-            a4,
-            a5,
-            ..
-        } = self.newmark_constants();
-        let t1 = self.time + dt;
-        // Contact point vectors at t1.
-        let mut xs = [0.0; 2];
-        let mut on = [false; 2];
-        for p in 0..np {
-            xs[p] = self.pantographs[p].placement.start + self.speed * t1;
-            on[p] = self.on_wire(xs[p]);
-            if on[p] {
-                let mut g = std::mem::take(&mut self.g[p]);
-                self.interpolate(xs[p], &mut g);
-                for ((gd, gv), di) in self.gd[p].iter_mut().zip(&g).zip(&self.dinv) {
-                    *gd = gv * di;
-                }
-                self.g[p] = g;
-            }
-        }
-        // Contact springs in series with the residual flexibility of the wire at the contact.
-        let mut kc = [0.0; 2];
-        for p in 0..np {
-            kc[p] = self.contact_stiffness_at(p, xs[p]);
-        }
-        // History part of the right-hand side (computed by the previous update).
-        let mut rhist = std::mem::take(&mut self.rw);
-        let mut rp_hist = [0.0; 4];
-        for p in 0..np {
-            let m = &self.pantographs[p].mats;
-            for i in 0..2 {
-                let j = 2 * p + i;
-                let hist_m = a0 * self.y[j] + a2 * self.yd[j] + a3 * self.ydd[j];
-                rp_hist[j] = m.mass[i] * hist_m;
-                for c in 0..2 {
-                    let jj = 2 * p + c;
-                    rp_hist[j] +=
-                        m.damping[i][c] * (a1 * self.y[jj] + a4 * self.yd[jj] + a5 * self.ydd[jj]);
-                }
-            }
-            let pp = &self.pantographs[p].placement.params;
-            rp_hist[2 * p + 1] +=
-                pp.lower_stiffness * base[p].displacement + pp.lower_damping * base[p].velocity;
-        }
-        let kappa = self.params.droppers.compressive_factor;
-        // The droppers judged in this step.
-        let mut check = std::mem::take(&mut self.check);
-        check.clear();
-        match self.params.dropper_check {
-            DropperCheck::All => check.extend(0..nd),
-            DropperCheck::Window {
-                behind,
-                ahead,
-                sweep_every,
-            } => {
-                let sweep = sweep_every.max(1);
-                let phase = (self.steps % sweep as u64) as usize;
-                let xd = &self.statics.dropper_x;
-                let mut mark = std::mem::take(&mut self.mark);
-                mark.iter_mut().for_each(|m| *m = false);
-                for &x in &xs[..np] {
-                    let lo = xd.partition_point(|&v| v < x - behind);
-                    let hi = xd.partition_point(|&v| v <= x + ahead);
-                    mark[lo..hi].iter_mut().for_each(|m| *m = true);
-                }
-                for d in 0..nd {
-                    if mark[d] || self.slack[d] || d % sweep == phase {
-                        check.push(d);
-                    }
-                }
-                self.mark = mark;
-            }
-        }
-        let mut iterations = 0;
-        let mut converged = false;
-        let mut zp = [0.0; 4];
-        let mut xp = [0.0; 4];
-        let mut slack_list: Vec<usize> = Vec::new();
-        let mut fc = [0.0; 2];
-        let mut wc = [0.0; 2];
-        while iterations < MAX_ITERATIONS {
-            iterations += 1;
-            slack_list.clear();
-            slack_list.extend((0..nd).filter(|&d| self.slack[d]));
-            // Forces: static contact forces, slack-dropper corrections.
-            // z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
-            let zw = &mut self.zw;
-            mul_into(&rhist, &self.dinv, zw);
-            for p in 0..np {
-                if on[p] && !self.lost[p] {
-                    axpy(
-                        self.pantographs[p].placement.params.static_force,
-                        &self.gd[p],
-                        zw,
-                    );
-                }
-            }
-            for &d in &slack_list {
-                axpy((1.0 - kappa) * self.n0[d], &self.hd[d * n..(d + 1) * n], zw);
-            }
-            let mut rp = rp_hist;
-            for p in 0..np {
-                if self.lost[p] {
-                    rp[2 * p] += self.pantographs[p].placement.params.static_force;
-                }
-                let ai = &self.pantographs[p].ainv;
-                zp[2 * p] = ai[0][0] * rp[2 * p] + ai[0][1] * rp[2 * p + 1];
-                zp[2 * p + 1] = ai[1][0] * rp[2 * p] + ai[1][1] * rp[2 * p + 1];
-            }
-            // Woodbury columns: engaged contacts first, then slack droppers.
-            let contacts: Vec<usize> = (0..np).filter(|&p| !self.lost[p]).collect();
-            let r = contacts.len() + slack_list.len();
-            let mut cap = vec![0.0; r * r];
-            let mut rhs = vec![0.0; r];
-            for (i, &p) in contacts.iter().enumerate() {
-                let ks = kc[p];
-                for (j, &q) in contacts.iter().enumerate().skip(i) {
-                    let mut v = 0.0;
-                    if on[p] && on[q] {
-                        v += dot(&self.g[p], &self.gd[q]);
-                    }
-                    if p == q {
-                        v += 1.0 / ks + self.pantographs[p].ainv[0][0];
-                    }
-                    cap[i * r + j] = v;
-                    cap[j * r + i] = v;
-                }
-                for (jd, &d) in slack_list.iter().enumerate() {
-                    let j = contacts.len() + jd;
-                    let v = if on[p] {
-                        -dot(&self.gd[p], &self.h[d * n..(d + 1) * n])
-                    } else {
-                        0.0
-                    };
-                    cap[i * r + j] = v;
-                    cap[j * r + i] = v;
-                }
-                rhs[i] = zp[2 * p] - if on[p] { dot(&self.g[p], zw) } else { 0.0 };
-            }
-            for (id, &d) in slack_list.iter().enumerate() {
-                let i = contacts.len() + id;
-                for (jd, &e) in slack_list.iter().enumerate() {
-                    cap[i * r + contacts.len() + jd] = self.gdd[d * nd + e];
-                }
-                cap[i * r + i] += -1.0 / ((1.0 - kappa) * self.kdrop[d]);
-                rhs[i] = dot(&self.h[d * n..(d + 1) * n], zw);
-            }
-            let yv = solve_dense(&mut cap, &mut rhs, r)
-                .ok_or(CatenaryError::Singular("Woodbury capacitance matrix"))?;
-            // x = z − A0⁻¹ U y.
-            let xw = &mut self.xw;
-            xw.copy_from_slice(zw);
-            xp = zp;
-            for (i, &p) in contacts.iter().enumerate() {
-                if on[p] {
-                    axpy(yv[i], &self.gd[p], xw); // column wire part is −g
-                }
-                let ai = &self.pantographs[p].ainv;
-                xp[2 * p] -= ai[0][0] * yv[i];
-                xp[2 * p + 1] -= ai[1][0] * yv[i];
-            }
-            for (id, &d) in slack_list.iter().enumerate() {
-                axpy(-yv[contacts.len() + id], &self.hd[d * n..(d + 1) * n], xw);
-            }
-            // Judge droppers and contacts on the total forces.
-            let mut changed = false;
-            for chunk in check.chunks(4) {
-                let row = |k: usize| {
-                    let d = chunk[k.min(chunk.len() - 1)];
-                    &self.h[d * n..(d + 1) * n]
-                };
-                let deltas = dot4([row(0), row(1), row(2), row(3)], xw);
-                for (&d, &delta) in chunk.iter().zip(&deltas) {
-                    self.delta[d] = delta;
-                    let s = self.n0[d] + self.kdrop[d] * delta < 0.0;
-                    if s != self.slack[d] {
-                        self.slack[d] = s;
-                        changed = true;
-                    }
-                }
-            }
-            for p in 0..np {
-                let pp = &self.pantographs[p].placement.params;
-                wc[p] = if on[p] { dot(&self.g[p], xw) } else { 0.0 };
-                let f = pp.static_force + kc[p] * (xp[2 * p] - wc[p]);
-                fc[p] = f;
-                let l = pp.unilateral && f < 0.0;
-                if l != self.lost[p] {
-                    self.lost[p] = l;
-                    changed = true;
-                }
-            }
-            if !changed {
-                converged = true;
-                break;
-            }
-        }
-        // Newmark update.
-        let kn = self.newmark_constants();
-        newmark_update(
-            &kn,
-            &self.xw,
-            &self.cmodal,
-            &mut self.eta,
-            &mut self.etad,
-            &mut self.etadd,
-            &mut rhist,
-        );
-        for j in 0..2 * np {
-            let acc = a0 * (xp[j] - self.y[j]) - a2 * self.yd[j] - a3 * self.ydd[j];
-            self.yd[j] += dt * ((1.0 - GAMMA) * self.ydd[j] + GAMMA * acc);
-            self.ydd[j] = acc;
-            self.y[j] = xp[j];
-        }
-        self.rw = rhist;
-        self.check = check;
-        self.time = t1;
-        self.steps += 1;
-        let mut states = Vec::with_capacity(np);
-        for p in 0..np {
-            states.push(PantographState {
-                position: xs[p],
-                contact_force: if self.lost[p] { 0.0 } else { fc[p] },
-                head: self.y[2 * p],
-                frame: self.y[2 * p + 1],
-                wire: wc[p],
-                on_wire: on[p],
-            });
-        }
-        let finite = states
-            .iter()
-            .all(|s| s.contact_force.is_finite() && s.head.is_finite())
-            && self.delta.iter().all(|d| d.is_finite());
-        if !finite {
-            return Err(CatenaryError::NonFinite {
-                subsystem: "catenary-pantographs (A)",
-                time: t1,
-            });
-        }
-        self.last = states.clone();
-        Ok(CatenaryStep {
-            time: t1,
-            pantographs: states,
-            slack_droppers: self.slack.iter().filter(|&&s| s).count(),
-            iterations,
-            converged,
-        })
-    }
-
-    /// Effective contact stiffness of pantograph p at x [N/m].
-    fn contact_stiffness_at(&self, p: usize, x: f64) -> f64 {
-        let ks = self.pantographs[p].placement.params.contact_stiffness;
-        if self.params.residual_flexibility && self.on_wire(x) {
-            let (i, w) = self.table_weights(x);
-            let r: f64 = (0..4).map(|k| w[k] * self.residual_table[i - 1 + k]).sum();
-            1.0 / (1.0 / ks + r.max(0.0))
-        } else {
-            ks
-        }
-    }
-
-    fn newmark_constants(&self) -> NewmarkConstants {
-        NewmarkConstants::new(self.dt, GAMMA, BETA)
-    }
-
-    fn refresh_history(&mut self) {
-        let kn = self.newmark_constants();
-        newmark_history(
-            &kn,
-            &self.cmodal,
-            &self.eta,
-            &self.etad,
-            &self.etadd,
-            &mut self.rw,
-        );
-    }
-
-    fn pantograph_states(&self) -> Vec<PantographState> {
-        (0..self.pantographs.len())
-            .map(|p| {
-                let pl = &self.pantographs[p].placement;
-                let x = pl.start + self.speed * self.time;
-                let wire = self.contact_wire_shape(&[x])[0];
-                let f =
-                    pl.params.static_force + pl.params.contact_stiffness * (self.y[2 * p] - wire);
-                PantographState {
-                    position: x,
-                    contact_force: if self.lost[p] { 0.0 } else { f },
-                    head: self.y[2 * p],
-                    frame: self.y[2 * p + 1],
-                    wire,
-                    on_wire: self.on_wire(x),
-                }
-            })
-            .collect()
-    }
-
-    /// Time [s].
-    pub fn time(&self) -> f64 {
-        self.time
-    }
-
-    /// Steps taken.
-    pub fn steps(&self) -> u64 {
-        self.steps
+    pub(crate) fn newmark_constants(&self) -> Newmark {
+        Newmark::average_acceleration(self.dt)
     }
 
     /// Time step [s].
     pub fn dt(&self) -> f64 {
         self.dt
-    }
-
-    /// Speed of the pantographs [m/s].
-    pub fn speed(&self) -> f64 {
-        self.speed
     }
 
     /// The parameters the model was built from.
@@ -730,27 +356,6 @@ impl CatenaryPantographs {
         &self.zeta
     }
 
-    /// The pantograph states after the last step (or at t = 0).
-    pub fn pantograph_state(&self) -> &[PantographState] {
-        &self.last
-    }
-
-    /// Which droppers are slack (in the order of [`CatenaryParams::dropper_positions`]). With
-    /// [`DropperCheck::Window`] a dropper outside the windows is re-judged only every
-    /// `sweep_every` steps, so its flag can be that many steps old.
-    pub fn slack_droppers(&self) -> &[bool] {
-        &self.slack
-    }
-
-    /// Dynamic dropper elongations Δ = w_m − w_c at the droppers [m] (evaluated now for all
-    /// droppers: O(N) each).
-    pub fn dropper_elongations(&self) -> Vec<f64> {
-        let n = self.n;
-        (0..self.slack.len())
-            .map(|d| dot(&self.h[d * n..(d + 1) * n], &self.eta))
-            .collect()
-    }
-
     /// Static dropper pre-tensions N₀ [N].
     pub fn dropper_pretensions(&self) -> &[f64] {
         &self.n0
@@ -760,32 +365,6 @@ impl CatenaryPantographs {
     /// wires when that correction is on) [N/m].
     pub fn dropper_stiffness(&self) -> &[f64] {
         &self.kdrop
-    }
-
-    /// Total dropper forces (pre-tension + dynamic; κ-scaled when slack) [N].
-    pub fn dropper_forces(&self) -> Vec<f64> {
-        let kappa = self.params.droppers.compressive_factor;
-        self.n0
-            .iter()
-            .zip(&self.dropper_elongations())
-            .zip(&self.kdrop)
-            .map(|((n0, d), k)| {
-                let f = n0 + k * d;
-                if f < 0.0 {
-                    kappa * f
-                } else {
-                    f
-                }
-            })
-            .collect()
-    }
-
-    /// Contact wire uplift at every steady arm (interior supports, in order) [m].
-    pub fn steady_arm_uplift(&self) -> Vec<f64> {
-        let n = self.n;
-        (0..self.statics.steady_arm_x.len())
-            .map(|i| dot(&self.sa[i * n..(i + 1) * n], &self.eta))
-            .collect()
     }
 
     /// The modal row `Φᵀ·v` of a linear functional `v` of the Ritz coordinates (for instance
@@ -801,73 +380,6 @@ impl CatenaryPantographs {
     /// instead of m matrix–vector products.
     pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> nalgebra::DMatrix<f64> {
         self.phi.transpose() * functionals
-    }
-
-    /// The modal coordinates η (q = Φη) of the current state.
-    pub fn modal_coordinates(&self) -> &[f64] {
-        &self.eta
-    }
-
-    /// Contact wire uplift at steady arm `i` [m].
-    pub fn steady_arm_uplift_at(&self, i: usize) -> f64 {
-        let n = self.n;
-        dot(&self.sa[i * n..(i + 1) * n], &self.eta)
-    }
-
-    /// Generalised (Ritz) coordinates q = Φη.
-    pub fn ritz_coordinates(&self) -> Vec<f64> {
-        (&self.phi * nalgebra::DVector::from_column_slice(&self.eta))
-            .as_slice()
-            .to_vec()
-    }
-
-    /// Both wires' displacements (upward, from static equilibrium) at the given x [m]:
-    /// `(contact wire, messenger)`, from one evaluation of the Ritz coordinates (O(N²) + O(N)
-    /// per point: meant for the display rate, not every step).
-    pub fn wire_shapes(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let q = self.ritz_coordinates();
-        (
-            xs.iter()
-                .map(|&x| self.basis.contact_displacement(&q, x))
-                .collect(),
-            xs.iter()
-                .map(|&x| self.basis.messenger_displacement(&q, x))
-                .collect(),
-        )
-    }
-
-    /// Contact wire displacement (upward, from static equilibrium) at the given x [m].
-    pub fn contact_wire_shape(&self, xs: &[f64]) -> Vec<f64> {
-        let q = self.ritz_coordinates();
-        xs.iter()
-            .map(|&x| self.basis.contact_displacement(&q, x))
-            .collect()
-    }
-
-    /// Messenger displacement (upward, from static equilibrium) at the given x [m].
-    pub fn messenger_shape(&self, xs: &[f64]) -> Vec<f64> {
-        let q = self.ritz_coordinates();
-        xs.iter()
-            .map(|&x| self.basis.messenger_displacement(&q, x))
-            .collect()
-    }
-
-    /// Dropper end points in the drawn geometry, `(x, z_top, z_bottom)` [m]: z from the
-    /// contact wire registration height, static geometry plus the dynamic displacements.
-    pub fn dropper_endpoints(&self) -> Vec<(f64, f64, f64)> {
-        let q = self.ritz_coordinates();
-        self.statics
-            .dropper_x
-            .iter()
-            .zip(&self.statics.dropper_contact_height)
-            .map(|(&x, &z)| {
-                (
-                    x,
-                    self.statics.messenger_height(x) + self.basis.messenger_displacement(&q, x),
-                    z + self.basis.contact_displacement(&q, x),
-                )
-            })
-            .collect()
     }
 
     /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward
@@ -900,25 +412,563 @@ impl CatenaryPantographs {
             })
             .collect()
     }
+}
+
+impl CatenaryPantographs {
+    /// Builds the model ([`CatenaryModel::new`]) and the run on it: `speed` [m/s] is the
+    /// common speed of the pantographs, `dt` [s] the time step.
+    pub fn new(
+        params: &CatenaryParams,
+        pantographs: &[PantographPlacement],
+        speed: f64,
+        dt: f64,
+    ) -> Result<Self, CatenaryError> {
+        validate_run(pantographs, speed)?;
+        Self::with_model(
+            Arc::new(CatenaryModel::new(params, dt)?),
+            pantographs,
+            speed,
+        )
+    }
+
+    /// A run on a built model, in the initial state: static equilibrium, the pantographs at
+    /// their starts.
+    pub fn with_model(
+        model: Arc<CatenaryModel>,
+        pantographs: &[PantographPlacement],
+        speed: f64,
+    ) -> Result<Self, CatenaryError> {
+        validate_run(pantographs, speed)?;
+        let Newmark { a0, a1, .. } = model.newmark_constants();
+        let pantographs: Vec<Pantograph> = pantographs
+            .iter()
+            .map(|pl| {
+                let mats = PantographMatrices::new(&pl.params);
+                Pantograph {
+                    placement: *pl,
+                    mats,
+                    ainv: mats.effective_inverse(a0, a1),
+                }
+            })
+            .collect();
+        let (n, nd, np) = (model.n, model.n0.len(), pantographs.len());
+        let scratch = Scratch {
+            g: vec![vec![0.0; n]; np],
+            gd: vec![vec![0.0; n]; np],
+            rw: vec![0.0; n],
+            zw: vec![0.0; n],
+            xw: vec![0.0; n],
+            check: Vec::with_capacity(nd),
+            mark: vec![false; nd],
+        };
+        let mut run = Self {
+            state: initial_state(&model, np),
+            model,
+            pantographs,
+            speed,
+            scratch,
+        };
+        run.reset();
+        Ok(run)
+    }
+
+    /// The shared model.
+    pub fn model(&self) -> &Arc<CatenaryModel> {
+        &self.model
+    }
+
+    /// The state.
+    pub fn state(&self) -> &CatenaryState {
+        &self.state
+    }
+
+    /// Advance one time step. `base` holds the base motion of every pantograph at the end of
+    /// the step (upward positive; all zero for an immovable base).
+    pub fn step(&mut self, base: &[BaseMotion]) -> Result<CatenaryStep, CatenaryError> {
+        let np = self.pantographs.len();
+        if base.len() != np {
+            return Err(CatenaryError::BaseMotionCount {
+                expected: np,
+                got: base.len(),
+            });
+        }
+        let n = self.model.n;
+        let nd = self.state.slack.len();
+        let dt = self.model.dt;
+        let Newmark {
+            a0,
+            a1,
+            a2,
+            a3,
+            a4,
+            a5,
+            ..
+        } = self.model.newmark_constants();
+        let t1 = self.state.time + dt;
+        // Contact point vectors at t1.
+        let mut xs = [0.0; MAX_PANTOGRAPHS];
+        let mut on = [false; MAX_PANTOGRAPHS];
+        for p in 0..np {
+            xs[p] = self.pantographs[p].placement.start + self.speed * t1;
+            on[p] = self.model.on_wire(xs[p]);
+            if on[p] {
+                let mut g = std::mem::take(&mut self.scratch.g[p]);
+                self.model.interpolate(xs[p], &mut g);
+                for ((gd, gv), di) in self.scratch.gd[p].iter_mut().zip(&g).zip(&self.model.dinv) {
+                    *gd = gv * di;
+                }
+                self.scratch.g[p] = g;
+            }
+        }
+        // Contact springs in series with the residual flexibility of the wire at the contact.
+        let mut kc = [0.0; MAX_PANTOGRAPHS];
+        for p in 0..np {
+            kc[p] = self.contact_stiffness_at(p, xs[p]);
+        }
+        // History part of the right-hand side (computed by the previous update).
+        let mut rhist = std::mem::take(&mut self.scratch.rw);
+        let mut rp_hist = [0.0; 2 * MAX_PANTOGRAPHS];
+        for p in 0..np {
+            let m = &self.pantographs[p].mats;
+            for i in 0..2 {
+                let j = 2 * p + i;
+                let hist_m = a0 * self.state.y[j] + a2 * self.state.yd[j] + a3 * self.state.ydd[j];
+                rp_hist[j] = m.mass[i] * hist_m;
+                for c in 0..2 {
+                    let jj = 2 * p + c;
+                    rp_hist[j] += m.damping[i][c]
+                        * (a1 * self.state.y[jj]
+                            + a4 * self.state.yd[jj]
+                            + a5 * self.state.ydd[jj]);
+                }
+            }
+            let pp = &self.pantographs[p].placement.params;
+            rp_hist[2 * p + 1] +=
+                pp.lower_stiffness * base[p].displacement + pp.lower_damping * base[p].velocity;
+        }
+        let kappa = self.model.params.droppers.compressive_factor;
+        // The droppers judged in this step.
+        let mut check = std::mem::take(&mut self.scratch.check);
+        check.clear();
+        match self.model.params.dropper_check {
+            DropperCheck::All => check.extend(0..nd),
+            DropperCheck::Window {
+                behind,
+                ahead,
+                sweep_every,
+            } => {
+                let sweep = sweep_every.max(1);
+                let phase = (self.state.steps % sweep as u64) as usize;
+                let xd = &self.model.statics.dropper_x;
+                let mut mark = std::mem::take(&mut self.scratch.mark);
+                mark.iter_mut().for_each(|m| *m = false);
+                for &x in &xs[..np] {
+                    let lo = xd.partition_point(|&v| v < x - behind);
+                    let hi = xd.partition_point(|&v| v <= x + ahead);
+                    mark[lo..hi].iter_mut().for_each(|m| *m = true);
+                }
+                for d in 0..nd {
+                    if mark[d] || self.state.slack[d] || d % sweep == phase {
+                        check.push(d);
+                    }
+                }
+                self.scratch.mark = mark;
+            }
+        }
+        let mut iterations = 0;
+        let mut converged = false;
+        let mut zp = [0.0; 2 * MAX_PANTOGRAPHS];
+        let mut xp = [0.0; 2 * MAX_PANTOGRAPHS];
+        let mut slack_list: Vec<usize> = Vec::new();
+        let mut fc = [0.0; MAX_PANTOGRAPHS];
+        let mut wc = [0.0; MAX_PANTOGRAPHS];
+        while iterations < MAX_ITERATIONS {
+            iterations += 1;
+            slack_list.clear();
+            slack_list.extend((0..nd).filter(|&d| self.state.slack[d]));
+            // Forces: static contact forces, slack-dropper corrections.
+            // z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
+            let zw = &mut self.scratch.zw;
+            mul_into(&rhist, &self.model.dinv, zw);
+            for p in 0..np {
+                if on[p] && !self.state.lost[p] {
+                    axpy(
+                        self.pantographs[p].placement.params.static_force,
+                        &self.scratch.gd[p],
+                        zw,
+                    );
+                }
+            }
+            for &d in &slack_list {
+                axpy(
+                    (1.0 - kappa) * self.model.n0[d],
+                    &self.model.hd[d * n..(d + 1) * n],
+                    zw,
+                );
+            }
+            let mut rp = rp_hist;
+            for p in 0..np {
+                if self.state.lost[p] {
+                    rp[2 * p] += self.pantographs[p].placement.params.static_force;
+                }
+                let ai = &self.pantographs[p].ainv;
+                zp[2 * p] = ai[0][0] * rp[2 * p] + ai[0][1] * rp[2 * p + 1];
+                zp[2 * p + 1] = ai[1][0] * rp[2 * p] + ai[1][1] * rp[2 * p + 1];
+            }
+            // Woodbury columns: engaged contacts first, then slack droppers.
+            let contacts: Vec<usize> = (0..np).filter(|&p| !self.state.lost[p]).collect();
+            let r = contacts.len() + slack_list.len();
+            let mut cap = vec![0.0; r * r];
+            let mut rhs = vec![0.0; r];
+            for (i, &p) in contacts.iter().enumerate() {
+                let ks = kc[p];
+                for (j, &q) in contacts.iter().enumerate().skip(i) {
+                    let mut v = 0.0;
+                    if on[p] && on[q] {
+                        v += dot(&self.scratch.g[p], &self.scratch.gd[q]);
+                    }
+                    if p == q {
+                        v += 1.0 / ks + self.pantographs[p].ainv[0][0];
+                    }
+                    cap[i * r + j] = v;
+                    cap[j * r + i] = v;
+                }
+                for (jd, &d) in slack_list.iter().enumerate() {
+                    let j = contacts.len() + jd;
+                    let v = if on[p] {
+                        -dot(&self.scratch.gd[p], &self.model.h[d * n..(d + 1) * n])
+                    } else {
+                        0.0
+                    };
+                    cap[i * r + j] = v;
+                    cap[j * r + i] = v;
+                }
+                rhs[i] = zp[2 * p]
+                    - if on[p] {
+                        dot(&self.scratch.g[p], zw)
+                    } else {
+                        0.0
+                    };
+            }
+            for (id, &d) in slack_list.iter().enumerate() {
+                let i = contacts.len() + id;
+                for (jd, &e) in slack_list.iter().enumerate() {
+                    cap[i * r + contacts.len() + jd] = self.model.gdd[d * nd + e];
+                }
+                cap[i * r + i] += -1.0 / ((1.0 - kappa) * self.model.kdrop[d]);
+                rhs[i] = dot(&self.model.h[d * n..(d + 1) * n], zw);
+            }
+            let yv = solve_dense(&mut cap, &mut rhs, r)
+                .ok_or(CatenaryError::Singular("Woodbury capacitance matrix"))?;
+            // x = z − A0⁻¹ U y.
+            let xw = &mut self.scratch.xw;
+            xw.copy_from_slice(zw);
+            xp = zp;
+            for (i, &p) in contacts.iter().enumerate() {
+                if on[p] {
+                    axpy(yv[i], &self.scratch.gd[p], xw); // column wire part is −g
+                }
+                let ai = &self.pantographs[p].ainv;
+                xp[2 * p] -= ai[0][0] * yv[i];
+                xp[2 * p + 1] -= ai[1][0] * yv[i];
+            }
+            for (id, &d) in slack_list.iter().enumerate() {
+                axpy(
+                    -yv[contacts.len() + id],
+                    &self.model.hd[d * n..(d + 1) * n],
+                    xw,
+                );
+            }
+            // Judge droppers and contacts on the total forces.
+            let mut changed = false;
+            for chunk in check.chunks(4) {
+                let row = |k: usize| {
+                    let d = chunk[k.min(chunk.len() - 1)];
+                    &self.model.h[d * n..(d + 1) * n]
+                };
+                let deltas = dot4([row(0), row(1), row(2), row(3)], xw);
+                for (&d, &delta) in chunk.iter().zip(&deltas) {
+                    self.state.delta[d] = delta;
+                    let s = self.model.n0[d] + self.model.kdrop[d] * delta < 0.0;
+                    if s != self.state.slack[d] {
+                        self.state.slack[d] = s;
+                        changed = true;
+                    }
+                }
+            }
+            for p in 0..np {
+                let pp = &self.pantographs[p].placement.params;
+                wc[p] = if on[p] {
+                    dot(&self.scratch.g[p], xw)
+                } else {
+                    0.0
+                };
+                let f = pp.static_force + kc[p] * (xp[2 * p] - wc[p]);
+                fc[p] = f;
+                let l = pp.unilateral && f < 0.0;
+                if l != self.state.lost[p] {
+                    self.state.lost[p] = l;
+                    changed = true;
+                }
+            }
+            if !changed {
+                converged = true;
+                break;
+            }
+        }
+        // Newmark update.
+        let kn = self.model.newmark_constants();
+        let modal_check = kn.update_modal(
+            &self.scratch.xw,
+            &self.model.cmodal,
+            &mut self.state.eta,
+            &mut self.state.etad,
+            &mut self.state.etadd,
+            &mut rhist,
+        );
+        let st = &mut self.state;
+        for j in 0..2 * np {
+            let (v, acc) = kn.advance(st.y[j], st.yd[j], st.ydd[j], xp[j]);
+            st.yd[j] = v;
+            st.ydd[j] = acc;
+            st.y[j] = xp[j];
+        }
+        self.scratch.rw = rhist;
+        self.scratch.check = check;
+        self.state.time = t1;
+        self.state.steps += 1;
+        let mut states = Vec::with_capacity(np);
+        for p in 0..np {
+            states.push(PantographState {
+                position: xs[p],
+                contact_force: if self.state.lost[p] { 0.0 } else { fc[p] },
+                head: self.state.y[2 * p],
+                frame: self.state.y[2 * p + 1],
+                wire: wc[p],
+                on_wire: on[p],
+            });
+        }
+        // The modal sum covers the whole catenary (also the modes no pantograph or judged
+        // dropper sees in this step), the states the pantographs.
+        let finite = modal_check.is_finite()
+            && states
+                .iter()
+                .all(|s| s.contact_force.is_finite() && s.head.is_finite());
+        if !finite {
+            return Err(CatenaryError::NonFinite {
+                subsystem: "catenary-pantographs (A)",
+                time: t1,
+            });
+        }
+        self.state.last = states.clone();
+        Ok(CatenaryStep {
+            time: t1,
+            pantographs: states,
+            slack_droppers: self.state.slack.iter().filter(|&&s| s).count(),
+            iterations,
+            converged,
+        })
+    }
+
+    /// Effective contact stiffness of pantograph p at x [N/m].
+    fn contact_stiffness_at(&self, p: usize, x: f64) -> f64 {
+        let ks = self.pantographs[p].placement.params.contact_stiffness;
+        if self.model.params.residual_flexibility && self.model.on_wire(x) {
+            let (i, w) = self.model.table_weights(x);
+            let r: f64 = (0..4)
+                .map(|k| w[k] * self.model.residual_table[i - 1 + k])
+                .sum();
+            1.0 / (1.0 / ks + r.max(0.0))
+        } else {
+            ks
+        }
+    }
+
+    fn refresh_history(&mut self) {
+        let kn = self.model.newmark_constants();
+        kn.modal_histories(
+            &self.model.cmodal,
+            &self.state.eta,
+            &self.state.etad,
+            &self.state.etadd,
+            &mut self.scratch.rw,
+        );
+    }
+
+    fn pantograph_states(&self) -> Vec<PantographState> {
+        (0..self.pantographs.len())
+            .map(|p| {
+                let pl = &self.pantographs[p].placement;
+                let x = pl.start + self.speed * self.state.time;
+                let wire = self.contact_wire_shape(&[x])[0];
+                let f = pl.params.static_force
+                    + pl.params.contact_stiffness * (self.state.y[2 * p] - wire);
+                PantographState {
+                    position: x,
+                    contact_force: if self.state.lost[p] { 0.0 } else { f },
+                    head: self.state.y[2 * p],
+                    frame: self.state.y[2 * p + 1],
+                    wire,
+                    on_wire: self.model.on_wire(x),
+                }
+            })
+            .collect()
+    }
+
+    /// Time [s].
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.steps
+    }
+
+    /// Speed of the pantographs [m/s].
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The pantograph states after the last step (or at t = 0).
+    pub fn pantograph_state(&self) -> &[PantographState] {
+        &self.state.last
+    }
+
+    /// Which droppers are slack (in the order of [`CatenaryParams::dropper_positions`]). With
+    /// [`DropperCheck::Window`] a dropper outside the windows is re-judged only every
+    /// `sweep_every` steps, so its flag can be that many steps old.
+    pub fn slack_droppers(&self) -> &[bool] {
+        &self.state.slack
+    }
+
+    /// Dynamic dropper elongations Δ = w_m − w_c at the droppers [m] (evaluated now for all
+    /// droppers: O(N) each).
+    pub fn dropper_elongations(&self) -> Vec<f64> {
+        let n = self.model.n;
+        (0..self.state.slack.len())
+            .map(|d| dot(&self.model.h[d * n..(d + 1) * n], &self.state.eta))
+            .collect()
+    }
+
+    /// Total dropper forces (pre-tension + dynamic; κ-scaled when slack) [N].
+    pub fn dropper_forces(&self) -> Vec<f64> {
+        let kappa = self.model.params.droppers.compressive_factor;
+        self.model
+            .n0
+            .iter()
+            .zip(&self.dropper_elongations())
+            .zip(&self.model.kdrop)
+            .map(|((n0, d), k)| {
+                let f = n0 + k * d;
+                if f < 0.0 {
+                    kappa * f
+                } else {
+                    f
+                }
+            })
+            .collect()
+    }
+
+    /// Contact wire uplift at every steady arm (interior supports, in order) [m].
+    pub fn steady_arm_uplift(&self) -> Vec<f64> {
+        let n = self.model.n;
+        (0..self.model.statics.steady_arm_x.len())
+            .map(|i| dot(&self.model.sa[i * n..(i + 1) * n], &self.state.eta))
+            .collect()
+    }
+
+    /// The modal coordinates η (q = Φη) of the current state.
+    pub fn modal_coordinates(&self) -> &[f64] {
+        &self.state.eta
+    }
+
+    /// Contact wire uplift at steady arm `i` [m].
+    pub fn steady_arm_uplift_at(&self, i: usize) -> f64 {
+        let n = self.model.n;
+        dot(&self.model.sa[i * n..(i + 1) * n], &self.state.eta)
+    }
+
+    /// Generalised (Ritz) coordinates q = Φη.
+    pub fn ritz_coordinates(&self) -> Vec<f64> {
+        (&self.model.phi * nalgebra::DVector::from_column_slice(&self.state.eta))
+            .as_slice()
+            .to_vec()
+    }
+
+    /// Both wires' displacements (upward, from static equilibrium) at the given x [m]:
+    /// `(contact wire, messenger)`, from one evaluation of the Ritz coordinates (O(N²) + O(N)
+    /// per point: meant for the display rate, not every step).
+    pub fn wire_shapes(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let q = self.ritz_coordinates();
+        (
+            xs.iter()
+                .map(|&x| self.model.basis.contact_displacement(&q, x))
+                .collect(),
+            xs.iter()
+                .map(|&x| self.model.basis.messenger_displacement(&q, x))
+                .collect(),
+        )
+    }
+
+    /// Contact wire displacement (upward, from static equilibrium) at the given x [m].
+    pub fn contact_wire_shape(&self, xs: &[f64]) -> Vec<f64> {
+        let q = self.ritz_coordinates();
+        xs.iter()
+            .map(|&x| self.model.basis.contact_displacement(&q, x))
+            .collect()
+    }
+
+    /// Messenger displacement (upward, from static equilibrium) at the given x [m].
+    pub fn messenger_shape(&self, xs: &[f64]) -> Vec<f64> {
+        let q = self.ritz_coordinates();
+        xs.iter()
+            .map(|&x| self.model.basis.messenger_displacement(&q, x))
+            .collect()
+    }
+
+    /// Dropper end points in the drawn geometry, `(x, z_top, z_bottom)` [m]: z from the
+    /// contact wire registration height, static geometry plus the dynamic displacements.
+    pub fn dropper_endpoints(&self) -> Vec<(f64, f64, f64)> {
+        let q = self.ritz_coordinates();
+        self.model
+            .statics
+            .dropper_x
+            .iter()
+            .zip(&self.model.statics.dropper_contact_height)
+            .map(|(&x, &z)| {
+                (
+                    x,
+                    self.model.statics.messenger_height(x)
+                        + self.model.basis.messenger_displacement(&q, x),
+                    z + self.model.basis.contact_displacement(&q, x),
+                )
+            })
+            .collect()
+    }
 
     /// Mechanical energy of the linear system (wires, taut droppers, pantographs, engaged
     /// contact springs) [J]; conserved by an undamped step without slack droppers.
     pub fn energy(&self) -> f64 {
         let mut e = 0.0;
-        for k in 0..self.n {
-            e += 0.5 * (self.etad[k].powi(2) + (self.omega[k] * self.eta[k]).powi(2));
+        for k in 0..self.model.n {
+            e += 0.5
+                * (self.state.etad[k].powi(2) + (self.model.omega[k] * self.state.eta[k]).powi(2));
         }
         for (p, pan) in self.pantographs.iter().enumerate() {
             let m = &pan.mats;
-            let (y, yd) = (&self.y[2 * p..2 * p + 2], &self.yd[2 * p..2 * p + 2]);
+            let (y, yd) = (
+                &self.state.y[2 * p..2 * p + 2],
+                &self.state.yd[2 * p..2 * p + 2],
+            );
             for i in 0..2 {
                 e += 0.5 * m.mass[i] * yd[i] * yd[i];
                 for j in 0..2 {
                     e += 0.5 * y[i] * m.stiffness[i][j] * y[j];
                 }
             }
-            if !self.lost[p] {
-                let s = &self.last[p];
+            if !self.state.lost[p] {
+                let s = &self.state.last[p];
                 e += 0.5 * self.contact_stiffness_at(p, s.position) * (s.head - s.wire).powi(2);
             }
         }
@@ -927,43 +977,55 @@ impl CatenaryPantographs {
 
     /// Return to the initial state (t = 0, static equilibrium, pantographs at their starts).
     pub fn reset(&mut self) {
-        self.time = 0.0;
-        self.steps = 0;
-        for v in [&mut self.eta, &mut self.etad, &mut self.etadd] {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
-        for v in [&mut self.y, &mut self.yd, &mut self.ydd] {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
-        self.slack.iter_mut().for_each(|s| *s = false);
-        self.lost.iter_mut().for_each(|s| *s = false);
-        self.delta.iter_mut().for_each(|s| *s = 0.0);
+        self.state = initial_state(&self.model, self.pantographs.len());
         self.apply_initial_acceleration();
         self.refresh_history();
-        self.last = self.pantograph_states();
+        self.state.last = self.pantograph_states();
     }
 
     fn apply_initial_acceleration(&mut self) {
         for p in 0..self.pantographs.len() {
             let x = self.pantographs[p].placement.start;
-            if self.on_wire(x) {
+            if self.model.on_wire(x) {
                 let f0 = self.pantographs[p].placement.params.static_force;
-                let mut g = vec![0.0; self.n];
-                self.interpolate(x, &mut g);
-                axpy(f0, &g, &mut self.etadd);
+                let mut g = vec![0.0; self.model.n];
+                self.model.interpolate(x, &mut g);
+                axpy(f0, &g, &mut self.state.etadd);
             }
         }
     }
 
     /// Set the modal displacements and velocities (for verification: free vibration).
     pub fn set_modal_state(&mut self, eta: &[f64], etad: &[f64]) {
-        self.eta.copy_from_slice(eta);
-        self.etad.copy_from_slice(etad);
-        for k in 0..self.n {
-            self.etadd[k] = -self.omega[k].powi(2) * self.eta[k] - self.cmodal[k] * self.etad[k];
+        self.state.eta.copy_from_slice(eta);
+        self.state.etad.copy_from_slice(etad);
+        for k in 0..self.model.n {
+            self.state.etadd[k] = -self.model.omega[k].powi(2) * self.state.eta[k]
+                - self.model.cmodal[k] * self.state.etad[k];
         }
         self.refresh_history();
-        self.last = self.pantograph_states();
+        self.state.last = self.pantograph_states();
+    }
+}
+
+/// The state at rest: static equilibrium at t = 0, every dropper taut, every contact engaged
+/// (the initial accelerations of the pantographs' static forces are added by
+/// [`CatenaryPantographs::reset`]).
+fn initial_state(model: &CatenaryModel, np: usize) -> CatenaryState {
+    let (n, nd) = (model.n, model.n0.len());
+    CatenaryState {
+        time: 0.0,
+        steps: 0,
+        eta: vec![0.0; n],
+        etad: vec![0.0; n],
+        etadd: vec![0.0; n],
+        y: vec![0.0; 2 * np],
+        yd: vec![0.0; 2 * np],
+        ydd: vec![0.0; 2 * np],
+        slack: vec![false; nd],
+        lost: vec![false; np],
+        delta: vec![0.0; nd],
+        last: Vec::new(),
     }
 }
 
@@ -1011,17 +1073,13 @@ pub fn check_parameters(
     speed: f64,
     dt: f64,
 ) -> Result<(), CatenaryError> {
-    validate(params, pantographs, speed, dt)
+    validate_model(params, dt)?;
+    validate_run(pantographs, speed)
 }
 
-fn validate(
-    p: &CatenaryParams,
-    pants: &[PantographPlacement],
-    speed: f64,
-    dt: f64,
-) -> Result<(), CatenaryError> {
+/// The checks of [`CatenaryModel::new`].
+fn validate_model(p: &CatenaryParams, dt: f64) -> Result<(), CatenaryError> {
     check("dt", dt, dt > 0.0, "> 0 s")?;
-    check("speed", speed, speed >= 0.0, ">= 0 m/s")?;
     check("spans", p.spans as f64, p.spans >= 1, ">= 1")?;
     check("span_length", p.span_length, p.span_length > 0.0, "> 0 m")?;
     check(
@@ -1089,10 +1147,16 @@ fn validate(
         p.steady_arm.stiffness >= 0.0,
         ">= 0 N/m",
     )?;
+    Ok(())
+}
+
+/// The checks of [`CatenaryPantographs::with_model`].
+fn validate_run(pants: &[PantographPlacement], speed: f64) -> Result<(), CatenaryError> {
+    check("speed", speed, speed >= 0.0, ">= 0 m/s")?;
     check(
         "pantographs",
         pants.len() as f64,
-        pants.len() <= 2,
+        pants.len() <= MAX_PANTOGRAPHS,
         "at most 2",
     )?;
     for pl in pants {

@@ -3,12 +3,9 @@
 //! All values are SI. Sources: Table 2 of Bryja & Hylański 2019 (doi 10.2478/sgem-2019-0035,
 //! "the paper"), which coincides with the EN 50318:2002 reference catenary and pantograph; the
 //! dropper positions are those of the EN 50318 reference model as reproduced in the literature
-//! (`shared/docs/model.md` §3). Values our sources leave open (system height, steady arm,
+//! (`docs/model.md` §3). Values our sources leave open (system height, steady arm,
 //! pre-sag, how the material damping is applied) are marked **open** with the value chosen and
 //! why.
-
-/// Standard gravity [m/s²].
-pub const GRAVITY: f64 = 9.81;
 
 /// A tensioned wire of the catenary.
 #[derive(Debug, Clone, Copy, PartialEq)]

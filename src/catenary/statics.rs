@@ -8,7 +8,8 @@
 //! pre-tension. The messenger carries its own weight and the dropper forces; its unloaded route
 //! is the parabola of the same total load per span, sag `f = (ρ_m·g + ΣN_d/l)·l²/(8H)`.
 
-use super::params::{CatenaryParams, GRAVITY};
+use super::params::CatenaryParams;
+use crate::constants::GRAVITY;
 
 /// The static state of the catenary.
 #[derive(Debug, Clone, PartialEq)]

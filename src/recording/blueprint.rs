@@ -326,9 +326,8 @@ mod tests {
                 supports: vec![0.0, 60.0],
                 uplift_x: vec![60.0],
                 sample_x: vec![0.0, 60.0],
-                contact_wire_height: 5.0,
-                messenger_support_height: 6.2,
-                messenger_static: vec![6.2, 6.2],
+                messenger_support_height: 1.2,
+                messenger_static: vec![1.2, 1.2],
             }),
             ..scene
         };

@@ -27,7 +27,7 @@
 //! # Ok(()) }
 //! ```
 //!
-//! # What a recording holds (the contract of design.md)
+//! # What a recording holds (the contract of the README)
 //!
 //! * Timelines `sim_time` (duration), `step` (sequence) and `position` (sequence, the leading
 //!   pantograph's position along the section in mm) on every temporal row.

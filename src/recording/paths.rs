@@ -1,4 +1,4 @@
-//! The names of the recording contract (design.md, "Recording contract"): application id,
+//! The names of the recording contract (README, "Recording contract"): application id,
 //! timelines and entity paths. Users and their scripts depend on these strings; change them only
 //! together with the README.
 //!

@@ -91,7 +91,7 @@ pub fn recorder_channel() -> (Sender<RecorderMsg>, Receiver<RecorderMsg>) {
 }
 
 /// What the recorder wrote.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RecorderStats {
     /// Frames received.
     pub frames: u64,
@@ -353,17 +353,19 @@ impl Recorder<'_> {
             self.losses.resize(frame.contact.len(), None);
         }
         let mut timed = false;
+        let start = self.scene.catenary.as_ref().map_or(0.0, |c| c.start);
         for (p, c) in frame.contact.iter().enumerate() {
             let lost = c.on_wire && c.contact_force <= 0.0;
+            let x = start + c.position;
             let message = match (self.losses[p], lost) {
                 (None, true) => {
-                    self.losses[p] = Some(c.x);
+                    self.losses[p] = Some(x);
                     (
                         TextLogLevel::WARN,
                         format!(
                             "pantograph {}: contact loss at x = {} m (t = {} s, F = {} N)",
                             p + 1,
-                            text::format_number(c.x),
+                            text::format_number(x),
                             text::format_number(frame.time),
                             text::format_number(c.contact_force)
                         ),
@@ -382,10 +384,10 @@ impl Recorder<'_> {
                             "pantograph {}: {what} at x = {} m (t = {} s); \
                              loss from {} m to {} m",
                             p + 1,
-                            text::format_number(c.x),
+                            text::format_number(x),
                             text::format_number(frame.time),
                             text::format_number(from),
-                            text::format_number(c.x)
+                            text::format_number(x)
                         ),
                     )
                 }
@@ -452,7 +454,12 @@ impl Recorder<'_> {
                 "pantograph_max_abs_acceleration_m_s2",
                 peaks(|b| b.max_abs_acceleration_m_s2),
             );
-        let results = with_catenary_results(results, summary);
+        let mut results = with_catenary_results(results, summary);
+        if let Some(d) = &summary.dropper_iteration {
+            results = results
+                .with_component::<Scalar>("dropper_unconverged_steps", [d.unconverged_steps as f64])
+                .with_component::<Scalar>("dropper_max_iterations", [d.max_iterations as f64]);
+        }
         self.rec.send_property(paths::PROPERTY_RESULTS, &results)?;
         Ok(())
     }

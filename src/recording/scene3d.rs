@@ -22,7 +22,9 @@ use rerun::{
 
 use super::paths;
 use super::{RecorderConfig, RecordingError};
-use crate::simulation::{CatenarySnapshot, ContactSample, Frame, Scene, Snapshot, UnitPose};
+use crate::simulation::{
+    CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, Snapshot, UnitPose,
+};
 
 /// Dimensions of the drawn train. The simulation has no such geometry (its vehicles are rigid
 /// bodies with masses and inertias); these are plausible values of a Shinkansen car so that the
@@ -105,6 +107,11 @@ const PANTOGRAPH_COLOUR: [u8; 3] = [255, 140, 0];
 const HEAD_COLOUR: [u8; 3] = [255, 80, 40];
 const MESSENGER_COLOUR: [u8; 3] = [140, 160, 220];
 const CONTACT_WIRE_COLOUR: [u8; 3] = [0, 215, 255];
+
+/// Drawn height of the contact wire's registration level above the rail top [m] (drawing
+/// only: the physics of (A) works with heights from that level and displacements from the
+/// static equilibrium).
+pub const CONTACT_WIRE_HEIGHT: f64 = 5.0;
 const DROPPER_COLOUR: [u8; 3] = [190, 190, 190];
 const SLACK_DROPPER_COLOUR: [u8; 3] = [230, 30, 30];
 const MAST_COLOUR: [u8; 3] = [110, 110, 120];
@@ -277,10 +284,10 @@ pub(crate) fn log_static_scene(
 fn log_static_catenary(
     rec: &RecordingStream,
     scene: &Scene,
-    c: &crate::simulation::SceneCatenary,
+    c: &SceneCatenary,
 ) -> Result<(), RecordingError> {
-    let top = c.messenger_support_height;
-    let wire = c.contact_wire_height;
+    let top = CONTACT_WIRE_HEIGHT + c.messenger_support_height;
+    let wire = CONTACT_WIRE_HEIGHT;
     let mut strips = Vec::new();
     for &x in &c.supports {
         // Mast, cantilever to the messenger, steady arm to the contact wire.
@@ -337,7 +344,7 @@ fn interpolate(xs: &[f64], values: &[f64], x: f64) -> f64 {
 /// droppers between the drawn wires (slack ones red, thicker, class [`DROPPER_SLACK`]).
 fn log_catenary(
     rec: &RecordingStream,
-    c: &crate::simulation::SceneCatenary,
+    c: &SceneCatenary,
     f: f64,
     step: u64,
     snap: &CatenarySnapshot,
@@ -364,18 +371,18 @@ fn log_catenary(
             ),
         });
     }
-    // Drawn height = static + f × dynamic = actual + (f − 1) × dynamic.
+    // Drawn height = registration height + static + f × dynamic = + actual + (f − 1) × dynamic.
     let contact: Vec<f64> = snap
         .contact_wire
         .iter()
         .zip(&snap.contact_wire_uplift)
-        .map(|(z, u)| z + (f - 1.0) * u)
+        .map(|(z, u)| CONTACT_WIRE_HEIGHT + z + (f - 1.0) * u)
         .collect();
     let messenger: Vec<f64> = snap
         .messenger
         .iter()
         .zip(&c.messenger_static)
-        .map(|(z, z0)| z0 + f * (z - z0))
+        .map(|(z, z0)| CONTACT_WIRE_HEIGHT + z0 + f * (z - z0))
         .collect();
     let strip = |zs: &[f64]| -> Vec<[f32; 3]> {
         c.sample_x
@@ -512,20 +519,21 @@ pub(crate) fn log_snapshot(
 fn log_pantograph_a(
     rec: &RecordingStream,
     config: &RecorderConfig,
-    c: &crate::simulation::SceneCatenary,
+    c: &SceneCatenary,
     p: usize,
     base: [f64; 2],
     theta: f64,
-    contact: &ContactSample,
+    contact: &PantographState,
 ) -> Result<(), RecordingError> {
     let fc = config.catenary_exaggeration;
-    let head_z = c.contact_wire_height + contact.head * fc;
+    let head_z = CONTACT_WIRE_HEIGHT + contact.head * fc;
+    let x = c.start + contact.position;
     rec.log(
         paths::pantograph_head(p),
-        &Transform3D::from_translation(p3(contact.x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
+        &Transform3D::from_translation(p3(x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
     )?;
     // The head in the frame's rotated coordinates (R(−θ) about y).
-    let (dx, dz) = (contact.x - base[0], head_z - HEAD_SIZE[2] - base[1]);
+    let (dx, dz) = (x - base[0], head_z - HEAD_SIZE[2] - base[1]);
     let lx = dx * theta.cos() - dz * theta.sin();
     let lz = dx * theta.sin() + dz * theta.cos();
     // The knee: the frame displacement moves the upper arm's joint.

@@ -46,11 +46,7 @@ pub fn scenario_markdown(
 
 /// Human-readable stop reason.
 pub fn stop_reason_text(reason: StopReason) -> &'static str {
-    match reason {
-        StopReason::Completed => "completed",
-        StopReason::Interrupted => "interrupted (Ctrl-C)",
-        StopReason::NumericalError => "numerical error (non-finite state)",
-    }
+    reason.text()
 }
 
 /// The results of a run as markdown: a table of the run and one of the pantograph-base peaks;
@@ -81,6 +77,12 @@ pub fn summary_markdown(summary: &Summary) -> String {
     ];
     for (quantity, value) in rows {
         md.push_str(&format!("| {quantity} | {value} |\n"));
+    }
+    if let Some(d) = &summary.dropper_iteration {
+        md.push_str(&format!(
+            "| dropper iteration | at most {} of {} per step; {} step(s) did not converge |\n",
+            d.max_iterations, d.limit, d.unconverged_steps
+        ));
     }
     if !summary.pantographs.is_empty() {
         md.push_str(
@@ -221,6 +223,7 @@ mod tests {
                 },
             ],
             steady_arms: vec![],
+            dropper_iteration: None,
         }
     }
 

@@ -7,4 +7,4 @@ pub use statistics::{
     contact_force_statistics, lowpass_zero_phase, ContactForceStatistics, SteadyArmUplift,
     UpliftTracker,
 };
-pub use summary::{BaseSummary, PantographSummary, StopReason, Summary};
+pub use summary::{BaseSummary, DropperIteration, PantographSummary, StopReason, Summary};

@@ -174,6 +174,9 @@ impl UpliftTracker {
     }
 }
 
+/// The low-pass cut-off of the contact-force statistics [Hz] (EN 50317/50318: 20 Hz).
+pub const FILTER_HZ: f64 = 20.0;
+
 /// Statistics of the contact force `force[i]` sampled at `position[i]` with the time step `dt`:
 /// the whole signal is low-pass filtered at `filter_hz`, then the samples with
 /// `from_m ≤ position ≤ to_m` are evaluated. `None` if the window holds no sample.

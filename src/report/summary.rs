@@ -1,4 +1,4 @@
-//! The results of a run in the shape of the summary JSON (design.md, "Summary JSON"): the keys
+//! The results of a run in the shape of the summary JSON (README, "Summary JSON"): the keys
 //! other tools read. Units are in the key names.
 
 use serde::Serialize;
@@ -38,8 +38,37 @@ pub enum StopReason {
     Completed,
     /// The user interrupted the run (Ctrl-C).
     Interrupted,
-    /// The state became non-finite.
+    /// The recorder stopped taking frames (its sink failed or went away), so the run was
+    /// stopped: what it computed after that point would have been lost.
+    RecorderGone,
+    /// A subsystem failed to step: a non-finite state or a singular system.
     NumericalError,
+}
+
+impl StopReason {
+    /// How the summary table and the recording name it.
+    pub fn text(self) -> &'static str {
+        match self {
+            Self::Completed => "completed",
+            Self::Interrupted => "interrupted (Ctrl-C)",
+            Self::RecorderGone => "stopped: the recorder went away",
+            Self::NumericalError => "stopped on a numerical error",
+        }
+    }
+}
+
+/// How the dropper iteration of subsystem (A) went over the run. A step whose iteration
+/// reaches the limit keeps its last set of slack droppers and the run goes on (the set is
+/// re-judged in the next step); such steps are counted here and warned about, because their
+/// dropper forces may be inconsistent by one dropper's switch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct DropperIteration {
+    /// Steps whose iteration stopped at the limit without converging.
+    pub unconverged_steps: u64,
+    /// Most iterations in one step.
+    pub max_iterations: usize,
+    /// The limit of iterations per step.
+    pub limit: usize,
 }
 
 /// The summary of a run.
@@ -63,6 +92,9 @@ pub struct Summary {
     pub pantographs: Vec<PantographSummary>,
     /// Largest uplift at each steady arm of the evaluation window, when subsystem (A) runs.
     pub steady_arms: Vec<SteadyArmUplift>,
+    /// The dropper iteration of subsystem (A), when it runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropper_iteration: Option<DropperIteration>,
 }
 
 impl Summary {
@@ -70,11 +102,7 @@ impl Summary {
     pub fn table(&self) -> String {
         use std::fmt::Write as _;
         let mut o = String::new();
-        let stop = match self.stop_reason {
-            StopReason::Completed => "completed",
-            StopReason::Interrupted => "interrupted",
-            StopReason::NumericalError => "stopped on a numerical error",
-        };
+        let stop = self.stop_reason.text();
         let _ = writeln!(o, "scenario        {} ({stop})", self.scenario);
         let _ = writeln!(
             o,
@@ -100,6 +128,14 @@ impl Summary {
                     p.base.max_abs_acceleration_m_s2
                 );
             }
+        }
+        if let Some(d) = &self.dropper_iteration {
+            let _ = writeln!(o);
+            let _ = writeln!(
+                o,
+                "dropper iteration  at most {} of {} per step; {} step(s) did not converge",
+                d.max_iterations, d.limit, d.unconverged_steps
+            );
         }
         o
     }
@@ -129,6 +165,7 @@ mod tests {
                 contact_force: None,
             }],
             steady_arms: vec![],
+            dropper_iteration: None,
         }
     }
 

@@ -1,14 +1,14 @@
 //! Quantities derived from valid parameters (what `ctsim check` prints) and the warnings about
 //! parameters that are valid but doubtful. Closed forms only: nothing here runs the physics.
 //!
-//! Formulas (model.md §2 and §5; Frýba, "Vibration of solids and structures under moving loads"):
+//! Formulas (docs/model.md §2 and §5; Frýba, "Vibration of solids and structures under moving loads"):
 //! characteristic length `L = (4EI/k)^¼ = 1/λ`, critical speed `v_cr = (4k·EI/m²)^¼`, static
 //! deflection under one wheel `w₀ = Pλ/(2k)`, steady deflection under a constant moving force on
 //! the undamped infinite beam `w₀/√(1−α²)` with `α = v/v_cr`.
 
 use crate::catenary::CatenaryStatics;
-use crate::simulation::{EndCondition, SimulationParams};
-use crate::train_track::params::TrainParams;
+use crate::simulation::SimulationParams;
+use crate::train_track::beam::TrackMesh;
 
 /// Largest ratio of the train speed to the contact wire wave speed before `check` warns:
 /// EN 50318 practice keeps the running speed below 70 % of the wave speed `√(T/ρ)` (beyond it
@@ -17,7 +17,7 @@ pub const MAX_WAVE_SPEED_RATIO: f64 = 0.7;
 
 /// Largest element length, as a fraction of the smallest characteristic length, before `check`
 /// warns. The deflection of a beam on a Winkler foundation oscillates with wavelength `2πL`;
-/// model.md §2 states that 0.25 m elements on `L = 0.83 m` (`h/L = 0.30`) keep the moving-load
+/// docs/model.md §2 states that 0.25 m elements on `L = 0.83 m` (`h/L = 0.30`) keep the moving-load
 /// deflection within 0.05 %, and the cubic Hermite error grows like `(h/L)⁴`, so `h ≤ L/3`
 /// (≥ 19 elements per wavelength, error ≲ 0.1 %) is the accepted limit.
 pub const MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH: f64 = 1.0 / 3.0;
@@ -211,41 +211,6 @@ impl std::fmt::Display for Warning {
     }
 }
 
-/// Position of each pantograph base at t = 0: the leading wheelset at x = 0, units coupled
-/// end to end (body centres `car_length` apart) \[m\].
-pub fn pantograph_start_positions(p: &SimulationParams) -> Vec<f64> {
-    train_pantograph_starts(&p.train_track.train)
-}
-
-/// [`pantograph_start_positions`] of a train \[m\].
-pub fn train_pantograph_starts(train: &TrainParams) -> Vec<f64> {
-    let v = &train.vehicle;
-    let first_centre = -(v.bogie_half_spacing + v.half_wheelbase);
-    train
-        .pantographs
-        .iter()
-        .map(|m| first_centre - m.unit as f64 * v.car_length + m.offset_from_body_centre)
-        .collect()
-}
-
-/// Simulated duration \[s\]: the given one, or until the leading pantograph base passes the end
-/// of the section (the catenary section when (A) runs, else the track).
-pub fn duration(p: &SimulationParams) -> f64 {
-    match p.end {
-        EndCondition::Duration(d) => d,
-        EndCondition::PantographLeavesSection => {
-            let lead = pantograph_start_positions(p)
-                .into_iter()
-                .fold(f64::NEG_INFINITY, f64::max);
-            let end = p
-                .catenary
-                .as_ref()
-                .map_or(p.train_track.track.length, |c| c.start + c.params.length());
-            ((end - lead) / p.train_track.train.speed).max(0.0)
-        }
-    }
-}
-
 /// The derived quantities of (A), if it runs, and its warning.
 fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<CatenaryInfo> {
     let c = p.catenary.as_ref()?;
@@ -288,16 +253,12 @@ fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<Ca
             .filter(|&&x| x >= from - 1e-9 && x <= to + 1e-9)
             .map(|x| x + c.start)
             .collect(),
-        pantograph_start: pantograph_start_positions(p)
-            .into_iter()
-            .map(|x| x - c.start)
+        pantograph_start: p
+            .pantograph_placements(&p.geometry())
+            .iter()
+            .map(|pl| pl.start)
             .collect(),
     })
-}
-
-/// `ceil(x)` robust to rounding just above an integer.
-fn ceil_count(x: f64) -> u64 {
-    (x - 1e-9).ceil().max(1.0) as u64
 }
 
 /// Computes the derived quantities and the warnings.
@@ -308,16 +269,17 @@ pub fn derive(p: &SimulationParams) -> Derived {
     let ei = track.rail.bending_stiffness;
     let m = track.rail.mass_per_length;
 
-    let elements = ceil_count(track.length / track.element_length) as usize;
-    let h = track.length / elements as f64;
-    let beam_nodes = elements + 1;
-    let beam_dofs = 2 * beam_nodes - 4;
+    let mesh = TrackMesh::new(track.length, track.element_length, track.ends);
+    let elements = mesh.elements();
+    let h = mesh.element_length();
+    let beam_nodes = mesh.nodes();
+    let beam_dofs = mesh.dofs();
     let vehicle_dofs = VEHICLE_DOFS * train.units;
     let independent_vehicle_dofs = (VEHICLE_DOFS - WHEELSET_DOFS) * train.units;
 
-    let duration = duration(p);
-    let steps = ceil_count(duration / tt.dt);
-    let display_every_steps = ((1.0 / (p.display_rate * tt.dt)).round() as u64).max(1);
+    let duration = p.duration();
+    let steps = p.steps_for(duration);
+    let display_every_steps = p.snapshot_every();
     let display_rate = 1.0 / (display_every_steps as f64 * tt.dt);
     let display_frames = steps / display_every_steps + 1;
     let static_wheel_load = train.vehicle.static_wheel_load();
@@ -397,7 +359,7 @@ pub fn derive(p: &SimulationParams) -> Derived {
             p.train_track.train.suspension,
         )
         .rigid_track_frequencies(),
-        pantograph_start: pantograph_start_positions(p),
+        pantograph_start: p.geometry().pantograph_starts(),
         segments,
         catenary,
         warnings,
@@ -418,11 +380,11 @@ mod tests {
     #[test]
     fn pantograph_on_the_second_unit_starts_one_car_length_further_back() {
         let p = params("[[pantograph]]\nunit = 1\n[[pantograph]]\nunit = 2\n");
-        let x = pantograph_start_positions(&p);
+        let x = p.geometry().pantograph_starts();
         assert!((x[0] + 1.25).abs() < 1e-12);
         assert!((x[1] - (x[0] - 25.0)).abs() < 1e-12);
         // The leading pantograph decides the end of the run.
-        assert!((duration(&p) - 301.25 / 100.0).abs() < 1e-12);
+        assert!((p.duration() - 301.25 / 100.0).abs() < 1e-12);
     }
 
     #[test]

@@ -24,13 +24,16 @@ use crate::train_track::params::{
     PRIMARY_ONLY_STIFFNESS_FACTOR, STIFFNESS_STEP_RATIO,
 };
 
-/// Default time step \[s\] (model.md §2: "a time step of 1e-4 s is typical").
+/// Default time step \[s\] (docs/model.md §2: "a time step of 1e-4 s is typical").
 pub const DEFAULT_DT: f64 = 1e-4;
 /// Largest accepted time step \[s\]: the bogie modes (≈ 5.7 Hz) and the wheel–rail contact
 /// (tens of Hz) need at least a few hundred steps per second.
 pub const MAX_DT: f64 = 1e-2;
-/// Default display rate \[Hz\] (design.md: 100 frames per simulated second).
+/// Default display rate \[Hz\] (100 frames per simulated second: smooth playback at a size that fits a bug report).
 pub const DEFAULT_DISPLAY_RATE: f64 = 100.0;
+/// Spacing of the wire samples of a snapshot \[m\] (display resolution: a third of the
+/// shortest dropper bay of the default catenary, so the sag between droppers shows).
+pub const DEFAULT_WIRE_SAMPLE_SPACING: f64 = 2.0;
 /// Default speed \[m/s\] (the paper's higher speed, the default scenario).
 pub const DEFAULT_SPEED: f64 = 100.0;
 /// Default number of units (the paper's trainset).
@@ -43,8 +46,8 @@ pub const MAX_DURATION: f64 = 3600.0;
 pub const MAX_LENGTH: f64 = 100_000.0;
 /// Largest speed \[m/s\] (3600 km/h: far above any critical speed of a real track).
 pub const MAX_SPEED: f64 = 1000.0;
-/// Largest number of pantographs (model.md §2).
-pub const MAX_PANTOGRAPHS: usize = 2;
+/// Largest number of pantographs (docs/model.md §2; the catenary's limit).
+pub use crate::catenary::MAX_PANTOGRAPHS;
 /// Largest number of catenary spans (6 km of 60 m spans).
 pub const MAX_SPANS: i64 = 100;
 /// Largest span length \[m\] (real spans are 40–80 m).
@@ -377,6 +380,7 @@ pub(super) fn to_params(
         catenary,
         end,
         display_rate,
+        wire_sample_spacing: DEFAULT_WIRE_SAMPLE_SPACING,
     })
 }
 
@@ -563,7 +567,8 @@ fn catenary_section(
     let pantograph = pantograph_model(ctx, c.pantograph.as_ref())?;
 
     // The model validates too: a valid scenario must build.
-    let placements: Vec<PantographPlacement> = super::derived::train_pantograph_starts(train)
+    let placements: Vec<PantographPlacement> = crate::train_track::TrainGeometry::ten_dof(train)
+        .pantograph_starts()
         .into_iter()
         .map(|x| PantographPlacement {
             params: pantograph,

@@ -7,50 +7,10 @@
 //! deflection under load); pitch angles are rotations about the +y axis (to the left of the
 //! direction of travel, right-handed), so positive pitch lowers the front.
 
+pub use crate::catenary::PantographState;
+pub use crate::coupling::BaseMotion;
 use crate::train_track::params::FoundationSegment;
-
-/// Vertical motion of one pantograph base (the kinematic excitation of subsystem (A)).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BaseMotion {
-    /// Displacement W, positive upwards [m], measured from static equilibrium.
-    pub displacement: f64,
-    /// Velocity W' [m/s].
-    pub velocity: f64,
-    /// Acceleration W'' [m/s²].
-    pub acceleration: f64,
-}
-
-/// One wheelset–rail contact of a unit that carries a pantograph.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WheelRail {
-    /// Unit index, 0 = leading unit.
-    pub unit: usize,
-    /// Axle index within the unit, 0 = leading axle.
-    pub axle: usize,
-    /// Position of the axle along the track [m] (negative: not yet on the section).
-    pub x: f64,
-    /// Total wheel–rail contact force, static load included, compression positive [N].
-    pub contact_force: f64,
-    /// Rail deflection under the axle, positive downwards [m] (0 on rigid ground).
-    pub rail_deflection: f64,
-}
-
-/// Pose of one unit's rigid bodies (dynamic displacements from static equilibrium).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct UnitPose {
-    /// Position of the car-body centre along the track [m].
-    pub x: f64,
-    /// Car-body bounce, positive upwards [m].
-    pub body_bounce: f64,
-    /// Car-body pitch [rad].
-    pub body_pitch: f64,
-    /// Bogie bounce (leading, trailing), positive upwards [m].
-    pub bogie_bounce: [f64; 2],
-    /// Bogie pitch (leading, trailing) [rad].
-    pub bogie_pitch: [f64; 2],
-    /// Wheelset bounce (leading first), positive upwards [m].
-    pub wheelset_bounce: [f64; 4],
-}
+pub use crate::train_track::{TrackSnapshot, UnitPose, WheelRail};
 
 /// A spatial snapshot, emitted at the display rate only.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,8 +23,9 @@ pub struct Snapshot {
     pub catenary: Option<CatenarySnapshot>,
 }
 
-/// The catenary's shape at a snapshot. Heights are absolute in the drawn geometry (above the
-/// rail top, z up): static route plus dynamic displacement, not exaggerated.
+/// The catenary's shape at a snapshot. Heights are measured from the contact wire's
+/// registration level at the supports (z up; the recorder places that level in the drawing):
+/// static route plus dynamic displacement, not exaggerated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CatenarySnapshot {
     /// Contact wire height at every point of [`SceneCatenary::sample_x`] [m].
@@ -73,27 +34,10 @@ pub struct CatenarySnapshot {
     pub messenger: Vec<f64>,
     /// Contact-wire uplift (dynamic, upward) at every point of [`SceneCatenary::sample_x`] [m].
     pub contact_wire_uplift: Vec<f64>,
-    /// Every dropper: `(x along the track, z top, z bottom)` [m].
+    /// Every dropper: `(x along the track, z top, z bottom)` [m], heights as above.
     pub droppers: Vec<(f64, f64, f64)>,
     /// Whether each dropper is slack.
     pub slack: Vec<bool>,
-}
-
-/// One pantograph of subsystem (A) after a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactSample {
-    /// Position of the contact point along the track [m].
-    pub x: f64,
-    /// Contact force, positive when the head pushes the wire up [N].
-    pub contact_force: f64,
-    /// Collector head displacement from static equilibrium, upward [m].
-    pub head: f64,
-    /// Frame displacement from static equilibrium, upward [m].
-    pub frame: f64,
-    /// Contact wire displacement at the contact point, upward [m].
-    pub wire: f64,
-    /// Whether the head is under the catenary section.
-    pub on_wire: bool,
 }
 
 /// What one time step produced.
@@ -109,8 +53,9 @@ pub struct Frame {
     pub pantographs: Vec<BaseMotion>,
     /// Wheel–rail contacts of the units that carry pantographs (empty when (B) is off).
     pub wheel_rail: Vec<WheelRail>,
-    /// Each pantograph's contact with the wire (empty when (A) is off).
-    pub contact: Vec<ContactSample>,
+    /// Each pantograph's contact with the wire (empty when (A) is off); positions in catenary
+    /// coordinates (add [`SceneCatenary::start`] for the track).
+    pub contact: Vec<PantographState>,
     /// Contact-wire uplift at each steady arm of [`SceneCatenary::uplift_x`], upward [m].
     pub uplift: Vec<f64>,
     /// The spatial snapshot, on display-rate steps.
@@ -131,12 +76,12 @@ pub struct SceneCatenary {
     pub uplift_x: Vec<f64>,
     /// Where the wire shapes are sampled, along the track [m].
     pub sample_x: Vec<f64>,
-    /// Static contact-wire height above the rail top [m] (drawing only).
-    pub contact_wire_height: f64,
-    /// Static messenger height above the rail top at each support [m] (drawing only).
+    /// Static messenger height above the contact wire's registration level at each support
+    /// (the system height) [m].
     pub messenger_support_height: f64,
-    /// Static messenger height above the rail top at every point of `sample_x` [m] (drawing
-    /// only: the recorder exaggerates the dynamic part, the snapshot height minus this one).
+    /// Static messenger height above the contact wire's registration level at every point of
+    /// `sample_x` [m] (the recorder exaggerates the dynamic part, the snapshot height minus
+    /// this one).
     pub messenger_static: Vec<f64>,
 }
 

@@ -1,33 +1,31 @@
 //! The lockstep loop and the plain data it emits.
 //!
 //! A [`Simulation`] owns the subsystems, steps them with one common time step and emits one
-//! [`Frame`] per step (a spatial [`Snapshot`] every `snapshot_every` steps). [`run`] drives it to
-//! its end condition, an interruption or a numerical error, and says which.
+//! [`Frame`] per step (a spatial [`Snapshot`] every `snapshot_every` steps); its [`Observer`]
+//! accumulates the results from those frames. [`run`] drives it to its end condition, an
+//! interruption, a consumer that went away or a numerical error, and says which
+//! ([`RunOutcome`]).
 
 pub mod frame;
+pub mod observer;
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 pub use frame::{
-    BaseMotion, CatenarySnapshot, ContactSample, Frame, Scene, SceneCatenary, ScenePantograph,
-    Snapshot, UnitPose, WheelRail,
+    BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
+    Snapshot, TrackSnapshot, UnitPose, WheelRail,
 };
+pub use observer::{ObservedCatenary, Observer};
 
-use crate::catenary::en50318::FILTER_HZ;
 use crate::catenary::{
-    CatenaryError, CatenaryPantographs, CatenaryParams, PantographParams, PantographPlacement,
+    CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, PantographParams,
+    PantographPlacement,
 };
-use crate::report::statistics::{contact_force_statistics, UpliftTracker};
-use crate::report::{BaseSummary, PantographSummary, StopReason, Summary};
+use crate::report::{DropperIteration, PantographSummary, StopReason, Summary};
+use crate::train_track::beam::TrackMesh;
 use crate::train_track::params::TrainTrackParams;
-use crate::train_track::{TrainTrack, TrainTrackError};
-
-/// Drawn height of the contact wire above the rail top [m] (drawing only: the physics of (A)
-/// works with displacements from the static equilibrium).
-pub const CONTACT_WIRE_HEIGHT: f64 = 5.0;
-
-/// Spacing of the points where the wire shapes are sampled for a snapshot [m].
-pub const WIRE_SAMPLE_SPACING: f64 = 2.0;
+use crate::train_track::{TrainGeometry, TrainTrack, TrainTrackError};
 
 /// Subsystem (A) of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +67,76 @@ pub struct SimulationParams {
     pub end: EndCondition,
     /// Spatial snapshots per simulated second (the display rate); scalars go out every step.
     pub display_rate: f64,
+    /// Spacing of the points where a snapshot samples the wire shapes [m] (an output
+    /// resolution, like the display rate: the physics does not depend on it).
+    pub wire_sample_spacing: f64,
+}
+
+impl SimulationParams {
+    /// Where the train is when it is the paper's train of 10-DOF units.
+    pub fn geometry(&self) -> TrainGeometry {
+        TrainGeometry::ten_dof(&self.train_track.train)
+    }
+
+    /// Simulated duration [s] of a train placed by `geometry`: the given one, or until the
+    /// leading pantograph base passes the end of the section (the catenary's when (A) runs,
+    /// else the track's); without a pantograph, until the last axle passes it.
+    pub fn duration_with(&self, geometry: &TrainGeometry) -> f64 {
+        match self.end {
+            EndCondition::Duration(d) => d,
+            EndCondition::PantographLeavesSection => {
+                let lead = geometry
+                    .pantograph_starts()
+                    .into_iter()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let end = self
+                    .catenary
+                    .as_ref()
+                    .map_or(self.train_track.track.length, |c| {
+                        c.start + c.params.length()
+                    });
+                let x0 = if lead.is_finite() {
+                    lead
+                } else {
+                    geometry.last_axle(0.0)
+                };
+                ((end - x0) / self.train_track.train.speed).max(0.0)
+            }
+        }
+    }
+
+    /// [`Self::duration_with`] the paper's train.
+    pub fn duration(&self) -> f64 {
+        self.duration_with(&self.geometry())
+    }
+
+    /// Number of time steps of a run of `duration` [s]: `ceil(duration / dt)`, robust to
+    /// rounding just above a whole number.
+    pub fn steps_for(&self, duration: f64) -> u64 {
+        (duration / self.train_track.dt - 1e-9).ceil().max(0.0) as u64
+    }
+
+    /// Steps between two spatial snapshots: the display rate rounded to a whole number of
+    /// steps, at least one.
+    pub fn snapshot_every(&self) -> u64 {
+        ((1.0 / (self.display_rate * self.train_track.dt)).round() as u64).max(1)
+    }
+
+    /// Where each pantograph's contact point starts on the catenary (catenary coordinates)
+    /// for a train placed by `geometry`; empty without (A).
+    pub fn pantograph_placements(&self, geometry: &TrainGeometry) -> Vec<PantographPlacement> {
+        let Some(setup) = &self.catenary else {
+            return Vec::new();
+        };
+        geometry
+            .pantograph_starts()
+            .into_iter()
+            .map(|x| PantographPlacement {
+                params: setup.pantograph,
+                start: x - setup.start,
+            })
+            .collect()
+    }
 }
 
 /// Errors of a simulation.
@@ -82,19 +150,13 @@ pub enum SimulationError {
     Catenary(#[from] CatenaryError),
 }
 
-/// Subsystem (A) in a run and what it accumulates for the statistics.
+/// Subsystem (A) in a run.
 #[derive(Debug, Clone)]
 struct CatenaryRun {
     model: CatenaryPantographs,
     start: f64,
-    evaluation: (f64, f64),
     /// Indices (into the model's steady arms) and track positions of the recorded ones.
     arms: Vec<(usize, f64)>,
-    uplift: UpliftTracker,
-    /// Contact point (catenary coordinates) and contact force of each pantograph at every step.
-    positions: Vec<Vec<f64>>,
-    forces: Vec<Vec<f64>>,
-    last: Vec<ContactSample>,
     /// Uplift at the recorded steady arms after the last step.
     last_uplift: Vec<f64>,
     sample_x: Vec<f64>,
@@ -115,9 +177,9 @@ struct WireSampler {
 }
 
 impl WireSampler {
-    fn new(model: &CatenaryPantographs, xs: &[f64]) -> Self {
+    fn new(model: &CatenaryModel, xs: &[f64]) -> Self {
         let basis = model.basis();
-        let n = model.modal_coordinates().len();
+        let n = model.dofs();
         let rows = |f: &dyn Fn(f64) -> nalgebra::DVector<f64>, xs: &[f64]| -> Vec<f64> {
             let mut shapes = nalgebra::DMatrix::zeros(n, xs.len());
             for (i, &x) in xs.iter().enumerate() {
@@ -147,7 +209,11 @@ impl WireSampler {
 #[derive(Debug, Clone)]
 pub struct Simulation {
     params: SimulationParams,
-    train_track: TrainTrack,
+    geometry: TrainGeometry,
+    /// Subsystem (B), when it is simulated.
+    train_track: Option<TrainTrack>,
+    /// The beam nodes (drawn also when (B) is not simulated).
+    rail_x: Vec<f64>,
     catenary: Option<CatenaryRun>,
     base: Vec<BaseMotion>,
     /// The units that carry pantographs, ascending (their wheel–rail contacts are reported).
@@ -155,13 +221,19 @@ pub struct Simulation {
     steps: u64,
     total_steps: u64,
     snapshot_every: u64,
-    base_peaks: Vec<BaseSummary>,
+    observer: Observer,
 }
 
 impl Simulation {
-    /// Builds the subsystems in their initial state.
+    /// Builds the subsystems in their initial state. Subsystem (B) is built only when it is
+    /// simulated (without it the train geometry alone places the pantographs).
     pub fn new(params: &SimulationParams) -> Result<Self, SimulationError> {
-        Self::with_train_track(params, TrainTrack::new(&params.train_track)?)
+        let train_track = if params.track_dynamics {
+            Some(TrainTrack::new(&params.train_track)?)
+        } else {
+            None
+        };
+        Self::from_parts(params, train_track, None)
     }
 
     /// Builds the simulation around a given subsystem (B), e.g. one built from a chosen state
@@ -170,21 +242,54 @@ impl Simulation {
         params: &SimulationParams,
         train_track: TrainTrack,
     ) -> Result<Self, SimulationError> {
+        Self::from_parts(params, Some(train_track), None)
+    }
+
+    /// Builds the simulation from parts: subsystem (B) (required when `params.track_dynamics`,
+    /// ignored otherwise) and, optionally, an already built catenary model (shared by runs with
+    /// the same catenary and time step; it must have been built from
+    /// `params.catenary`'s parameters and `params.train_track.dt`).
+    pub fn from_parts(
+        params: &SimulationParams,
+        train_track: Option<TrainTrack>,
+        catenary_model: Option<Arc<CatenaryModel>>,
+    ) -> Result<Self, SimulationError> {
+        let train_track = if params.track_dynamics {
+            match train_track {
+                Some(tt) => Some(tt),
+                None => Some(TrainTrack::new(&params.train_track)?),
+            }
+        } else {
+            None
+        };
+        let geometry = train_track
+            .as_ref()
+            .map_or_else(|| params.geometry(), |tt| tt.model().geometry().clone());
+        let track = &params.train_track.track;
+        let rail_x = match &train_track {
+            Some(tt) => {
+                let mesh = tt.model().mesh();
+                (0..mesh.nodes()).map(|i| mesh.node_x(i)).collect()
+            }
+            None => {
+                let mesh = TrackMesh::new(track.length, track.element_length, track.ends);
+                (0..mesh.nodes()).map(|i| mesh.node_x(i)).collect()
+            }
+        };
         let dt = params.train_track.dt;
         let speed = params.train_track.train.speed;
         let n_panto = params.train_track.train.pantographs.len();
         let catenary = match &params.catenary {
             None => None,
             Some(setup) => {
-                let m = train_track.model();
-                let placements: Vec<PantographPlacement> = (0..n_panto)
-                    .map(|p| PantographPlacement {
-                        params: setup.pantograph,
-                        start: m.pantograph_x(p, 0.0) - setup.start,
-                    })
-                    .collect();
-                let model = CatenaryPantographs::new(&setup.params, &placements, speed, dt)?;
+                let placements = params.pantograph_placements(&geometry);
+                let model = match catenary_model {
+                    Some(m) => m,
+                    None => Arc::new(CatenaryModel::new(&setup.params, dt)?),
+                };
+                let model = CatenaryPantographs::with_model(model, &placements, speed)?;
                 let arms: Vec<(usize, f64)> = model
+                    .model()
                     .statics()
                     .steady_arm_x
                     .iter()
@@ -195,88 +300,65 @@ impl Simulation {
                     .map(|(i, &x)| (i, x + setup.start))
                     .collect();
                 let length = setup.params.length();
-                let samples = (length / WIRE_SAMPLE_SPACING).ceil() as usize;
+                let samples = (length / params.wire_sample_spacing).ceil() as usize;
                 let sample_x: Vec<f64> = (0..=samples)
                     .map(|i| setup.start + length * i as f64 / samples as f64)
                     .collect();
                 let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
-                let sampler = WireSampler::new(&model, &local);
-                let last = placements
-                    .iter()
-                    .map(|pl| ContactSample {
-                        x: pl.start + setup.start,
-                        contact_force: setup.pantograph.static_force,
-                        head: 0.0,
-                        frame: 0.0,
-                        wire: 0.0,
-                        on_wire: (0.0..=length).contains(&pl.start),
-                    })
-                    .collect();
+                let sampler = WireSampler::new(model.model(), &local);
                 let n_arms = arms.len();
                 Some(CatenaryRun {
-                    uplift: UpliftTracker::new(arms.iter().map(|a| a.1).collect()),
                     model,
                     start: setup.start,
-                    evaluation: setup.evaluation,
                     arms,
-                    positions: vec![Vec::new(); n_panto],
-                    forces: vec![Vec::new(); n_panto],
-                    last,
                     last_uplift: vec![0.0; n_arms],
                     sample_x,
                     sampler,
                 })
             }
         };
-        let duration = match params.end {
-            EndCondition::Duration(d) => d,
-            EndCondition::PantographLeavesSection => {
-                let m = train_track.model();
-                let lead = (0..n_panto)
-                    .map(|p| m.pantograph_x(p, 0.0))
-                    .fold(f64::NEG_INFINITY, f64::max);
-                // The section the pantograph leaves: the catenary's when (A) runs.
-                let end = params
-                    .catenary
-                    .as_ref()
-                    .map_or(params.train_track.track.length, |c| {
-                        c.start + c.params.length()
-                    });
-                // Without a pantograph, until the last axle leaves the section.
-                let x0 = if lead.is_finite() {
-                    lead
-                } else {
-                    let last = params.train_track.train.units - 1;
-                    m.body_centre(last, 0.0) + m.unit().axle_offsets[3]
-                };
-                ((end - x0) / speed).max(0.0)
-            }
-        };
-        let total_steps = (duration / dt - 1e-9).ceil().max(0.0) as u64;
-        let snapshot_every = ((1.0 / (params.display_rate * dt)).round() as u64).max(1);
-        let n_panto = params.train_track.train.pantographs.len();
+        let observer = Observer::new(
+            n_panto,
+            dt,
+            params
+                .catenary
+                .as_ref()
+                .zip(catenary.as_ref())
+                .map(|(setup, c)| ObservedCatenary {
+                    start: setup.start,
+                    evaluation: setup.evaluation,
+                    steady_arm_x: c.arms.iter().map(|a| a.1).collect(),
+                }),
+        );
+        let total_steps = params.steps_for(params.duration_with(&geometry));
+        let mut carriers: Vec<usize> = params
+            .train_track
+            .train
+            .pantographs
+            .iter()
+            .map(|m| m.unit)
+            .collect();
+        carriers.sort_unstable();
+        carriers.dedup();
         Ok(Self {
             params: params.clone(),
+            geometry,
             train_track,
+            rail_x,
             catenary,
             base: vec![BaseMotion::default(); n_panto],
-            carriers: {
-                let mut c: Vec<usize> = params
-                    .train_track
-                    .train
-                    .pantographs
-                    .iter()
-                    .map(|m| m.unit)
-                    .collect();
-                c.sort_unstable();
-                c.dedup();
-                c
-            },
+            carriers,
             steps: 0,
             total_steps,
-            snapshot_every,
-            base_peaks: vec![BaseSummary::default(); n_panto],
+            snapshot_every: params.snapshot_every(),
+            observer,
         })
+    }
+
+    /// Keeps the base-motion peaks of the first `seconds` too ([`Observer::initial_peaks`]).
+    pub fn with_initial_window(mut self, seconds: f64) -> Self {
+        self.observer = self.observer.with_initial_window(seconds);
+        self
     }
 
     /// The parameters.
@@ -284,9 +366,14 @@ impl Simulation {
         &self.params
     }
 
-    /// Subsystem (B).
-    pub fn train_track(&self) -> &TrainTrack {
-        &self.train_track
+    /// Where the train is.
+    pub fn geometry(&self) -> &TrainGeometry {
+        &self.geometry
+    }
+
+    /// Subsystem (B), when it is simulated.
+    pub fn train_track(&self) -> Option<&TrainTrack> {
+        self.train_track.as_ref()
     }
 
     /// Number of steps to the end condition.
@@ -309,6 +396,11 @@ impl Simulation {
         self.catenary.as_ref().map(|c| &c.model)
     }
 
+    /// What the run has accumulated for its results.
+    pub fn observer(&self) -> &Observer {
+        &self.observer
+    }
+
     /// Whether the end condition is reached.
     pub fn is_finished(&self) -> bool {
         self.steps_taken() >= self.total_steps
@@ -322,13 +414,12 @@ impl Simulation {
     /// The static description of the scene.
     pub fn scene(&self) -> Scene {
         let p = &self.params.train_track;
-        let mesh = self.train_track.model().mesh();
         Scene {
             name: self.params.name.clone(),
             dt: p.dt,
             speed: p.train.speed,
             track_length: p.track.length,
-            rail_x: (0..mesh.nodes()).map(|i| mesh.node_x(i)).collect(),
+            rail_x: self.rail_x.clone(),
             segments: p.track.segments.clone(),
             units: p.train.units,
             car_length: p.train.vehicle.car_length,
@@ -347,6 +438,7 @@ impl Simulation {
             track_dynamics: self.params.track_dynamics,
             catenary: self.catenary.as_ref().map(|c| {
                 let setup = self.params.catenary.as_ref().expect("catenary set up");
+                let statics = c.model.model().statics();
                 SceneCatenary {
                     start: c.start,
                     length: setup.params.length(),
@@ -355,14 +447,11 @@ impl Simulation {
                         .collect(),
                     uplift_x: c.arms.iter().map(|a| a.1).collect(),
                     sample_x: c.sample_x.clone(),
-                    contact_wire_height: CONTACT_WIRE_HEIGHT,
-                    messenger_support_height: CONTACT_WIRE_HEIGHT + c.model.statics().system_height,
+                    messenger_support_height: statics.system_height,
                     messenger_static: c
                         .sample_x
                         .iter()
-                        .map(|x| {
-                            CONTACT_WIRE_HEIGHT + c.model.statics().messenger_height(x - c.start)
-                        })
+                        .map(|x| statics.messenger_height(x - c.start))
                         .collect(),
                 }
             }),
@@ -371,49 +460,45 @@ impl Simulation {
 
     /// The current state as a frame (with a snapshot on display-rate steps and at step 0).
     pub fn frame(&self) -> Frame {
-        let tt = &self.train_track;
         let time = self.time();
-        let n_panto = self.params.train_track.train.pantographs.len();
-        let model = tt.model();
-        let position = (0..n_panto)
-            .map(|p| model.pantograph_x(p, time))
-            .fold(f64::NEG_INFINITY, f64::max);
-        let b_on = self.params.track_dynamics;
+        let geometry = &self.geometry;
         let snapshot = self.steps.is_multiple_of(self.snapshot_every).then(|| {
-            let mut snap = tt.snapshot();
-            if !b_on {
+            let track = match &self.train_track {
+                Some(tt) => tt.snapshot(),
                 // The train moves rigidly over an undeformed track.
-                for (u, pose) in snap.units.iter_mut().enumerate() {
-                    *pose = UnitPose {
-                        x: model.body_centre(u, time),
-                        ..UnitPose::default()
-                    };
-                }
+                None => TrackSnapshot {
+                    rail_deflection: vec![0.0; self.rail_x.len()],
+                    units: (0..self.params.train_track.train.units)
+                        .map(|u| UnitPose {
+                            x: geometry.body_centre(u, time),
+                            ..UnitPose::default()
+                        })
+                        .collect(),
+                },
+            };
+            Snapshot {
+                rail_deflection: track.rail_deflection,
+                units: track.units,
+                catenary: self.catenary.as_ref().map(catenary_snapshot),
             }
-            snap.catenary = self.catenary.as_ref().map(catenary_snapshot);
-            snap
         });
         Frame {
             step: self.steps,
             time,
-            position: if position.is_finite() {
-                position
-            } else {
-                model.leading_axle(time)
-            },
+            position: geometry.leading_pantograph(time),
             pantographs: self.base.clone(),
-            wheel_rail: if b_on {
-                self.carriers
+            wheel_rail: match &self.train_track {
+                Some(tt) => self
+                    .carriers
                     .iter()
                     .flat_map(|&u| tt.wheel_rail(u))
-                    .collect()
-            } else {
-                Vec::new()
+                    .collect(),
+                None => Vec::new(),
             },
             contact: self
                 .catenary
                 .as_ref()
-                .map_or_else(Vec::new, |c| c.last.clone()),
+                .map_or_else(Vec::new, |c| c.model.pantograph_state().to_vec()),
             uplift: self
                 .catenary
                 .as_ref()
@@ -423,49 +508,33 @@ impl Simulation {
     }
 
     /// Advances one step, (B) then (A) with the base motion of the new time, and returns its
-    /// frame.
+    /// frame (also taken by the observer). A non-finite state of either subsystem is an error
+    /// before any frame of that step exists.
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
-        if self.params.track_dynamics {
-            self.train_track.step()?;
+        if let Some(tt) = &mut self.train_track {
+            tt.step()?;
             for (p, b) in self.base.iter_mut().enumerate() {
-                *b = self.train_track.base_motion(p);
+                *b = tt.base_motion(p);
             }
         }
         self.steps += 1;
         if let Some(c) = &mut self.catenary {
             let out = c.model.step(&self.base)?;
-            for (p, st) in out.pantographs.iter().enumerate() {
-                c.positions[p].push(st.position);
-                c.forces[p].push(st.contact_force);
-                c.last[p] = ContactSample {
-                    x: st.position + c.start,
-                    contact_force: st.contact_force,
-                    head: st.head,
-                    frame: st.frame,
-                    wire: st.wire,
-                    on_wire: st.on_wire,
-                };
-            }
+            self.observer
+                .observe_dropper_iteration(out.iterations, out.converged);
             c.last_uplift.clear();
             c.last_uplift
                 .extend(c.arms.iter().map(|&(i, _)| c.model.steady_arm_uplift_at(i)));
-            c.uplift.update(&c.last_uplift);
         }
         let frame = self.frame();
-        for (peak, b) in self.base_peaks.iter_mut().zip(&frame.pantographs) {
-            peak.max_abs_displacement_mm =
-                peak.max_abs_displacement_mm.max(b.displacement.abs() * 1e3);
-            peak.max_abs_velocity_m_s = peak.max_abs_velocity_m_s.max(b.velocity.abs());
-            peak.max_abs_acceleration_m_s2 =
-                peak.max_abs_acceleration_m_s2.max(b.acceleration.abs());
-        }
+        self.observer.observe(&frame);
         Ok(frame)
     }
 
     /// The summary of the run so far.
     pub fn summary(&self, stop_reason: StopReason, wall_time_s: f64) -> Summary {
         let t = self.time();
-        let dt = self.params.train_track.dt;
+        let o = &self.observer;
         Summary {
             scenario: self.params.name.clone(),
             stop_reason,
@@ -484,58 +553,41 @@ impl Simulation {
                 .train
                 .pantographs
                 .iter()
-                .zip(&self.base_peaks)
+                .zip(o.base_peaks())
                 .enumerate()
                 .map(|(i, (m, base))| PantographSummary {
                     id: i + 1,
                     unit: m.unit + 1,
                     base: *base,
-                    contact_force: self.catenary.as_ref().and_then(|c| {
-                        contact_force_statistics(
-                            &c.positions[i],
-                            &c.forces[i],
-                            dt,
-                            c.evaluation.0,
-                            c.evaluation.1,
-                            FILTER_HZ,
-                        )
-                        .map(|mut s| {
-                            // Positions along the track, as everywhere in the outputs.
-                            s.evaluation.from_m += c.start;
-                            s.evaluation.to_m += c.start;
-                            for e in &mut s.loss_events {
-                                e.from_m += c.start;
-                                e.to_m += c.start;
-                            }
-                            s
-                        })
-                    }),
+                    contact_force: o.evaluation_statistics(i),
                 })
                 .collect(),
-            steady_arms: self
-                .catenary
-                .as_ref()
-                .map_or_else(Vec::new, |c| c.uplift.results()),
+            steady_arms: o.steady_arms(),
+            dropper_iteration: self.catenary.as_ref().map(|_| DropperIteration {
+                unconverged_steps: o.unconverged_dropper_steps(),
+                max_iterations: o.max_dropper_iterations(),
+                limit: crate::catenary::model::MAX_ITERATIONS,
+            }),
         }
     }
 }
 
-/// The catenary's shape for a snapshot.
+/// The catenary's shape for a snapshot, heights from the contact wire's registration level.
 fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
     let eta = c.model.modal_coordinates();
-    let st = c.model.statics();
+    let st = c.model.model().statics();
     let sp = &c.sampler;
     let contact = sp.sample(&sp.contact, eta);
     let messenger = sp.sample(&sp.messenger, eta);
     let top = sp.sample(&sp.dropper_top, eta);
     let bottom = sp.sample(&sp.dropper_bottom, eta);
     CatenarySnapshot {
-        contact_wire: contact.iter().map(|w| CONTACT_WIRE_HEIGHT + w).collect(),
+        contact_wire: contact.clone(),
         messenger: c
             .sample_x
             .iter()
             .zip(&messenger)
-            .map(|(&x, w)| CONTACT_WIRE_HEIGHT + st.messenger_height(x - c.start) + w)
+            .map(|(&x, w)| st.messenger_height(x - c.start) + w)
             .collect(),
         contact_wire_uplift: contact,
         droppers: st
@@ -543,25 +595,43 @@ fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
             .iter()
             .zip(&st.dropper_contact_height)
             .zip(top.iter().zip(&bottom))
-            .map(|((&x, &z), (t, b))| {
-                (
-                    x + c.start,
-                    CONTACT_WIRE_HEIGHT + st.messenger_height(x) + t,
-                    CONTACT_WIRE_HEIGHT + z + b,
-                )
-            })
+            .map(|((&x, &z), (t, b))| (x + c.start, st.messenger_height(x) + t, z + b))
             .collect(),
         slack: c.model.slack_droppers().to_vec(),
     }
 }
 
-/// How a [`run`] ended.
+/// How a [`run`] ended: one value that says why, with the error when there is one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunOutcome {
-    /// Why it stopped.
-    pub stop_reason: StopReason,
-    /// The error, when it stopped on one.
-    pub error: Option<SimulationError>,
+pub enum RunOutcome {
+    /// The end condition was reached.
+    Completed,
+    /// The stop flag was raised (Ctrl-C).
+    Interrupted,
+    /// The consumer of the frames went away (the recorder stopped).
+    RecorderGone,
+    /// A subsystem failed to step (a non-finite state, a singular system).
+    NumericalError(SimulationError),
+}
+
+impl RunOutcome {
+    /// The stop reason of the summary.
+    pub fn stop_reason(&self) -> StopReason {
+        match self {
+            Self::Completed => StopReason::Completed,
+            Self::Interrupted => StopReason::Interrupted,
+            Self::RecorderGone => StopReason::RecorderGone,
+            Self::NumericalError(_) => StopReason::NumericalError,
+        }
+    }
+
+    /// The error the run stopped on, if any.
+    pub fn error(&self) -> Option<&SimulationError> {
+        match self {
+            Self::NumericalError(e) => Some(e),
+            _ => None,
+        }
+    }
 }
 
 /// Steps `sim` to its end condition, emitting the initial frame and one frame per step to
@@ -573,39 +643,22 @@ pub fn run(
     mut emit: impl FnMut(Frame) -> bool,
 ) -> RunOutcome {
     if sim.steps_taken() == 0 && !emit(sim.frame()) {
-        return RunOutcome {
-            stop_reason: StopReason::Interrupted,
-            error: None,
-        };
+        return RunOutcome::RecorderGone;
     }
     while !sim.is_finished() {
         if stop.load(Ordering::Relaxed) {
-            return RunOutcome {
-                stop_reason: StopReason::Interrupted,
-                error: None,
-            };
+            return RunOutcome::Interrupted;
         }
         match sim.step() {
             Ok(frame) => {
                 if !emit(frame) {
-                    return RunOutcome {
-                        stop_reason: StopReason::Interrupted,
-                        error: None,
-                    };
+                    return RunOutcome::RecorderGone;
                 }
             }
-            Err(e) => {
-                return RunOutcome {
-                    stop_reason: StopReason::NumericalError,
-                    error: Some(e),
-                };
-            }
+            Err(e) => return RunOutcome::NumericalError(e),
         }
     }
-    RunOutcome {
-        stop_reason: StopReason::Completed,
-        error: None,
-    }
+    RunOutcome::Completed
 }
 
 /// Progress of a run on another thread: the last step emitted (read by the main thread's

@@ -149,6 +149,129 @@ unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
     total
 }
 
+/// The small vector kernels of the catenary step: explicit AVX2 + FMA under the same
+/// run-time check as [`dot`], plain loops otherwise.
+/// Four dot products of `rows` with the same `x` (shares the loads of x).
+#[inline]
+pub fn dot4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+    let n = x.len();
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() && rows.iter().all(|r| r.len() >= n) {
+        // SAFETY: AVX2 and FMA are there (checked); every row holds at least n values.
+        return unsafe { simd::dot4(rows, x) };
+    }
+    rows.map(|r| dot(&r[..n], x))
+}
+
+/// `out = a ∘ b` (element-wise product).
+#[inline]
+pub fn mul_into(a: &[f64], b: &[f64], out: &mut [f64]) {
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = x * y;
+    }
+}
+
+/// `y += alpha·x`.
+#[inline]
+pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = x.len().min(y.len());
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() {
+        // SAFETY: AVX2 and FMA are there (checked); both slices hold n values.
+        unsafe { simd::axpy(alpha, &x[..n], &mut y[..n]) };
+        return;
+    }
+    for (yi, xi) in y[..n].iter_mut().zip(&x[..n]) {
+        *yi += alpha * xi;
+    }
+}
+
+/// `out = w0·r0 + w1·r1 + w2·r2 + w3·r3` (the 4-point interpolation of table rows).
+#[inline]
+pub fn combine4(w: [f64; 4], rows: [&[f64]; 4], out: &mut [f64]) {
+    let n = out.len();
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() && rows.iter().all(|r| r.len() >= n) {
+        // SAFETY: AVX2 and FMA are there (checked); every row holds at least n values.
+        unsafe { simd::combine4(w, rows, out) };
+        return;
+    }
+    for k in 0..n {
+        out[k] = w[0] * rows[0][k] + w[1] * rows[1][k] + w[2] * rows[2][k] + w[3] * rows[3][k];
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    // SAFETY (all three): callers check AVX2 + FMA and give slices of at least the length
+    // they pass.
+
+    use std::arch::x86_64::*;
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn dot4(r: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+        let n = x.len();
+        let px = x.as_ptr();
+        let p = r.map(|v| v.as_ptr());
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        while i + 4 <= n {
+            let xv = _mm256_loadu_pd(px.add(i));
+            for k in 0..4 {
+                acc[k] = _mm256_fmadd_pd(_mm256_loadu_pd(p[k].add(i)), xv, acc[k]);
+            }
+            i += 4;
+        }
+        let mut out = [0.0; 4];
+        for k in 0..4 {
+            let mut lanes = [0.0; 4];
+            _mm256_storeu_pd(lanes.as_mut_ptr(), acc[k]);
+            out[k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+            for j in i..n {
+                out[k] += r[k][j] * x[j];
+            }
+        }
+        out
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+        let n = x.len();
+        let av = _mm256_set1_pd(alpha);
+        let (px, py) = (x.as_ptr(), y.as_mut_ptr());
+        let mut i = 0;
+        while i + 4 <= n {
+            let r = _mm256_fmadd_pd(av, _mm256_loadu_pd(px.add(i)), _mm256_loadu_pd(py.add(i)));
+            _mm256_storeu_pd(py.add(i), r);
+            i += 4;
+        }
+        while i < n {
+            y[i] += alpha * x[i];
+            i += 1;
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn combine4(w: [f64; 4], r: [&[f64]; 4], out: &mut [f64]) {
+        let n = out.len();
+        let wv = w.map(|v| _mm256_set1_pd(v));
+        let po = out.as_mut_ptr();
+        let mut i = 0;
+        while i + 4 <= n {
+            let mut s = _mm256_mul_pd(wv[0], _mm256_loadu_pd(r[0].as_ptr().add(i)));
+            s = _mm256_fmadd_pd(wv[1], _mm256_loadu_pd(r[1].as_ptr().add(i)), s);
+            s = _mm256_fmadd_pd(wv[2], _mm256_loadu_pd(r[2].as_ptr().add(i)), s);
+            s = _mm256_fmadd_pd(wv[3], _mm256_loadu_pd(r[3].as_ptr().add(i)), s);
+            _mm256_storeu_pd(po.add(i), s);
+            i += 4;
+        }
+        while i < n {
+            out[i] = w[0] * r[0][i] + w[1] * r[1][i] + w[2] * r[2][i] + w[3] * r[3][i];
+            i += 1;
+        }
+    }
+}
+
 #[inline(always)]
 fn band_pair_kernel<M: MulAdd>(
     n: usize,
@@ -245,10 +368,13 @@ fn newmark_kernel<M: MulAdd>(
     x_new: &[f64],
     pa: &mut [f64],
     pv: &mut [f64],
-) {
+) -> f64 {
     let [a0, a1, a2, a3, a4, a5] = *c;
     let state = q.iter_mut().zip(qd.iter_mut()).zip(qdd.iter_mut());
     let out = x_new.iter().zip(pa.iter_mut().zip(pv.iter_mut()));
+    // The sum of the new accelerations: NaN or infinite exactly when one of them is (or an
+    // overflow), so it checks the whole new state at the cost of one addition per DOF.
+    let mut check = 0.0;
     for (((q, qd), qdd), (x, (pa, pv))) in state.zip(out) {
         let dx = *x - *q;
         let a_new = M::mul_add(a0, dx, -M::mul_add(a2, *qd, a3 * *qdd));
@@ -258,14 +384,57 @@ fn newmark_kernel<M: MulAdd>(
         *qdd = a_new;
         *pa = M::mul_add(a0, *x, M::mul_add(a2, v_new, a3 * a_new));
         *pv = M::mul_add(a1, *x, M::mul_add(a4, v_new, a5 * a_new));
+        check += a_new + v_new;
     }
+    check
 }
 
 dispatch! {
     /// The Newmark update of a whole vector of DOFs given their new displacements `x_new`
     /// (coefficients `c = [a0, a1, a2, a3, a4, a5]`), fused with the histories the next step
     /// needs: `pa = a0·q + a2·q' + a3·q''`, `pv = a1·q + a4·q' + a5·q''` at the new state.
-    pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
+    /// Returns the sum of the new velocities and accelerations (non-finite exactly when the
+    /// new state is, barring overflow of the sum itself: a finiteness check of the whole
+    /// vector).
+    pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> f64 => newmark_kernel
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn modal_newmark_kernel<M: MulAdd>(
+    nm: &super::Newmark,
+    x: &[f64],
+    c: &[f64],
+    eta: &mut [f64],
+    etad: &mut [f64],
+    etadd: &mut [f64],
+    history: &mut [f64],
+) -> f64 {
+    // Plain arithmetic whatever `M` (the catenary's step has always been computed so); the
+    // AVX2 build only widens the vectors.
+    let n = x.len();
+    let (c, eta, etad, etadd, history) = (
+        &c[..n],
+        &mut eta[..n],
+        &mut etad[..n],
+        &mut etadd[..n],
+        &mut history[..n],
+    );
+    let mut check = 0.0;
+    for i in 0..n {
+        let (v, acc) = nm.advance(eta[i], etad[i], etadd[i], x[i]);
+        etad[i] = v;
+        etadd[i] = acc;
+        eta[i] = x[i];
+        history[i] = nm.modal_history(c[i], x[i], v, acc);
+        check += v + acc;
+    }
+    check
+}
+
+dispatch! {
+    /// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]).
+    pub fn modal_newmark_update(nm: &super::Newmark, x: &[f64], c: &[f64], eta: &mut [f64], etad: &mut [f64], etadd: &mut [f64], history: &mut [f64]) -> f64 => modal_newmark_kernel
 }
 
 /// One forward-substitution row: `y = b − r₃·y₃ − r₂·y₂ − r₁·y₁`, newest term last.

@@ -2,7 +2,7 @@
 //! symmetric solver.
 
 pub mod banded;
-pub(crate) mod kernels;
+pub mod kernels;
 pub mod newmark;
 
 pub use banded::{BandPair, BandedLdlt, SplitLdlt, SymBandMatrix};

@@ -70,7 +70,8 @@ impl Newmark {
 
     /// Advances a whole vector of DOFs given their new displacements, and writes the histories
     /// `a0·x + a2·x' + a3·x''` and `a1·x + a4·x' + a5·x''` of the new state (what the next step's
-    /// right-hand side needs), in one pass.
+    /// right-hand side needs), in one pass. Returns the sum of the new velocities and
+    /// accelerations: non-finite when any of them is (the caller's finiteness check).
     #[allow(clippy::too_many_arguments)]
     pub fn update_vector(
         &self,
@@ -80,7 +81,7 @@ impl Newmark {
         x_new: &[f64],
         acceleration_history: &mut [f64],
         velocity_history: &mut [f64],
-    ) {
+    ) -> f64 {
         let n = x.len();
         assert!(v.len() == n && a.len() == n && x_new.len() == n);
         assert!(acceleration_history.len() == n && velocity_history.len() == n);
@@ -92,7 +93,55 @@ impl Newmark {
             x_new,
             acceleration_history,
             velocity_history,
-        );
+        )
+    }
+
+    /// Advances one scalar DOF given its new displacement, in the velocity form the catenary
+    /// uses: `x''₁ = a0·(x₁ − x₀) − a2·x'₀ − a3·x''₀`, `x'₁ = x'₀ + dt·((1 − γ)·x''₀ + γ·x''₁)`.
+    /// Returns (velocity, acceleration): the same values as [`Self::update`] up to rounding
+    /// (the track uses that one; unifying them would change the last bits of either result).
+    #[inline(always)]
+    pub fn advance(&self, x_old: f64, v_old: f64, a_old: f64, x_new: f64) -> (f64, f64) {
+        let acc = self.a0 * (x_new - x_old) - self.a2 * v_old - self.a3 * a_old;
+        let v = v_old + self.dt * ((1.0 - self.gamma) * a_old + self.gamma * acc);
+        (v, acc)
+    }
+
+    /// The history part of a modal right-hand side for a mode with modal damping coefficient
+    /// `c` (= 2ζω) at the state (x, x', x''): `a0·x + a2·x' + a3·x'' + c·(a1·x + a4·x' + a5·x'')`.
+    #[inline(always)]
+    pub fn modal_history(&self, c: f64, x: f64, v: f64, a: f64) -> f64 {
+        self.a0 * x + self.a2 * v + self.a3 * a + c * (self.a1 * x + self.a4 * v + self.a5 * a)
+    }
+
+    /// The Newmark update of every mode to its new displacement `x` ([`Self::advance`]), fused
+    /// with the history part of the next step's right-hand side ([`Self::modal_history`]),
+    /// written to `history`. Returns the sum of the new velocities and accelerations (the
+    /// caller's finiteness check).
+    pub fn update_modal(
+        &self,
+        x: &[f64],
+        c: &[f64],
+        eta: &mut [f64],
+        etad: &mut [f64],
+        etadd: &mut [f64],
+        history: &mut [f64],
+    ) -> f64 {
+        super::kernels::modal_newmark_update(self, x, c, eta, etad, etadd, history)
+    }
+
+    /// [`Self::modal_history`] of every mode (after a state was set).
+    pub fn modal_histories(
+        &self,
+        c: &[f64],
+        eta: &[f64],
+        etad: &[f64],
+        etadd: &[f64],
+        history: &mut [f64],
+    ) {
+        for i in 0..history.len() {
+            history[i] = self.modal_history(c[i], eta[i], etad[i], etadd[i]);
+        }
     }
 
     /// Advances one scalar DOF given its new displacement: returns (velocity, acceleration).

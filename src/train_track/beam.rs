@@ -169,6 +169,16 @@ impl TrackMesh {
         }
     }
 
+    /// Number of elements.
+    pub fn elements(&self) -> usize {
+        self.elements
+    }
+
+    /// Length of each element [m].
+    pub fn element_length(&self) -> f64 {
+        self.element_length
+    }
+
     /// Number of nodes.
     pub fn nodes(&self) -> usize {
         self.elements + 1

@@ -25,15 +25,20 @@
 //! (up to the dropped entries of `A⁻¹`, below double precision).
 
 pub mod beam;
+pub mod geometry;
 pub mod inverse_band;
+pub mod output;
 pub mod params;
 pub mod vehicle;
+
+pub use geometry::TrainGeometry;
+pub use output::{TrackSnapshot, UnitPose, WheelRail};
 
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use crate::simulation::{BaseMotion, Snapshot, UnitPose, WheelRail};
+use crate::coupling::BaseMotion;
 use crate::solver::{BandPair, BandedLdlt, Newmark, SplitLdlt};
 use beam::{BeamPoint, TrackMatrices, TrackMesh};
 use inverse_band::InverseBand;
@@ -101,8 +106,7 @@ pub struct TrainTrackModel {
     unit_effective_inv: DMatrix<f64>,
     /// `W_ik = a_iᵀ·A_v⁻¹·a_k`.
     unit_interface: DMatrix<f64>,
-    /// Offset of each unit's body centre behind the leading axle: `x_c = x_lead − offset`.
-    body_offsets: Vec<f64>,
+    geometry: TrainGeometry,
 }
 
 /// The state of subsystem (B) at one instant: plain data.
@@ -254,10 +258,7 @@ impl TrainTrackModel {
                 unit.attach[i].dot(&(&unit_effective_inv * &unit.attach[k]))
             }
         });
-        let lead = unit.axle_offsets[0];
-        let body_offsets = (0..params.train.units)
-            .map(|u| lead + u as f64 * params.train.vehicle.car_length)
-            .collect();
+        let geometry = TrainGeometry::new(&params.train, unit.axle_offsets.clone());
         Ok(Self {
             params: params.clone(),
             mesh,
@@ -269,7 +270,7 @@ impl TrainTrackModel {
             unit,
             unit_effective_inv,
             unit_interface,
-            body_offsets,
+            geometry,
         })
     }
 
@@ -298,20 +299,24 @@ impl TrainTrackModel {
         self.inverse.half_width()
     }
 
+    /// Where the train is ([`TrainGeometry`]).
+    pub fn geometry(&self) -> &TrainGeometry {
+        &self.geometry
+    }
+
     /// Position of the leading axle at time `t` [m].
     pub fn leading_axle(&self, t: f64) -> f64 {
-        self.params.train.leading_axle_start + self.params.train.speed * t
+        self.geometry.leading_axle(t)
     }
 
     /// Position of unit `u`'s body centre at time `t` [m].
     pub fn body_centre(&self, u: usize, t: f64) -> f64 {
-        self.leading_axle(t) - self.body_offsets[u]
+        self.geometry.body_centre(u, t)
     }
 
     /// Position of pantograph `p`'s base at time `t` [m].
     pub fn pantograph_x(&self, p: usize, t: f64) -> f64 {
-        let m = &self.params.train.pantographs[p];
-        self.body_centre(m.unit, t) + m.offset_from_body_centre
+        self.geometry.pantograph_x(p, t)
     }
 
     /// The state at rest in static equilibrium at t = 0 (all dynamic displacements zero, the
@@ -597,7 +602,9 @@ impl TrainTrack {
         m.effective.solve_in_place(&mut sc.rhs);
 
         // Newmark updates, and the histories of the new state for the next step.
-        nm.update_vector(
+        // The sum of every new beam velocity and acceleration checks the whole beam state, the
+        // separator of the split solve included (a NaN there need not reach the halves).
+        let mut sum = nm.update_vector(
             &mut s.q,
             &mut s.qd,
             &mut s.qdd,
@@ -605,10 +612,6 @@ impl TrainTrack {
             &mut sc.pa[pad..pad + n],
             &mut sc.pv[pad..pad + n],
         );
-        // A NaN or infinity anywhere in the right-hand side reaches every entry of the solution
-        // (the forward substitution carries it to the last row, the backward one from there to
-        // the first), so the ends of q stand for the whole beam.
-        let mut sum = s.q[0] + s.q[n - 1] + s.qdd[0] + s.qdd[n - 1];
         for u in 0..units {
             let r = u * nd..(u + 1) * nd;
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
@@ -694,7 +697,7 @@ impl TrainTrack {
             .map_or(0.0, |p| local_dot(&p.dofs, &p.shape.n, &self.state.q))
     }
 
-    /// The poses of every 10-DOF unit (upward positive, see [`crate::simulation::frame`]).
+    /// The poses of every 10-DOF unit (upward positive, see [`output`]).
     pub fn unit_poses(&self) -> Vec<UnitPose> {
         let s = &self.state;
         let (nd, nw) = (self.model.unit.dofs(), self.model.unit.wheelsets());
@@ -718,11 +721,10 @@ impl TrainTrack {
     }
 
     /// A spatial snapshot of the current state.
-    pub fn snapshot(&self) -> Snapshot {
-        Snapshot {
+    pub fn snapshot(&self) -> TrackSnapshot {
+        TrackSnapshot {
             rail_deflection: self.rail_deflection(),
             units: self.unit_poses(),
-            catenary: None,
         }
     }
 }

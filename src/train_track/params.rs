@@ -2,10 +2,9 @@
 //!
 //! All values are SI. Sources: Bryja & Hylański 2019 (doi 10.2478/sgem-2019-0035, "the paper"),
 //! its Table 1 for the vehicle, §3.1 for the track; the Shinkansen geometry is the standard one
-//! (the paper's geometry table is lost in our copy, see `shared/docs/model.md` §2).
+//! (the paper's geometry table is lost in our copy, see `docs/model.md` §2).
 
-/// Standard gravity [m/s²].
-pub const GRAVITY: f64 = 9.81;
+use crate::constants::GRAVITY;
 
 /// The Euler–Bernoulli beam that stands for both rails together (the paper, §3.1).
 #[derive(Debug, Clone, PartialEq)]
@@ -65,7 +64,7 @@ pub struct TrackParams {
     /// Section length L0 [m]; the paper: 300.
     pub length: f64,
     /// Target element length [m]; the section is divided into `ceil(length / element_length)`
-    /// equal elements. 0.25 m keeps the moving-load deflection within 0.05 % (model.md §2).
+    /// equal elements. 0.25 m keeps the moving-load deflection within 0.05 % (docs/model.md §2).
     pub element_length: f64,
     /// The rail beam.
     pub rail: RailBeam,

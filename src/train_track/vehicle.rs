@@ -18,7 +18,8 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use super::params::{Suspension, VehicleParams, GRAVITY};
+use super::params::{Suspension, VehicleParams};
+use crate::constants::GRAVITY;
 
 /// Number of wheelsets of the 10-DOF unit.
 pub const WHEELSETS: usize = 4;
@@ -70,7 +71,7 @@ impl UnitModel {
         let b = p.bogie_half_spacing;
         let a = p.half_wheelbase;
         let bogie_offsets = vec![b, -b];
-        let axle_offsets = vec![b + a, b - a, -b + a, -b - a];
+        let axle_offsets = super::geometry::ten_dof_axle_offsets(p).to_vec();
         let n = SPRUNG_DOFS;
         let mut mass = DMatrix::zeros(n, n);
         mass[(0, 0)] = p.body_mass;
@@ -194,7 +195,7 @@ mod tests {
 
     #[test]
     fn table_1_vehicle_has_the_frequencies_of_model_md() {
-        // model.md §2: body bounce ≈ 1.03 Hz, pitch ≈ 1.24 Hz, bogie modes 5.5–5.7 Hz.
+        // docs/model.md §2: body bounce ≈ 1.03 Hz, pitch ≈ 1.24 Hz, bogie modes 5.5–5.7 Hz.
         let f = UnitModel::ten_dof(&VehicleParams::default(), Suspension::TwoStage)
             .rigid_track_frequencies();
         assert!((f[0] - 1.03).abs() < 0.01, "{f:?}");

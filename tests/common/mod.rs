@@ -4,13 +4,15 @@
 #![allow(dead_code)] // each test binary uses a different part
 
 pub mod decode;
+pub mod reference;
 
 use ctsim::report::statistics::{Evaluation, LossEvent};
 use ctsim::report::{
-    BaseSummary, ContactForceStatistics, PantographSummary, SteadyArmUplift, StopReason, Summary,
+    BaseSummary, ContactForceStatistics, DropperIteration, PantographSummary, SteadyArmUplift,
+    StopReason, Summary,
 };
 use ctsim::simulation::{
-    BaseMotion, CatenarySnapshot, ContactSample, Frame, Scene, SceneCatenary, ScenePantograph,
+    BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
     Snapshot, UnitPose, WheelRail,
 };
 use ctsim::train_track::params::FoundationSegment;
@@ -81,9 +83,11 @@ pub const SPAN: f64 = 60.0;
 /// Droppers per span of the synthetic catenary.
 pub const DROPPERS_PER_SPAN: usize = 5;
 /// Static height of the synthetic messenger at the supports [m].
-const MESSENGER_SUPPORT: f64 = 6.2;
+/// Synthetic system height (messenger above the contact wire at the supports) [m].
+const MESSENGER_SUPPORT: f64 = 1.2;
 
-/// Synthetic static messenger height [m]: a parabola with 0.8 m sag in each span.
+/// Synthetic static messenger height above the contact wire's registration level [m]: a
+/// parabola with 0.8 m sag in each span.
 fn messenger_static(x: f64) -> f64 {
     let xi = (x % SPAN) / SPAN;
     MESSENGER_SUPPORT - 0.8 * 4.0 * xi * (1.0 - xi)
@@ -117,7 +121,6 @@ pub fn scene_with_catenary(name: &str, size: Size) -> Scene {
         supports,
         messenger_static: sample_x.iter().map(|&x| messenger_static(x)).collect(),
         sample_x,
-        contact_wire_height: 5.0,
         messenger_support_height: MESSENGER_SUPPORT,
     });
     scene
@@ -199,7 +202,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                 .collect();
             let droppers = dropper_x(c.length);
             CatenarySnapshot {
-                contact_wire: uplift.iter().map(|u| c.contact_wire_height + u).collect(),
+                contact_wire: uplift.clone(),
                 messenger: c
                     .sample_x
                     .iter()
@@ -212,7 +215,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                     .collect(),
                 droppers: droppers
                     .iter()
-                    .map(|&x| (x, messenger_static(x), c.contact_wire_height))
+                    .map(|&x| (x, messenger_static(x), 0.0))
                     .collect(),
             }
         }),
@@ -224,8 +227,8 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                 .pantographs
                 .iter()
                 .enumerate()
-                .map(|(p, pan)| ContactSample {
-                    x: front - (first_pantograph_offset - pan.offset_from_body_centre),
+                .map(|(p, pan)| PantographState {
+                    position: front - (first_pantograph_offset - pan.offset_from_body_centre),
                     contact_force: contact_force(p, t),
                     head: 0.02 * s(3.0, p as f64),
                     frame: 0.01 * s(3.0, p as f64),
@@ -299,6 +302,11 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
                     max_uplift_mm: 30.0,
                 })
                 .collect()
+        }),
+        dropper_iteration: scene.catenary.as_ref().map(|_| DropperIteration {
+            unconverged_steps: 0,
+            max_iterations: 3,
+            limit: 50,
         }),
     }
 }

@@ -1,4 +1,5 @@
-//! The command line (clap derive). Parsing only: what each command does is in [`crate::app`].
+//! The command line (clap derive). Parsing only: what each command does is in
+//! [`super::commands`].
 
 use std::path::PathBuf;
 
@@ -110,7 +111,7 @@ pub struct SinkArgs {
     pub stdout: bool,
 }
 
-pub use crate::recording::Sink;
+pub use ctsim::recording::Sink;
 
 impl SinkArgs {
     /// The sink the flags ask for; with none of them, save `<scenario_name>.rrd` in the

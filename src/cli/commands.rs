@@ -1,24 +1,25 @@
 //! What the commands do, and the text they print. `main` parses the command line and calls
-//! these; the library functions they use ([`crate::scenario`]) print nothing.
+//! these; the library functions they use print nothing.
 
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use std::io::IsTerminal as _;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::catenary::en50318::{self, ValidationRow};
-use crate::cli::{CheckArgs, RunArgs, Sink, ValidateArgs};
-use crate::recording::{self, RecorderConfig, RecorderMsg, RecorderStats};
-use crate::report::{StopReason, Summary};
-use crate::scenario::{self, Derived, Scenario, BUILTINS};
-use crate::simulation::EndCondition;
-use crate::simulation::{self, Progress, Simulation, SimulationError, SimulationParams};
-use crate::train_track::params::Suspension;
+use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs};
+use ctsim::catenary::en50318::{self, ValidationRow};
+use ctsim::recording::RecorderConfig;
+use ctsim::report::statistics::FILTER_HZ;
+use ctsim::runner::{self, RunOptions};
+use ctsim::scenario::{self, Derived, Scenario, BUILTINS};
+use ctsim::simulation::{EndCondition, RunOutcome, SimulationParams};
+use ctsim::train_track::params::Suspension;
+use ctsim::validation::{self, ValidationError};
 
 /// `ctsim list`: prints the built-in scenarios.
 pub fn list_command() -> anyhow::Result<ExitCode> {
@@ -45,18 +46,15 @@ pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The speeds of the EN 50318 reference cases [km/h].
-pub const EN50318_SPEEDS_KMH: [f64; 2] = [250.0, 300.0];
-
 /// `ctsim validate [--speed-kmh S]`: runs the EN 50318 reference cases (both, on one thread
 /// each, or the one asked for) and prints one table per speed and the count of passing rows.
 /// A report: the exit code is 0 whether or not rows fail; 2 for a speed other than 250 or 300.
 pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
     let speeds: Vec<f64> = match args.speed_kmh {
-        None => EN50318_SPEEDS_KMH.to_vec(),
-        Some(v) if en50318::ranges(v).is_some() => vec![v],
+        None => validation::SPEEDS_KMH.to_vec(),
+        Some(v) if validation::reference_scenario(v).is_ok() => vec![v],
         Some(v) => {
-            return Err(crate::error::ScenarioError::OutOfRange {
+            return Err(ctsim::error::ScenarioError::OutOfRange {
                 file: "command line".to_string(),
                 line: 1,
                 key: "--speed-kmh".to_string(),
@@ -67,17 +65,16 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
         }
     };
     print!("{}", format_validation_header());
-    let tables: Vec<Result<Vec<ValidationRow>, crate::catenary::CatenaryError>> =
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = speeds
-                .iter()
-                .map(|&v| scope.spawn(move || en50318::validate(v)))
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("the validation thread panicked"))
-                .collect()
-        });
+    let tables: Vec<Result<Vec<ValidationRow>, ValidationError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = speeds
+            .iter()
+            .map(|&v| scope.spawn(move || validation::validate(v)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("the validation thread panicked"))
+            .collect()
+    });
     let (mut pass, mut total) = (0, 0);
     for (&v, rows) in speeds.iter().zip(tables) {
         let rows = rows.with_context(|| format!("the EN 50318 case at {v} km/h failed"))?;
@@ -94,7 +91,7 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
 
 /// What `ctsim validate` compares, printed before the tables.
 pub fn format_validation_header() -> String {
-    let p = crate::catenary::CatenaryParams::default();
+    let p = ctsim::catenary::CatenaryParams::default();
     let (from, to) = en50318::evaluation_window(&p);
     format!(
         "EN 50318:2002 reference model: {} spans of {} m, catenary and pantograph of Table 2, \
@@ -105,7 +102,7 @@ pub fn format_validation_header() -> String {
         p.span_length,
         en50318::DT,
         p.terms_per_span,
-        en50318::FILTER_HZ
+        FILTER_HZ
     )
 }
 
@@ -163,14 +160,29 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
             eprintln!("warning: Ctrl-C will not finalise the recording: {e}");
         }
     }
-    let sim = Simulation::new(&s.params)
-        .with_context(|| format!("cannot build the model of scenario `{}`", s.params.name))?;
     let show_progress = !args.quiet && !args.no_progress && std::io::stderr().is_terminal();
     let options = RunOptions {
-        progress: show_progress,
+        sink: Some(sink.clone()),
         recorder: RecorderConfig::default(),
     };
-    let report = execute(sim, &s.text, &sink, stop, &options)?;
+    let total = s.params.steps_for(s.params.duration());
+    let bar = show_progress.then(|| progress_bar(total));
+    let dt = s.params.train_track.dt;
+    let start = std::time::Instant::now();
+    let report = runner::run(&s.params, &s.text, stop, &options, |step| {
+        if let Some(bar) = &bar {
+            let t = step as f64 * dt;
+            let speed = t / start.elapsed().as_secs_f64().max(1e-9);
+            bar.set_position(step);
+            bar.set_message(format!(
+                "t = {t:.3} / {:.3} s, {speed:.2}× real time",
+                total as f64 * dt
+            ));
+        }
+    })?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     let summary = &report.summary;
     if !args.quiet {
         print!("{}", summary.table());
@@ -189,107 +201,42 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(path, json + "\n")
             .with_context(|| format!("cannot write the summary JSON {}", path.display()))?;
     }
-    if let Some(err) = &report.error {
+    if let Some(d) = summary
+        .dropper_iteration
+        .filter(|d| d.unconverged_steps > 0)
+    {
         eprintln!(
-            "error: {err}; the recording holds the run up to t = {:.6} s",
-            summary.simulated_time_s
+            "warning: the dropper iteration did not converge within {} iterations in {} step(s); \
+             those steps kept their last set of slack droppers",
+            d.limit, d.unconverged_steps
         );
-        return Ok(ExitCode::from(1));
     }
-    if summary.stop_reason == StopReason::Interrupted {
-        eprintln!(
-            "interrupted at t = {:.6} s; the recording holds the run so far",
-            summary.simulated_time_s
-        );
-        return Ok(ExitCode::from(1));
-    }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// How [`execute`] runs.
-#[derive(Debug, Clone, Default)]
-pub struct RunOptions {
-    /// Show a progress bar on standard error.
-    pub progress: bool,
-    /// Recorder options.
-    pub recorder: RecorderConfig,
-}
-
-/// What [`execute`] produced.
-#[derive(Debug)]
-pub struct RunReport {
-    /// The results.
-    pub summary: Summary,
-    /// The numerical error the run stopped on, if any.
-    pub error: Option<SimulationError>,
-    /// What the recorder wrote.
-    pub recorder: RecorderStats,
-}
-
-/// Runs `sim` to its end on a simulation thread, the frames going through the bounded channel
-/// to the recorder thread, which alone writes to `sink`; the calling thread shows the progress.
-/// Raising `stop` ends the run after the current step. Whatever ends the run, the summary is
-/// sent and the recording closed (its footer written) before this returns.
-pub fn execute(
-    sim: Simulation,
-    scenario_text: &str,
-    sink: &Sink,
-    stop: Arc<AtomicBool>,
-    options: &RunOptions,
-) -> anyhow::Result<RunReport> {
-    let scene = sim.scene();
-    let total = sim.total_steps();
-    let dt = sim.params().train_track.dt;
-    let rec = recording::open_stream(sink, &scene)?;
-    let (tx, rx) = recording::recorder_channel();
-    let recorder = recording::spawn_recorder(
-        rec,
-        scene,
-        scenario_text.to_owned(),
-        options.recorder.clone(),
-        rx,
-    )?;
-    let progress: Progress = Arc::new(AtomicU64::new(0));
-    let mut frames = recording::FrameBatcher::new(tx.clone());
-    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| frames.push(frame))?;
-    let bar = options.progress.then(|| {
-        let bar = ProgressBar::new(total);
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {msg} [{elapsed_precise}, {eta} left]")
-                .expect("valid template"),
-        );
-        bar
-    });
-    let start = std::time::Instant::now();
-    while !handle.is_finished() {
-        if let Some(bar) = &bar {
-            let step = progress.load(Ordering::Relaxed);
-            let t = step as f64 * dt;
-            let speed = t / start.elapsed().as_secs_f64().max(1e-9);
-            bar.set_position(step);
-            bar.set_message(format!(
-                "t = {t:.3} / {:.3} s, {speed:.2}× real time",
-                total as f64 * dt
-            ));
+    let t = summary.simulated_time_s;
+    match &report.outcome {
+        RunOutcome::Completed => Ok(ExitCode::SUCCESS),
+        RunOutcome::NumericalError(err) => {
+            eprintln!("error: {err}; the recording holds the run up to t = {t:.6} s");
+            Ok(ExitCode::from(1))
         }
-        std::thread::sleep(std::time::Duration::from_millis(100));
+        RunOutcome::Interrupted => {
+            eprintln!("interrupted at t = {t:.6} s; the recording holds the run so far");
+            Ok(ExitCode::from(1))
+        }
+        RunOutcome::RecorderGone => {
+            eprintln!("error: the recorder stopped at t = {t:.6} s; the run was stopped there");
+            Ok(ExitCode::from(1))
+        }
     }
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
-    let (sim, outcome, wall) = handle
-        .join()
-        .map_err(|_| anyhow::anyhow!("the simulation thread panicked"))?;
-    let summary = sim.summary(outcome.stop_reason, wall.as_secs_f64());
-    // The recorder may have stopped on its own error; then the send fails and join reports it.
-    let _ = tx.send(RecorderMsg::Finish(summary.clone()));
-    drop(tx);
-    let stats = recorder.join()?;
-    Ok(RunReport {
-        summary,
-        error: outcome.error,
-        recorder: stats,
-    })
+}
+
+/// The progress bar of a run of `total` steps.
+fn progress_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {msg} [{elapsed_precise}, {eta} left]")
+            .expect("valid template"),
+    );
+    bar
 }
 
 /// Prints the scenario's warnings to standard error.
@@ -530,8 +477,8 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
 /// A scenario that cannot be loaded or fails does not lose the others' results: it is a row of
 /// the table with its error. Exit codes: 2 when a scenario could not be loaded, else 1 when a
 /// case failed, stopped on a numerical error or was interrupted, else 0.
-pub fn study_command(args: &crate::cli::StudyArgs) -> anyhow::Result<ExitCode> {
-    use crate::study::{self, CaseInput, CaseStatus, StudyOptions};
+pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
+    use ctsim::study::{self, CaseInput, CaseStatus, StudyOptions};
     let names = if args.scenarios.is_empty() {
         paper_study_scenarios()
     } else {

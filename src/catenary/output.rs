@@ -1,0 +1,47 @@
+//! What subsystem (A) emits after each step: plain data for the frames of a run and for the
+//! statistics.
+//!
+//! Sign conventions: x along the section from its entry in the direction of travel (catenary
+//! coordinates; add the section start for positions along the track); vertical displacements
+//! upward positive from the static equilibrium; contact force positive when the head pushes
+//! the wire up.
+
+/// The state of one pantograph after a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PantographState {
+    /// Position of the contact point along the section [m].
+    pub position: f64,
+    /// Contact force F [N] (positive: pushing the wire up). Under the unilateral option 0 while
+    /// separated.
+    pub contact_force: f64,
+    /// Head displacement from static equilibrium, upward [m].
+    pub head: f64,
+    /// Frame displacement from static equilibrium, upward [m].
+    pub frame: f64,
+    /// Contact wire displacement at the contact point, upward [m].
+    pub wire: f64,
+    /// The head is under the wire (0 ≤ x ≤ L); elsewhere it runs on a rigid level extension.
+    pub on_wire: bool,
+}
+
+impl PantographState {
+    /// Loss of contact: contact force zero or negative (docs/model.md §3).
+    pub fn contact_lost(&self) -> bool {
+        self.contact_force <= 0.0
+    }
+}
+
+/// What one step produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CatenaryStep {
+    /// Time at the end of the step [s].
+    pub time: f64,
+    /// Every pantograph, in the order given.
+    pub pantographs: Vec<PantographState>,
+    /// Number of slack droppers.
+    pub slack_droppers: usize,
+    /// Dropper-state iterations this step took (1 = the guess was consistent).
+    pub iterations: usize,
+    /// False if the iteration hit [`super::model::MAX_ITERATIONS`] (the last set was kept).
+    pub converged: bool,
+}
