@@ -6,8 +6,9 @@
 //! 20 Hz (zero-phase 4th-order Butterworth, [`crate::report::statistics`]) and evaluated while
 //! the pantograph runs over the two central spans, 240–360 m (spans 5 and 6 of 10, see
 //! [`evaluation_window`]); the uplift is the largest contact wire uplift during the run at the
-//! steady arms of that window (240, 300, 360 m). The pantograph enters at x = 0 and the run
-//! ends 30 m after the window.
+//! steady arms of that window (240, 300, 360 m). `ctsim validate` runs them as the built-in
+//! scenarios `en50318_250kmh` and `en50318_300kmh` ([`crate::validation`]): the contact point
+//! starts at x = −1.25 m and the run ends when it leaves the section.
 //!
 //! With the default parameters (`tests/en50318.rs` prints the table): at 300 km/h every row
 //! lies in its range (Fm 116.3 N, σ 33.0 N, Fm+3σ 215.1 N, Fm−3σ 17.4 N, max 198.4 N, min
