@@ -689,3 +689,59 @@ pub fn spawn(
             (sim, outcome, start.elapsed())
         })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::train_track::params::{DiscontinuityType, Suspension};
+
+    fn small() -> SimulationParams {
+        let mut tt = TrainTrackParams::paper(DiscontinuityType::Type1, 100.0, Suspension::TwoStage);
+        tt.track.length = 30.0;
+        tt.track.segments[1].start = 15.0;
+        tt.train.units = 1;
+        SimulationParams {
+            name: "small".into(),
+            train_track: tt,
+            track_dynamics: true,
+            catenary: None,
+            end: EndCondition::Duration(0.01),
+            display_rate: 100.0,
+            wire_sample_spacing: 2.0,
+        }
+    }
+
+    #[test]
+    fn a_consumer_that_goes_away_stops_the_run_as_recorder_gone() {
+        let mut sim = Simulation::new(&small()).unwrap();
+        let mut frames = 0;
+        let outcome = run(&mut sim, &AtomicBool::new(false), |_| {
+            frames += 1;
+            frames < 5
+        });
+        assert_eq!(outcome, RunOutcome::RecorderGone);
+        assert_eq!(outcome.stop_reason(), StopReason::RecorderGone);
+        assert!(outcome.error().is_none());
+        // The initial frame and four steps were emitted; the fifth frame was refused.
+        assert_eq!(sim.steps_taken(), 4);
+    }
+
+    #[test]
+    fn a_raised_stop_flag_interrupts_before_the_next_step() {
+        let mut sim = Simulation::new(&small()).unwrap();
+        let outcome = run(&mut sim, &AtomicBool::new(true), |_| true);
+        assert_eq!(outcome, RunOutcome::Interrupted);
+        assert_eq!(sim.steps_taken(), 0);
+    }
+
+    #[test]
+    fn without_track_dynamics_no_track_model_is_built() {
+        let mut p = small();
+        p.track_dynamics = false;
+        let sim = Simulation::new(&p).unwrap();
+        assert!(sim.train_track().is_none());
+        // The pantograph still starts over the leading bogie, and the track is still drawn.
+        assert_eq!(sim.frame().position, -1.25);
+        assert_eq!(sim.scene().rail_x.len(), 121);
+    }
+}

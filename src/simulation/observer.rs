@@ -168,3 +168,101 @@ impl Observer {
         self.uplift.results()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catenary::PantographState;
+    use crate::coupling::BaseMotion;
+
+    fn frame(step: u64, dt: f64, x: f64, force: f64, base: f64) -> Frame {
+        Frame {
+            step,
+            time: step as f64 * dt,
+            position: x,
+            pantographs: vec![BaseMotion {
+                displacement: base,
+                velocity: -2.0 * base,
+                acceleration: 3.0 * base,
+            }],
+            wheel_rail: Vec::new(),
+            contact: vec![PantographState {
+                position: x,
+                contact_force: force,
+                head: 0.0,
+                frame: 0.0,
+                wire: 0.0,
+                on_wire: true,
+            }],
+            uplift: vec![1e-3 * base],
+            snapshot: None,
+        }
+    }
+
+    fn observed(start: f64) -> Observer {
+        Observer::new(
+            1,
+            0.01,
+            Some(ObservedCatenary {
+                start,
+                evaluation: (1.0, 3.0),
+                steady_arm_x: vec![start + 2.0],
+            }),
+        )
+        .with_initial_window(0.02)
+    }
+
+    #[test]
+    fn peaks_skip_the_initial_frame_and_the_initial_window_keeps_its_own() {
+        let mut o = observed(0.0);
+        o.observe(&frame(0, 0.01, 0.0, 120.0, 5.0));
+        for (s, b) in [(1, 0.5), (2, -1.5), (3, 4.0)] {
+            o.observe(&frame(s, 0.01, s as f64, 120.0, b));
+        }
+        // Step 0 is the state before the run: not a peak of the run.
+        assert_eq!(o.base_peaks()[0].max_abs_displacement_mm, 4000.0);
+        assert_eq!(o.base_peaks()[0].max_abs_velocity_m_s, 8.0);
+        // t ≤ 0.02 s: steps 0, 1, 2.
+        assert_eq!(o.initial_peaks()[0].max_abs_displacement_mm, 5000.0);
+        assert_eq!(o.initial_peaks()[0].max_abs_acceleration_m_s2, 15.0);
+        assert!((o.steady_arms()[0].max_uplift_mm - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn statistics_are_reported_along_the_track_for_any_window() {
+        let mut o = observed(10.0);
+        o.observe(&frame(0, 0.01, 0.0, 120.0, 0.0));
+        for s in 1..=400 {
+            let x = s as f64 * 0.01;
+            o.observe(&frame(s, 0.01, x, if s == 200 { -1.0 } else { 100.0 }, 0.0));
+        }
+        let eval = o.evaluation_statistics(0).unwrap();
+        assert_eq!((eval.evaluation.from_m, eval.evaluation.to_m), (11.0, 13.0));
+        // The same window asked for along the track gives the same statistics.
+        let same = o.contact_force_statistics(0, 11.0, 13.0).unwrap();
+        assert_eq!(eval, same);
+        // The loss at catenary x = 2 m is at 12 m along the track.
+        assert_eq!(eval.loss_events.len(), 1);
+        assert!((eval.loss_events[0].from_m - 12.0).abs() < 1e-12);
+        assert!(o.contact_force_statistics(0, 20.0, 30.0).is_none());
+    }
+
+    #[test]
+    fn unconverged_dropper_iterations_are_counted() {
+        let mut o = observed(0.0);
+        o.observe_dropper_iteration(3, true);
+        o.observe_dropper_iteration(50, false);
+        o.observe_dropper_iteration(50, false);
+        assert_eq!(o.unconverged_dropper_steps(), 2);
+        assert_eq!(o.max_dropper_iterations(), 50);
+    }
+
+    #[test]
+    fn without_the_catenary_there_are_no_statistics() {
+        let mut o = Observer::new(1, 0.01, None);
+        o.observe(&frame(1, 0.01, 1.0, 100.0, 1.0));
+        assert!(o.evaluation_statistics(0).is_none());
+        assert!(o.steady_arms().is_empty());
+        assert_eq!(o.base_peaks()[0].max_abs_displacement_mm, 1000.0);
+    }
+}
