@@ -31,6 +31,7 @@ use std::sync::{Arc, Mutex};
 
 use serde::Serialize;
 
+use crate::catenary::ModelCache;
 use crate::recording::{RecorderConfig, Sink};
 use crate::report::statistics::{ContactForceStatistics, LossEvent};
 use crate::report::{BaseSummary, StopReason, Summary};
@@ -231,6 +232,9 @@ pub fn run_study(
     on_done: &(dyn Fn(&CaseResult) + Sync),
 ) -> Vec<CaseResult> {
     let next = AtomicUsize::new(0);
+    // Each distinct catenary (parameters and time step) is built once, by the first case that
+    // needs it; the others share it.
+    let models = ModelCache::new();
     let results: Mutex<Vec<Option<CaseResult>>> = Mutex::new(vec![None; cases.len()]);
     let jobs = options.jobs.max(1).min(cases.len().max(1));
     std::thread::scope(|s| {
@@ -243,7 +247,7 @@ pub fn run_study(
                 } else {
                     // A panicking case (a bug) is reported like a failed one.
                     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        run_case(case, options, stop)
+                        run_case(case, options, stop, &models)
                     }))
                     .unwrap_or_else(|_| {
                         CaseResult::not_run(case, CaseStatus::Failed, "the case panicked".into())
@@ -267,8 +271,14 @@ pub fn run_study(
         .collect()
 }
 
-/// Runs one case (with its recorder thread when recording), through [`runner::execute`].
-pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &Arc<AtomicBool>) -> CaseResult {
+/// Runs one case (with its recorder thread when recording), through [`runner::execute`], its
+/// catenary model taken from `models`.
+pub fn run_case(
+    case: &CaseInput,
+    options: &StudyOptions,
+    stop: &Arc<AtomicBool>,
+    models: &ModelCache,
+) -> CaseResult {
     let (params, scenario_text) = match case {
         CaseInput::Invalid { error, .. } => {
             return CaseResult::not_run(case, CaseStatus::Invalid, error.clone())
@@ -291,7 +301,7 @@ pub fn run_case(case: &CaseInput, options: &StudyOptions, stop: &Arc<AtomicBool>
         measures: Vec::new(),
         recording: None,
     };
-    let sim = match Simulation::new(&params) {
+    let sim = match Simulation::with_models(&params, models) {
         Ok(sim) => sim.with_initial_window(options.config.transient_window_s),
         Err(e) => {
             result.error = Some(format!("cannot build the model: {e}"));

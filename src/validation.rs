@@ -4,6 +4,7 @@
 //! ([`crate::catenary::en50318`]).
 
 use crate::catenary::en50318::{self, ValidationRow};
+use crate::catenary::ModelCache;
 use crate::error::ScenarioError;
 use crate::report::Summary;
 use crate::scenario::{self, Scenario};
@@ -47,7 +48,15 @@ pub fn reference_scenario(speed_kmh: f64) -> Result<Scenario, ValidationError> {
 
 /// Runs `params` without a recording and returns the summary.
 pub fn run(params: &SimulationParams) -> Result<Summary, ValidationError> {
-    let mut sim = Simulation::new(params)?;
+    run_with(params, &ModelCache::new())
+}
+
+/// [`run`] with the catenary model taken from `models`.
+pub fn run_with(
+    params: &SimulationParams,
+    models: &ModelCache,
+) -> Result<Summary, ValidationError> {
+    let mut sim = Simulation::with_models(params, models)?;
     let start = std::time::Instant::now();
     let outcome = simulation::run(&mut sim, &std::sync::atomic::AtomicBool::new(false), |_| {
         true
@@ -85,8 +94,17 @@ pub fn rows(summary: &Summary, speed_kmh: f64) -> Option<Vec<ValidationRow>> {
 
 /// Runs the reference case at `speed_kmh` (250 or 300) and returns its table.
 pub fn validate(speed_kmh: f64) -> Result<Vec<ValidationRow>, ValidationError> {
+    validate_with(speed_kmh, &ModelCache::new())
+}
+
+/// [`validate`] with the catenary model taken from `models`: both speeds have the same
+/// catenary and time step, so `ctsim validate` builds one model for the two.
+pub fn validate_with(
+    speed_kmh: f64,
+    models: &ModelCache,
+) -> Result<Vec<ValidationRow>, ValidationError> {
     let scenario = reference_scenario(speed_kmh)?;
-    let summary = run(&scenario.params)?;
+    let summary = run_with(&scenario.params, models)?;
     rows(&summary, speed_kmh).ok_or(ValidationError::Incomplete(speed_kmh))
 }
 

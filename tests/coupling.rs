@@ -115,3 +115,39 @@ fn base_motion_from_the_track_drives_the_catenary() {
         "the base motion reaches the contact force ({diff} N)"
     );
 }
+
+/// One catenary model serves several runs: two runs at different speeds on one shared
+/// `CatenaryModel` (built once, behind an `Arc`) give bit for bit the frames of runs that built
+/// their own, and the model is not copied.
+#[test]
+fn a_shared_catenary_model_gives_the_runs_of_separately_built_ones() {
+    use ctsim::catenary::CatenaryModel;
+    let base = params(false);
+    let setup = base.catenary.as_ref().unwrap();
+    let model =
+        std::sync::Arc::new(CatenaryModel::new(&setup.params, base.train_track.dt).unwrap());
+    let stop = AtomicBool::new(false);
+    for speed in [60.0, 83.0] {
+        let mut p = base.clone();
+        p.train_track.train.speed = speed;
+        p.end = EndCondition::Duration(0.2);
+        let forces = |sim: &mut Simulation| {
+            let mut f = Vec::new();
+            simulation::run(sim, &stop, |frame| {
+                f.extend(frame.contact.iter().map(|c| c.contact_force.to_bits()));
+                f.extend(frame.uplift.iter().map(|u| u.to_bits()));
+                true
+            });
+            f
+        };
+        let mut own = Simulation::new(&p).unwrap();
+        let mut shared = Simulation::from_parts(&p, None, Some(model.clone())).unwrap();
+        assert!(std::sync::Arc::ptr_eq(
+            shared.catenary().unwrap().model(),
+            &model
+        ));
+        assert_eq!(forces(&mut own), forces(&mut shared), "at {speed} m/s");
+    }
+    // The runs let go of the model with their end: nothing else holds or copied it.
+    assert_eq!(std::sync::Arc::strong_count(&model), 1);
+}

@@ -18,6 +18,7 @@
 // Index loops over several parallel arrays read better than zipped iterators in the numerics.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cache;
 pub mod en50318;
 pub mod model;
 pub mod output;
@@ -26,6 +27,7 @@ pub mod params;
 pub mod ritz;
 pub mod statics;
 
+pub use cache::ModelCache;
 pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, MAX_PANTOGRAPHS};
 pub use output::{CatenaryStep, PantographState};
 pub use params::{

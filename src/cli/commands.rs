@@ -65,10 +65,13 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
         }
     };
     print!("{}", format_validation_header());
+    // One catenary model serves both speeds (built by the first thread, awaited by the other).
+    let models = ctsim::catenary::ModelCache::new();
     let tables: Vec<Result<Vec<ValidationRow>, ValidationError>> = std::thread::scope(|scope| {
+        let models = &models;
         let handles: Vec<_> = speeds
             .iter()
-            .map(|&v| scope.spawn(move || validation::validate(v)))
+            .map(|&v| scope.spawn(move || validation::validate_with(v, models)))
             .collect();
         handles
             .into_iter()

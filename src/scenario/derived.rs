@@ -9,6 +9,7 @@
 use crate::catenary::CatenaryStatics;
 use crate::simulation::SimulationParams;
 use crate::train_track::beam::TrackMesh;
+use crate::train_track::vehicle::{SPRUNG_DOFS, WHEELSETS};
 
 /// Largest ratio of the train speed to the contact wire wave speed before `check` warns:
 /// EN 50318 practice keeps the running speed below 70 % of the wave speed `√(T/ρ)` (beyond it
@@ -22,10 +23,9 @@ pub const MAX_WAVE_SPEED_RATIO: f64 = 0.7;
 /// (≥ 19 elements per wavelength, error ≲ 0.1 %) is the accepted limit.
 pub const MAX_ELEMENT_TO_CHARACTERISTIC_LENGTH: f64 = 1.0 / 3.0;
 
-/// DOFs of one 10-DOF unit: body bounce and pitch, two bogies' bounce and pitch, four wheelsets.
-pub const VEHICLE_DOFS: usize = 10;
-/// Of these, the four wheelset bounces follow the rail (full contact).
-pub const WHEELSET_DOFS: usize = 4;
+/// DOFs of one 10-DOF unit: body bounce and pitch, two bogies' bounce and pitch (the sprung
+/// DOFs), and the four wheelset bounces, which follow the rail (full contact).
+pub const VEHICLE_DOFS: usize = SPRUNG_DOFS + WHEELSETS;
 
 /// Derived quantities of one foundation segment.
 #[derive(Debug, Clone, PartialEq)]
@@ -275,7 +275,7 @@ pub fn derive(p: &SimulationParams) -> Derived {
     let beam_nodes = mesh.nodes();
     let beam_dofs = mesh.dofs();
     let vehicle_dofs = VEHICLE_DOFS * train.units;
-    let independent_vehicle_dofs = (VEHICLE_DOFS - WHEELSET_DOFS) * train.units;
+    let independent_vehicle_dofs = SPRUNG_DOFS * train.units;
 
     let duration = p.duration();
     let steps = p.steps_for(duration);

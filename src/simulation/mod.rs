@@ -19,8 +19,8 @@ pub use frame::{
 pub use observer::{ObservedCatenary, Observer};
 
 use crate::catenary::{
-    CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, PantographParams,
-    PantographPlacement,
+    CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
+    PantographParams, PantographPlacement,
 };
 use crate::report::{DropperIteration, PantographSummary, StopReason, Summary};
 use crate::train_track::beam::TrackMesh;
@@ -234,6 +234,19 @@ impl Simulation {
             None
         };
         Self::from_parts(params, train_track, None)
+    }
+
+    /// [`Self::new`] with the catenary model taken from (or built into) `models`, so that runs
+    /// with the same catenary and time step share one.
+    pub fn with_models(
+        params: &SimulationParams,
+        models: &ModelCache,
+    ) -> Result<Self, SimulationError> {
+        let catenary = match &params.catenary {
+            Some(c) => Some(models.get(&c.params, params.train_track.dt)?),
+            None => None,
+        };
+        Self::from_parts(params, None, catenary)
     }
 
     /// Builds the simulation around a given subsystem (B), e.g. one built from a chosen state
