@@ -10,6 +10,8 @@ use cli::args::{Cli, Command};
 use ctsim::error::ScenarioError;
 
 fn main() -> ExitCode {
+    // The model builds run on this thread: no subnormal slowdown (ctsim::solver::fp).
+    ctsim::solver::fp::flush_subnormals();
     let args = Cli::parse();
     let result = match &args.command {
         Command::Run(a) => cli::commands::run_command(a),

@@ -264,6 +264,9 @@ fn golden_paper_b_type2_v60_two_stage() {
 }
 
 const DEFAULT_SUMMARY: &[(&str, Pinned)] = &[
+    ("dropper_iteration.limit", N(5e1)),
+    ("dropper_iteration.max_iterations", N(2e0)),
+    ("dropper_iteration.unconverged_steps", N(0e0)),
     ("dt_s", N(1e-4)),
     ("pantographs.len", L(1)),
     (
@@ -272,7 +275,7 @@ const DEFAULT_SUMMARY: &[(&str, Pinned)] = &[
     ),
     (
         "pantographs[0].base.max_abs_displacement_mm",
-        N(1.2667498238963075e0),
+        N(1.2667498239008017e0),
     ),
     (
         "pantographs[0].base.max_abs_velocity_m_s",
@@ -322,17 +325,17 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     (
         "plots/pantograph_base/pantograph_1/acceleration",
         8001,
-        0x3c32c7236d546182,
+        0x2ed2fbdbe9d5ef23,
     ),
     (
         "plots/pantograph_base/pantograph_1/displacement",
         8001,
-        0xd138cea526383f94,
+        0xd587015d652cb657,
     ),
     (
         "plots/pantograph_base/pantograph_1/velocity",
         8001,
-        0x71bcd94b282d2a23,
+        0x18f2f42dc37ebc2d,
     ),
     ("plots/uplift/steady_arm_120m", 8001, 0xa9f21f7bbb23dfc1),
     ("plots/uplift/steady_arm_180m", 8001, 0xf81408d6e236f60e),
@@ -341,45 +344,48 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     (
         "plots/wheel_rail/unit_1_axle_1/contact_force",
         8001,
-        0x296e7ac26aa33284,
+        0x2d2f1d321cab37bc,
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/rail_deflection",
         8001,
-        0x9e09451466482ea5,
+        0x7d3375c640d5b0f9,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/contact_force",
         8001,
-        0x3d030f8f881dc160,
+        0x1384365ac86fe132,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/rail_deflection",
         8001,
-        0x29c1466d25652ed2,
+        0xabbab88e160e7c18,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/contact_force",
         8001,
-        0x906cd53db7742399,
+        0xb2565d24a86f1416,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/rail_deflection",
         8001,
-        0x984b8ee52f32f772,
+        0x4f241520abad4317,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/contact_force",
         8001,
-        0xc92a9e1f1c9db2c2,
+        0xadcb106cfb0e4911,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/rail_deflection",
         8001,
-        0x1bcec620729ff531,
+        0xa63cb9f11993bb97,
     ),
 ];
 const EN50318_SUMMARY: &[(&str, Pinned)] = &[
+    ("dropper_iteration.limit", N(5e1)),
+    ("dropper_iteration.max_iterations", N(2e0)),
+    ("dropper_iteration.unconverged_steps", N(0e0)),
     ("dt_s", N(1e-4)),
     ("pantographs.len", L(1)),
     ("pantographs[0].base.max_abs_acceleration_m_s2", N(0e0)),
@@ -460,15 +466,15 @@ const TRACK_SUMMARY: &[(&str, Pinned)] = &[
     ("pantographs.len", L(1)),
     (
         "pantographs[0].base.max_abs_acceleration_m_s2",
-        N(5.958473533431963e-1),
+        N(5.958473532743778e-1),
     ),
     (
         "pantographs[0].base.max_abs_displacement_mm",
-        N(1.1616580703121954e1),
+        N(1.1616580703225836e1),
     ),
     (
         "pantographs[0].base.max_abs_velocity_m_s",
-        N(5.155503312642605e-2),
+        N(5.155503312618539e-2),
     ),
     ("pantographs[0].id", N(1e0)),
     ("pantographs[0].unit", N(1e0)),
@@ -482,56 +488,56 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
     (
         "plots/pantograph_base/pantograph_1/acceleration",
         30001,
-        0x653020e5e9a97582,
+        0x2a3019ad45d88285,
     ),
     (
         "plots/pantograph_base/pantograph_1/displacement",
         30001,
-        0x2e75ddbbabe8e1d4,
+        0x4a8c5f9962d59dfa,
     ),
     (
         "plots/pantograph_base/pantograph_1/velocity",
         30001,
-        0x011f68d6f8e8ced8,
+        0x1e2450e808ee618c,
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/contact_force",
         30001,
-        0x4912b1e2a6732bde,
+        0xca7b175c17845e04,
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/rail_deflection",
         30001,
-        0xc210a8cd1f093ffa,
+        0x074cf9e3f87a81fe,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/contact_force",
         30001,
-        0x73dc3b672debe7ae,
+        0x44f3b0e49ca018ae,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/rail_deflection",
         30001,
-        0x5a4be55a725ec6eb,
+        0x88450b88e549be5d,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/contact_force",
         30001,
-        0x3514c2f4b03c9436,
+        0xd2075d4c668d1a45,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/rail_deflection",
         30001,
-        0xd1404ff899d84849,
+        0xbe892e6c91786926,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/contact_force",
         30001,
-        0xcf7cb40ba0a56371,
+        0xa12f922d5975db1c,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/rail_deflection",
         30001,
-        0xb02edba8fbe57e31,
+        0x1f74fb568706ec33,
     ),
 ];

@@ -226,8 +226,11 @@ pub struct Simulation {
 
 impl Simulation {
     /// Builds the subsystems in their initial state. Subsystem (B) is built only when it is
-    /// simulated (without it the train geometry alone places the pantographs).
+    /// simulated (without it the train geometry alone places the pantographs). The build
+    /// flushes subnormal numbers to zero on the calling thread, as the stepping does
+    /// ([`crate::solver::fp`]).
     pub fn new(params: &SimulationParams) -> Result<Self, SimulationError> {
+        crate::solver::fp::flush_subnormals();
         let train_track = if params.track_dynamics {
             Some(TrainTrack::new(&params.train_track)?)
         } else {
@@ -242,6 +245,7 @@ impl Simulation {
         params: &SimulationParams,
         models: &ModelCache,
     ) -> Result<Self, SimulationError> {
+        crate::solver::fp::flush_subnormals();
         let catenary = match &params.catenary {
             Some(c) => Some(models.get(&c.params, params.train_track.dt)?),
             None => None,
@@ -649,12 +653,14 @@ impl RunOutcome {
 
 /// Steps `sim` to its end condition, emitting the initial frame and one frame per step to
 /// `emit`. Stops early when `stop` is raised (checked every step), when `emit` returns false
-/// (the consumer is gone), or on a numerical error.
+/// (the consumer is gone), or on a numerical error. Subnormal numbers are flushed to zero on
+/// the calling thread ([`crate::solver::fp`]).
 pub fn run(
     sim: &mut Simulation,
     stop: &AtomicBool,
     mut emit: impl FnMut(Frame) -> bool,
 ) -> RunOutcome {
+    crate::solver::fp::flush_subnormals();
     if sim.steps_taken() == 0 && !emit(sim.frame()) {
         return RunOutcome::RecorderGone;
     }
@@ -737,6 +743,29 @@ mod tests {
         assert!(outcome.error().is_none());
         // The initial frame and four steps were emitted; the fifth frame was refused.
         assert_eq!(sim.steps_taken(), 4);
+    }
+
+    #[test]
+    fn the_simulation_thread_steps_with_subnormals_flushed() {
+        let sim = Simulation::new(&small()).unwrap();
+        let flushed = std::sync::Arc::new(AtomicBool::new(true));
+        let seen = flushed.clone();
+        let handle = spawn(
+            sim,
+            std::sync::Arc::new(AtomicBool::new(false)),
+            std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0)),
+            move |_| {
+                if !crate::solver::fp::subnormals_flushed() {
+                    seen.store(false, Ordering::Relaxed);
+                }
+                true
+            },
+        )
+        .unwrap();
+        let (_, outcome, _) = handle.join().unwrap();
+        assert_eq!(outcome, RunOutcome::Completed);
+        #[cfg(target_arch = "x86_64")]
+        assert!(flushed.load(Ordering::Relaxed));
     }
 
     #[test]
