@@ -262,6 +262,47 @@ impl BandedLdlt {
 }
 
 impl BandedLdlt {
+    /// Solves the equations of rows `start .. start + b.len()` with every unknown and every
+    /// right-hand side outside that window taken as zero (`b` holds the window's right-hand
+    /// side and becomes its solution). The arithmetic inside the window is that of
+    /// [`Self::solve_in_place`]: for a right-hand side that is zero before the window, the
+    /// forward pass is the same; the backward pass differs only by the solution past the window's
+    /// end, taken as zero. So when the solution is negligible there (a column of the inverse,
+    /// which decays away from its diagonal), the window gives the full solve's values.
+    pub fn solve_window_in_place(&self, start: usize, b: &mut [f64]) {
+        let end = start + b.len();
+        assert!(end <= self.n);
+        let (p, w) = (self.p, self.p + 1);
+        if p == 3 && b.len() >= 4 {
+            super::kernels::ldlt_p3(
+                &self.l[start * w..end * w],
+                &self.lt[start * w..end * w],
+                &self.inv_d[start..end],
+                b,
+            );
+            return;
+        }
+        let m = b.len();
+        for i in 1..m {
+            let row = &self.l[(start + i) * w..(start + i + 1) * w];
+            let mut s = b[i];
+            for k in 1..=p.min(i) {
+                s -= row[k] * b[i - k];
+            }
+            b[i] = s;
+        }
+        for (v, inv) in b.iter_mut().zip(&self.inv_d[start..end]) {
+            *v *= inv;
+        }
+        for i in (0..m).rev() {
+            let xi = b[i];
+            let row = &self.l[(start + i) * w..(start + i + 1) * w];
+            for k in 1..=p.min(i) {
+                b[i - k] -= row[k] * xi;
+            }
+        }
+    }
+
     /// The solve for half-bandwidth 3 (the Hermite beam): the hot path of every track step.
     fn solve_p3(&self, b: &mut [f64]) {
         super::kernels::ldlt_p3(&self.l, &self.lt, &self.inv_d, b);

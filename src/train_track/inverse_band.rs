@@ -5,7 +5,7 @@
 //! `exp(−|x|/ℓ)` with `ℓ = (4EI·dt²/(4m))^¼` (0.18 m at dt = 1e-4 s). The wheel–rail interface
 //! needs `A⁻¹` only between DOFs of elements under the wheels, and only where it is not
 //! negligible, so the band `|r − c| ≤ k` of `A⁻¹` is computed once (column by column from the
-//! LDLᵀ factor), with `k` the largest distance at which any entry, scaled to be dimensionless as
+//! LDLᵀ factor, each column in a window around its diagonal), with `k` the largest distance at which any entry, scaled to be dimensionless as
 //! `|A⁻¹_rc|·√(A_rr·A_cc)`, still exceeds [`TRUNCATION`]. Beyond it the entries are below double
 //! precision relative to the diagonal and are treated as zero.
 
@@ -13,6 +13,15 @@ use crate::solver::{BandedLdlt, SymBandMatrix};
 
 /// Dimensionless magnitude below which entries of the inverse are dropped.
 pub const TRUNCATION: f64 = 1e-17;
+
+/// Dimensionless magnitude of a column of the inverse at the ends of its solve window below
+/// which the window is wide enough: 1e-20 of [`TRUNCATION`], so what the window leaves out
+/// changes no entry that is kept (it is far below their rounding).
+pub const WINDOW_GUARD: f64 = 1e-37;
+
+/// Initial half-width of the solve window of a column [DOFs]; doubled as needed (the band of
+/// the paper's track at dt = 1e-4 s is about 60 DOFs wide on each side).
+const INITIAL_WINDOW: usize = 128;
 
 /// The band `|r − c| ≤ k` of a symmetric matrix inverse.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,23 +33,39 @@ pub struct InverseBand {
 }
 
 impl InverseBand {
-    /// Computes the band of `A⁻¹` from `A` and its factor.
+    /// Computes the band of `A⁻¹` from `A` and its factor, column by column. A column of
+    /// `A⁻¹` decays away from its diagonal, so each is solved only in a window around the
+    /// diagonal ([`BandedLdlt::solve_window_in_place`]), widened until the solution at both of
+    /// its ends is below [`WINDOW_GUARD`]: O(n·window) in all instead of O(n²) for full solves,
+    /// with the entries kept (above [`TRUNCATION`], 1e20 times larger than what the window
+    /// leaves out) those of the full solve.
     pub fn new(a: &SymBandMatrix, factor: &BandedLdlt) -> Self {
         let n = a.n();
         let diag: Vec<f64> = (0..n).map(|i| a.get(i, i).sqrt()).collect();
-        let mut col = vec![0.0; n];
         let mut columns: Vec<(usize, Vec<f64>)> = Vec::with_capacity(n);
         let mut k = 0usize;
+        let mut half = INITIAL_WINDOW.min(n);
+        let mut col = Vec::new();
         for c in 0..n {
-            col.iter_mut().for_each(|v| *v = 0.0);
-            col[c] = 1.0;
-            factor.solve_in_place(&mut col);
-            let significant = |r: usize| col[r].abs() * diag[r] * diag[c] > TRUNCATION;
-            let lo = (0..c).find(|&r| significant(r)).unwrap_or(c);
-            let hi = (c..n).rev().find(|&r| significant(r)).unwrap_or(c);
+            let (start, end) = loop {
+                let (start, end) = (c.saturating_sub(half), (c + half + 1).min(n));
+                col.clear();
+                col.resize(end - start, 0.0);
+                col[c - start] = 1.0;
+                factor.solve_window_in_place(start, &mut col);
+                let scaled = |r: usize| col[r - start].abs() * diag[r] * diag[c];
+                let open_start = start > 0 && scaled(start) > WINDOW_GUARD;
+                let open_end = end < n && scaled(end - 1) > WINDOW_GUARD;
+                if !(open_start || open_end) {
+                    break (start, end);
+                }
+                half *= 2;
+            };
+            let significant = |r: usize| col[r - start].abs() * diag[r] * diag[c] > TRUNCATION;
+            let lo = (start..c).find(|&r| significant(r)).unwrap_or(c);
+            let hi = (c..end).rev().find(|&r| significant(r)).unwrap_or(c);
             k = k.max(c - lo).max(hi - c);
-            let from = lo;
-            columns.push((from, col[lo..=hi].to_vec()));
+            columns.push((lo, col[lo - start..=hi - start].to_vec()));
         }
         let w = 2 * k + 1;
         let mut data = vec![0.0; n * w];
@@ -104,5 +129,42 @@ mod tests {
             assert!((band.row_dot(r, &v) - x[r]).abs() < 1e-15, "row {r}");
         }
         assert!(band.half_width() < n);
+    }
+
+    /// The windowed column solves give the band of full solves bit for bit, on a matrix whose
+    /// inverse decays slowly enough that the window must widen (and on its half-bandwidth-3
+    /// kernel path).
+    #[test]
+    fn windowed_band_equals_the_band_of_full_solves() {
+        let n = 1500;
+        let mut a = SymBandMatrix::zeros(n, 3);
+        for i in 0..n {
+            a.add(i, i, 3.6);
+            for (k, v) in [(1, -1.0), (2, -0.5), (3, -0.25)] {
+                if i >= k {
+                    a.add(i, i - k, v);
+                }
+            }
+        }
+        let f = a.factor().unwrap();
+        let band = InverseBand::new(&a, &f);
+        let k = band.half_width();
+        assert!(k > INITIAL_WINDOW, "the window had to widen (k = {k})");
+        assert!(2 * k + 1 < n, "and stays far from the whole matrix");
+        let diag: Vec<f64> = (0..n).map(|i| a.get(i, i).sqrt()).collect();
+        let mut col = vec![0.0; n];
+        for c in (0..n).step_by(7) {
+            col.iter_mut().for_each(|v| *v = 0.0);
+            col[c] = 1.0;
+            f.solve_in_place(&mut col);
+            // What the band keeps of a column: from its first to its last significant entry.
+            let significant = |r: usize| col[r].abs() * diag[r] * diag[c] > TRUNCATION;
+            let lo = (0..c).find(|&r| significant(r)).unwrap_or(c);
+            let hi = (c..n).rev().find(|&r| significant(r)).unwrap_or(c);
+            for r in c.saturating_sub(k)..(c + k + 1).min(n) {
+                let want = if (lo..=hi).contains(&r) { col[r] } else { 0.0 };
+                assert_eq!(band.get(r, c).to_bits(), want.to_bits(), "({r}, {c})");
+            }
+        }
     }
 }
