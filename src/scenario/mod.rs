@@ -16,8 +16,9 @@ pub mod derived;
 pub mod schema;
 mod validate;
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+use serde_path_to_error::Segment;
 
 pub use builtin::{Builtin, BUILTINS};
 pub use derived::{derive, CatenaryInfo, Derived, SegmentInfo, Warning, MAX_WAVE_SPEED_RATIO};
@@ -107,7 +108,9 @@ pub fn load_builtin(b: &'static Builtin) -> Result<Scenario, ScenarioError> {
 pub fn parse(text: &str, source: Source, default_name: &str) -> Result<Scenario, ScenarioError> {
     let label = source.label();
     let ctx = validate::Ctx { file: &label, text };
-    let file: schema::ScenarioFile = toml::from_str(text).map_err(|e| de_error(&ctx, &e))?;
+    let file: schema::ScenarioFile =
+        serde_path_to_error::deserialize(toml::Deserializer::new(text))
+            .map_err(|e| de_error(&ctx, &e))?;
     let params = validate::to_params(&ctx, &file, default_name)?;
     let description = file.description.map(|d| d.into_inner()).unwrap_or_default();
     let warnings = derive(&params).warnings;
@@ -139,25 +142,23 @@ impl Scenario {
     }
 }
 
-/// Turns a toml/serde error into a typed one: unknown keys get their dotted key and the allowed
-/// keys, everything else its line and message.
-fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
-    let span = e.span().unwrap_or(0..0);
+/// Turns a toml/serde error into a typed one: serde gives the dotted key, toml the line.
+fn de_error(
+    ctx: &validate::Ctx<'_>,
+    e: &serde_path_to_error::Error<toml::de::Error>,
+) -> ScenarioError {
+    let span = e.inner().span().unwrap_or(0..0);
     let line = ctx.line_of(span.start);
+    let key = dotted(e.path());
     // serde names Rust types; say what the file should hold.
     let message = e
+        .inner()
         .message()
         .trim()
         .replace("expected i64", "expected an integer")
         .replace("expected f64", "expected a number")
         .replace("expected a string", "expected a quoted string");
-    if let Some((key, allowed)) = parse_unknown_field(&message) {
-        let table = enclosing_table(ctx.text, &span);
-        let key = if table.is_empty() {
-            key
-        } else {
-            format!("{table}.{key}")
-        };
+    if let Some(allowed) = unknown_field_allowed(&message) {
         return ScenarioError::UnknownKey {
             file: ctx.file.to_string(),
             line,
@@ -165,18 +166,12 @@ fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
             allowed,
         };
     }
-    // Name the key when the offending value sits on a `key = value` line.
-    let message = match key_on_line(ctx.text, &span) {
-        Some(key) => {
-            let table = enclosing_table(ctx.text, &span);
-            let key = if table.is_empty() {
-                key
-            } else {
-                format!("{table}.{key}")
-            };
-            format!("`{key}`: {message}")
-        }
-        None => message,
+    let message = if key.is_empty() {
+        // Not TOML, so no key to name yet: quote the line.
+        let line_text = ctx.text.lines().nth(line - 1).unwrap_or("").trim();
+        format!("`{line_text}`: {message}")
+    } else {
+        format!("`{key}`: {message}")
     };
     ScenarioError::Parse {
         file: ctx.file.to_string(),
@@ -185,61 +180,38 @@ fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
     }
 }
 
-/// The bare key of the `key = value` line that holds `span`, if it is one.
-fn key_on_line(text: &str, span: &Range<usize>) -> Option<String> {
-    let start = span.start.min(text.len());
-    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next()?;
-    let (key, _) = line.split_once('=')?;
-    let key = key.trim();
-    let bare = !key.is_empty()
-        && key
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
-    bare.then(|| key.to_string())
-}
-
-/// The name inside an array-of-tables header `[[a.b]]`.
-fn array_header(line: &str) -> Option<&str> {
-    line.trim()
-        .strip_prefix("[[")
-        .and_then(|r| r.split("]]").next())
-        .map(str::trim)
-}
-
-/// Reads serde's "unknown field `x`, expected one of `a`, `b`" (or "expected `a`", or "there
-/// are no fields").
-fn parse_unknown_field(message: &str) -> Option<(String, Vec<String>)> {
-    let rest = message.strip_prefix("unknown field `")?;
-    let (key, rest) = rest.split_once('`')?;
-    let allowed = rest
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .map(str::to_string)
-        .collect();
-    Some((key.to_string(), allowed))
-}
-
-/// The dotted name of the table header above `span`: `a.b` for `[a.b]`, `a.b[n]` for the n-th
-/// `[[a.b]]`, `""` at the top level.
-fn enclosing_table(text: &str, span: &Range<usize>) -> String {
-    let before = text.get(..span.start.min(text.len())).unwrap_or("");
-    for line in before.lines().rev() {
-        let l = line.trim();
-        if let Some(inner) = array_header(l) {
-            // The n-th entry of an array of tables: `pantograph[2]`.
-            let n = before
-                .lines()
-                .filter(|l| array_header(l) == Some(inner))
-                .count();
-            return format!("{inner}[{n}]");
-        }
-        if let Some(inner) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
-            return inner.trim().to_string();
+/// The dotted key of a serde path, arrays 1-based: `pantograph[2].unit`.
+fn dotted(path: &serde_path_to_error::Path) -> String {
+    let mut key = String::new();
+    for segment in path {
+        match segment {
+            Segment::Seq { index } => key += &format!("[{}]", index + 1),
+            // toml's spans travel in a private map inside the value.
+            Segment::Map { key: k } if k.starts_with("$__serde_spanned") => {}
+            Segment::Map { key: k } | Segment::Enum { variant: k } => {
+                if !key.is_empty() {
+                    key.push('.');
+                }
+                key += k;
+            }
+            Segment::Unknown => {}
         }
     }
-    String::new()
+    key
+}
+
+/// The allowed keys of serde's "unknown field `x`, expected one of `a`, `b`" (or "expected
+/// `a`", or "there are no fields").
+fn unknown_field_allowed(message: &str) -> Option<Vec<String>> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (_, rest) = rest.split_once('`')?;
+    Some(
+        rest.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect(),
+    )
 }
 
 #[cfg(test)]
@@ -261,13 +233,40 @@ mod tests {
 
     #[test]
     fn unknown_field_message_is_read() {
-        let (k, a) = parse_unknown_field("unknown field `foo`, expected one of `a`, `b`").unwrap();
-        assert_eq!(k, "foo");
-        assert_eq!(a, vec!["a", "b"]);
-        let (_, a) = parse_unknown_field("unknown field `foo`, expected `a`").unwrap();
-        assert_eq!(a, vec!["a"]);
-        let (_, a) = parse_unknown_field("unknown field `foo`, there are no fields").unwrap();
-        assert!(a.is_empty());
+        let allowed = unknown_field_allowed("unknown field `foo`, expected one of `a`, `b`");
+        assert_eq!(allowed.unwrap(), vec!["a", "b"]);
+        let allowed = unknown_field_allowed("unknown field `foo`, expected `a`").unwrap();
+        assert_eq!(allowed, vec!["a"]);
+        let allowed = unknown_field_allowed("unknown field `foo`, there are no fields").unwrap();
+        assert!(allowed.is_empty());
+        assert!(unknown_field_allowed("invalid type").is_none());
+    }
+
+    #[test]
+    fn wrong_type_in_an_array_names_the_element_one_based() {
+        let e = parse_text("[catenary.droppers]\npositions_m = [1.0, \"2\"]\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`catenary.droppers.positions_m[2]`: invalid type")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn bad_toml_quotes_its_line() {
+        let e = parse_text("[train]\nunits = eight\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`units = eight`: ")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn unknown_key_under_a_dotted_key_is_dotted() {
+        let e = parse_text("catenary.spanz = 4\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::UnknownKey { key, line: 1, .. } if key == "catenary.spanz"),
+            "{e:?}"
+        );
     }
 
     #[test]
