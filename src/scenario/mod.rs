@@ -2,7 +2,7 @@
 //! derived quantities.
 //!
 //! ```text
-//! TOML text --toml + serde (deny_unknown_fields, spans)--> schema::ScenarioFile
+//! TOML text --toml + serde (deny_unknown_fields, spans), keys located--> schema::ScenarioFile
 //!           --validate (defaults, ranges, cross-checks)--> SimulationParams (valid by construction)
 //!           --derived::derive--> Derived (DOFs, steps, characteristic lengths, ...) + warnings
 //! ```
@@ -13,12 +13,11 @@
 
 pub mod builtin;
 pub mod derived;
+mod key;
 pub mod schema;
 mod validate;
 
 use std::path::{Path, PathBuf};
-
-use serde_path_to_error::Segment;
 
 pub use builtin::{Builtin, BUILTINS};
 pub use derived::{derive, CatenaryInfo, Derived, SegmentInfo, Warning, MAX_WAVE_SPEED_RATIO};
@@ -107,12 +106,9 @@ pub fn load_builtin(b: &'static Builtin) -> Result<Scenario, ScenarioError> {
 /// Parses and validates scenario text. `default_name` is used when the text has no `name`.
 pub fn parse(text: &str, source: Source, default_name: &str) -> Result<Scenario, ScenarioError> {
     let label = source.label();
-    let ctx = validate::Ctx { file: &label, text };
-    let file: schema::ScenarioFile =
-        serde_path_to_error::deserialize(toml::Deserializer::new(text))
-            .map_err(|e| de_error(&ctx, &e))?;
-    let params = validate::to_params(&ctx, &file, default_name)?;
-    let description = file.description.map(|d| d.into_inner()).unwrap_or_default();
+    let file = schema::ScenarioFile::from_toml(text).map_err(|e| in_file(e, &label))?;
+    let params = validate::to_params(&file, default_name).map_err(|e| in_file(e, &label))?;
+    let description = file.description.value().cloned().unwrap_or_default();
     let warnings = derive(&params).warnings;
     Ok(Scenario {
         params,
@@ -142,76 +138,16 @@ impl Scenario {
     }
 }
 
-/// Turns a toml/serde error into a typed one: serde gives the dotted key, toml the line.
-fn de_error(
-    ctx: &validate::Ctx<'_>,
-    e: &serde_path_to_error::Error<toml::de::Error>,
-) -> ScenarioError {
-    let span = e.inner().span().unwrap_or(0..0);
-    let line = ctx.line_of(span.start);
-    let key = dotted(e.path());
-    // serde names Rust types; say what the file should hold.
-    let message = e
-        .inner()
-        .message()
-        .trim()
-        .replace("expected i64", "expected an integer")
-        .replace("expected f64", "expected a number")
-        .replace("expected a string", "expected a quoted string");
-    if let Some(allowed) = unknown_field_allowed(&message) {
-        return ScenarioError::UnknownKey {
-            file: ctx.file.to_string(),
-            line,
-            key,
-            allowed,
-        };
+/// Names the origin in an error of [`schema`] or [`validate`], which know only lines.
+fn in_file(mut e: ScenarioError, origin: &str) -> ScenarioError {
+    if let ScenarioError::Parse { file, .. }
+    | ScenarioError::UnknownKey { file, .. }
+    | ScenarioError::OutOfRange { file, .. }
+    | ScenarioError::Conflict { file, .. } = &mut e
+    {
+        *file = origin.to_string();
     }
-    let message = if key.is_empty() {
-        // Not TOML, so no key to name yet: quote the line.
-        let line_text = ctx.text.lines().nth(line - 1).unwrap_or("").trim();
-        format!("`{line_text}`: {message}")
-    } else {
-        format!("`{key}`: {message}")
-    };
-    ScenarioError::Parse {
-        file: ctx.file.to_string(),
-        line,
-        message,
-    }
-}
-
-/// The dotted key of a serde path, arrays 1-based: `pantograph[2].unit`.
-fn dotted(path: &serde_path_to_error::Path) -> String {
-    let mut key = String::new();
-    for segment in path {
-        match segment {
-            Segment::Seq { index } => key += &format!("[{}]", index + 1),
-            // toml's spans travel in a private map inside the value.
-            Segment::Map { key: k } if k.starts_with("$__serde_spanned") => {}
-            Segment::Map { key: k } | Segment::Enum { variant: k } => {
-                if !key.is_empty() {
-                    key.push('.');
-                }
-                key += k;
-            }
-            Segment::Unknown => {}
-        }
-    }
-    key
-}
-
-/// The allowed keys of serde's "unknown field `x`, expected one of `a`, `b`" (or "expected
-/// `a`", or "there are no fields").
-fn unknown_field_allowed(message: &str) -> Option<Vec<String>> {
-    let rest = message.strip_prefix("unknown field `")?;
-    let (_, rest) = rest.split_once('`')?;
-    Some(
-        rest.split('`')
-            .skip(1)
-            .step_by(2)
-            .map(str::to_string)
-            .collect(),
-    )
+    e
 }
 
 #[cfg(test)]
@@ -229,44 +165,6 @@ mod tests {
         assert_eq!(s.params.train_track.dt, DEFAULT_DT);
         assert_eq!(s.params.end, EndCondition::PantographLeavesSection);
         assert!(s.warnings.is_empty(), "{:?}", s.warnings);
-    }
-
-    #[test]
-    fn unknown_field_message_is_read() {
-        let allowed = unknown_field_allowed("unknown field `foo`, expected one of `a`, `b`");
-        assert_eq!(allowed.unwrap(), vec!["a", "b"]);
-        let allowed = unknown_field_allowed("unknown field `foo`, expected `a`").unwrap();
-        assert_eq!(allowed, vec!["a"]);
-        let allowed = unknown_field_allowed("unknown field `foo`, there are no fields").unwrap();
-        assert!(allowed.is_empty());
-        assert!(unknown_field_allowed("invalid type").is_none());
-    }
-
-    #[test]
-    fn wrong_type_in_an_array_names_the_element_one_based() {
-        let e = parse_text("[catenary.droppers]\npositions_m = [1.0, \"2\"]\n").unwrap_err();
-        assert!(
-            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`catenary.droppers.positions_m[2]`: invalid type")),
-            "{e:?}"
-        );
-    }
-
-    #[test]
-    fn bad_toml_quotes_its_line() {
-        let e = parse_text("[train]\nunits = eight\n").unwrap_err();
-        assert!(
-            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`units = eight`: ")),
-            "{e:?}"
-        );
-    }
-
-    #[test]
-    fn unknown_key_under_a_dotted_key_is_dotted() {
-        let e = parse_text("catenary.spanz = 4\n").unwrap_err();
-        assert!(
-            matches!(&e, ScenarioError::UnknownKey { key, line: 1, .. } if key == "catenary.spanz"),
-            "{e:?}"
-        );
     }
 
     #[test]

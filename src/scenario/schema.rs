@@ -1,280 +1,427 @@
 //! The TOML schema of a scenario: what the file may contain, exactly as written.
 //!
 //! Every table refuses unknown keys and every key is optional; a missing key takes the default
-//! documented in the README and in [`crate::train_track::params`]. Values are wrapped in
-//! [`Spanned`] so that validation (the private `scenario::validate` module) can name the line of a bad value.
-//! Nothing here is checked yet: the types only say what shape the text has.
+//! documented in the README and in [`crate::train_track::params`]. Every value is a [`Key`]:
+//! after serde has read the file, [`ScenarioFile::from_toml`] gives each key its dotted path
+//! (the field names below are the TOML keys), its line and its text as written, so that
+//! validation (the private `scenario::validate` module) names them. Nothing here is checked yet:
+//! the types only say what shape the text has.
 //!
 //! Subsystem (A) is the `[catenary]` table (with `[catenary.messenger]`, `[catenary.contact_wire]`,
 //! `[catenary.droppers]`, `[catenary.steady_arm]` and `[catenary.pantograph]`); defaults in
 //! [`crate::catenary::params`]. `run.subsystems` switches either subsystem off.
 
-use serde::Deserialize;
-use toml::Spanned;
+use serde_path_to_error::Segment;
 
-/// A spanned optional value.
-pub type Field<T> = Option<Spanned<T>>;
+use super::key::{line_of, tables, Locate};
+pub use super::key::{Key, Place, Table};
+use crate::error::ScenarioError;
 
-/// The whole file.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScenarioFile {
-    /// Scenario name; also the recording name and the default `.rrd` file stem.
-    pub name: Field<String>,
-    /// One-line description shown by `ctsim list`.
-    pub description: Field<String>,
-    /// Time stepping and the end of the run.
-    pub run: Option<RunSection>,
-    /// The track section.
-    pub track: Option<TrackSection>,
-    /// The train.
-    pub train: Option<TrainSection>,
-    /// Pantograph bases (`[[pantograph]]`, at most two).
-    pub pantograph: Option<Spanned<Vec<PantographEntry>>>,
-    /// Subsystem (A): the catenary section and the pantograph model.
-    /// (Not spanned: toml cannot span a table defined only through its sub-tables.)
-    pub catenary: Option<CatenarySection>,
-}
+tables! {
+    /// The whole file.
+    pub struct ScenarioFile {
+        /// Scenario name; also the recording name and the default `.rrd` file stem.
+        pub name: Key<String>,
+        /// One-line description shown by `ctsim list`.
+        pub description: Key<String>,
+        /// Time stepping and the end of the run.
+        pub run: RunSection,
+        /// The track section.
+        pub track: TrackSection,
+        /// The train.
+        pub train: TrainSection,
+        /// Pantograph bases (`[[pantograph]]`, at most two).
+        pub pantograph: Key<Vec<PantographEntry>>,
+        /// Subsystem (A): the catenary section and the pantograph model; written or not decides
+        /// the default of `run.subsystems`.
+        pub catenary: Table<CatenarySection>,
+    }
 
-/// `[run]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunSection {
-    /// Time step \[s\].
-    pub dt_s: Field<f64>,
-    /// `"pantograph_leaves_section"` or `"duration"`.
-    pub end: Field<String>,
-    /// Simulated duration \[s\] (implies `end = "duration"`).
-    pub duration_s: Field<f64>,
-    /// Spatial snapshots per simulated second \[Hz\].
-    pub display_rate_hz: Field<f64>,
-    /// `"coupled"`, `"catenary_only"` (immovable pantograph base) or `"train_track_only"`;
-    /// default `"coupled"` with a `[catenary]` table, `"train_track_only"` without.
-    pub subsystems: Field<String>,
-}
+    /// `[run]`
+    pub struct RunSection {
+        /// Time step \[s\].
+        pub dt_s: Key<f64>,
+        /// `"pantograph_leaves_section"` or `"duration"`.
+        pub end: Key<String>,
+        /// Simulated duration \[s\] (implies `end = "duration"`).
+        pub duration_s: Key<f64>,
+        /// Spatial snapshots per simulated second \[Hz\].
+        pub display_rate_hz: Key<f64>,
+        /// `"coupled"`, `"catenary_only"` (immovable pantograph base) or `"train_track_only"`;
+        /// default `"coupled"` with a `[catenary]` table, `"train_track_only"` without.
+        pub subsystems: Key<String>,
+    }
 
-/// `[track]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrackSection {
-    /// Section length \[m\].
-    pub length_m: Field<f64>,
-    /// Target element length \[m\].
-    pub element_length_m: Field<f64>,
-    /// Shorthand foundation: `"type1"`, `"type2"` or `"none"`.
-    pub discontinuity: Field<String>,
-    /// Position of the stiffness step of the shorthand \[m\].
-    pub step_at_m: Field<f64>,
-    /// Stiffness ratio stiff/soft across the step of the shorthand.
-    pub ratio: Field<f64>,
-    /// Stiff (basic) foundation stiffness of the shorthand \[N/m²\].
-    pub stiffness_n_m2: Field<f64>,
-    /// Foundation damping of the shorthand, both sides \[N·s/m²\].
-    pub damping_ns_m2: Field<f64>,
-    /// Explicit foundation segments (`[[track.foundation]]`), instead of the shorthand.
-    pub foundation: Option<Spanned<Vec<FoundationEntry>>>,
-    /// The rail beam.
-    pub rail: Option<RailSection>,
-}
+    /// `[track]`
+    pub struct TrackSection {
+        /// Section length \[m\].
+        pub length_m: Key<f64>,
+        /// Target element length \[m\].
+        pub element_length_m: Key<f64>,
+        /// Shorthand foundation: `"type1"`, `"type2"` or `"none"`.
+        pub discontinuity: Key<String>,
+        /// Position of the stiffness step of the shorthand \[m\].
+        pub step_at_m: Key<f64>,
+        /// Stiffness ratio stiff/soft across the step of the shorthand.
+        pub ratio: Key<f64>,
+        /// Stiff (basic) foundation stiffness of the shorthand \[N/m²\].
+        pub stiffness_n_m2: Key<f64>,
+        /// Foundation damping of the shorthand, both sides \[N·s/m²\].
+        pub damping_ns_m2: Key<f64>,
+        /// Explicit foundation segments (`[[track.foundation]]`), instead of the shorthand.
+        pub foundation: Key<Vec<FoundationEntry>>,
+        /// The rail beam.
+        pub rail: RailSection,
+    }
 
-/// `[[track.foundation]]`
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FoundationEntry {
-    /// Start of the segment \[m\].
-    pub start_m: Field<f64>,
-    /// Foundation stiffness \[N/m²\].
-    pub stiffness_n_m2: Field<f64>,
-    /// Foundation damping \[N·s/m²\].
-    pub damping_ns_m2: Field<f64>,
-}
+    /// `[[track.foundation]]`
+    pub struct FoundationEntry {
+        /// Start of the segment \[m\].
+        pub start_m: Key<f64>,
+        /// Foundation stiffness \[N/m²\].
+        pub stiffness_n_m2: Key<f64>,
+        /// Foundation damping \[N·s/m²\].
+        pub damping_ns_m2: Key<f64>,
+    }
 
-/// `[track.rail]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RailSection {
-    /// Bending stiffness EI of both rails \[N·m²\].
-    pub bending_stiffness_n_m2: Field<f64>,
-    /// Mass per length of both rails \[kg/m\].
-    pub mass_kg_m: Field<f64>,
-    /// Kelvin–Voigt retardation time \[s\].
-    pub retardation_time_s: Field<f64>,
-}
+    /// `[track.rail]`
+    pub struct RailSection {
+        /// Bending stiffness EI of both rails \[N·m²\].
+        pub bending_stiffness_n_m2: Key<f64>,
+        /// Mass per length of both rails \[kg/m\].
+        pub mass_kg_m: Key<f64>,
+        /// Kelvin–Voigt retardation time \[s\].
+        pub retardation_time_s: Key<f64>,
+    }
 
-/// `[train]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainSection {
-    /// Number of units.
-    pub units: Field<i64>,
-    /// Speed \[m/s\] (exclusive with `speed_kmh`).
-    pub speed_m_s: Field<f64>,
-    /// Speed \[km/h\] (exclusive with `speed_m_s`).
-    pub speed_kmh: Field<f64>,
-    /// `"two_stage"` or `"primary_only"`.
-    pub suspension: Field<String>,
-    /// Factor on the secondary spring of the primary-only vehicle.
-    pub primary_only_stiffness_factor: Field<f64>,
-    /// The unit.
-    pub vehicle: Option<VehicleSection>,
-}
+    /// `[train]`
+    pub struct TrainSection {
+        /// Number of units.
+        pub units: Key<i64>,
+        /// Speed \[m/s\] (exclusive with `speed_kmh`).
+        pub speed_m_s: Key<f64>,
+        /// Speed \[km/h\] (exclusive with `speed_m_s`).
+        pub speed_kmh: Key<f64>,
+        /// `"two_stage"` or `"primary_only"`.
+        pub suspension: Key<String>,
+        /// Factor on the secondary spring of the primary-only vehicle.
+        pub primary_only_stiffness_factor: Key<f64>,
+        /// The unit.
+        pub vehicle: VehicleSection,
+    }
 
-/// `[train.vehicle]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VehicleSection {
-    /// \[kg\]
-    pub body_mass_kg: Field<f64>,
-    /// \[kg·m²\]
-    pub body_pitch_inertia_kg_m2: Field<f64>,
-    /// \[kg\]
-    pub bogie_mass_kg: Field<f64>,
-    /// \[kg·m²\]
-    pub bogie_pitch_inertia_kg_m2: Field<f64>,
-    /// \[kg\]
-    pub wheelset_mass_kg: Field<f64>,
-    /// \[N/m\]
-    pub primary_stiffness_n_m: Field<f64>,
-    /// \[N·s/m\]
-    pub primary_damping_ns_m: Field<f64>,
-    /// \[N/m\]
-    pub secondary_stiffness_n_m: Field<f64>,
-    /// \[N·s/m\]
-    pub secondary_damping_ns_m: Field<f64>,
-    /// 1 or 2.
-    pub springs_per_point: Field<i64>,
-    /// \[m\]
-    pub car_length_m: Field<f64>,
-    /// \[m\]
-    pub bogie_half_spacing_m: Field<f64>,
-    /// \[m\]
-    pub half_wheelbase_m: Field<f64>,
-}
+    /// `[train.vehicle]`
+    pub struct VehicleSection {
+        /// \[kg\]
+        pub body_mass_kg: Key<f64>,
+        /// \[kg·m²\]
+        pub body_pitch_inertia_kg_m2: Key<f64>,
+        /// \[kg\]
+        pub bogie_mass_kg: Key<f64>,
+        /// \[kg·m²\]
+        pub bogie_pitch_inertia_kg_m2: Key<f64>,
+        /// \[kg\]
+        pub wheelset_mass_kg: Key<f64>,
+        /// \[N/m\]
+        pub primary_stiffness_n_m: Key<f64>,
+        /// \[N·s/m\]
+        pub primary_damping_ns_m: Key<f64>,
+        /// \[N/m\]
+        pub secondary_stiffness_n_m: Key<f64>,
+        /// \[N·s/m\]
+        pub secondary_damping_ns_m: Key<f64>,
+        /// 1 or 2.
+        pub springs_per_point: Key<i64>,
+        /// \[m\]
+        pub car_length_m: Key<f64>,
+        /// \[m\]
+        pub bogie_half_spacing_m: Key<f64>,
+        /// \[m\]
+        pub half_wheelbase_m: Key<f64>,
+    }
 
-/// `[[pantograph]]`
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PantographEntry {
-    /// Unit carrying it, 1-based (1 = leading unit).
-    pub unit: Field<i64>,
-    /// Base position from the body centre, positive forwards \[m\].
-    pub offset_from_body_centre_m: Field<f64>,
-}
+    /// `[[pantograph]]`
+    pub struct PantographEntry {
+        /// Unit carrying it, 1-based (1 = leading unit).
+        pub unit: Key<i64>,
+        /// Base position from the body centre, positive forwards \[m\].
+        pub offset_from_body_centre_m: Key<f64>,
+    }
 
-/// `[catenary]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CatenarySection {
-    /// `"paper"` (5 spans, the default) or `"en50318"` (10 spans): the default of `spans`.
-    pub preset: Field<String>,
-    /// Number of spans.
-    pub spans: Field<i64>,
-    /// Span length \[m\].
-    pub span_length_m: Field<f64>,
-    /// Start of the section along the track \[m\].
-    pub start_m: Field<f64>,
-    /// System height at the supports \[m\].
-    pub system_height_m: Field<f64>,
-    /// Contact wire pre-sag at mid-span \[m\].
-    pub presag_m: Field<f64>,
-    /// Ritz sine terms per span (contact wire).
-    pub terms_per_span: Field<i64>,
-    /// Ritz sine terms per span of the messenger (default: `terms_per_span`).
-    pub messenger_terms_per_span: Field<i64>,
-    /// Residual-flexibility correction of the truncated sine series.
-    pub residual_flexibility: Field<bool>,
-    /// `"window"` or `"all"`: which droppers are re-judged in every step.
-    pub dropper_check: Field<String>,
-    /// Window behind each pantograph \[m\] (`dropper_check = "window"`).
-    pub dropper_check_behind_m: Field<f64>,
-    /// Window ahead of each pantograph \[m\] (`dropper_check = "window"`).
-    pub dropper_check_ahead_m: Field<f64>,
-    /// Round-robin period of the droppers outside the window \[steps\].
-    pub dropper_check_sweep_every: Field<i64>,
-    /// Start of the evaluation window, catenary coordinates \[m\].
-    pub evaluation_from_m: Field<f64>,
-    /// End of the evaluation window, catenary coordinates \[m\].
-    pub evaluation_to_m: Field<f64>,
+    /// `[catenary]`
+    pub struct CatenarySection {
+        /// `"paper"` (5 spans, the default) or `"en50318"` (10 spans): the default of `spans`.
+        pub preset: Key<String>,
+        /// Number of spans.
+        pub spans: Key<i64>,
+        /// Span length \[m\].
+        pub span_length_m: Key<f64>,
+        /// Start of the section along the track \[m\].
+        pub start_m: Key<f64>,
+        /// System height at the supports \[m\].
+        pub system_height_m: Key<f64>,
+        /// Contact wire pre-sag at mid-span \[m\].
+        pub presag_m: Key<f64>,
+        /// Ritz sine terms per span (contact wire).
+        pub terms_per_span: Key<i64>,
+        /// Ritz sine terms per span of the messenger (default: `terms_per_span`).
+        pub messenger_terms_per_span: Key<i64>,
+        /// Residual-flexibility correction of the truncated sine series.
+        pub residual_flexibility: Key<bool>,
+        /// `"window"` or `"all"`: which droppers are re-judged in every step.
+        pub dropper_check: Key<String>,
+        /// Window behind each pantograph \[m\] (`dropper_check = "window"`).
+        pub dropper_check_behind_m: Key<f64>,
+        /// Window ahead of each pantograph \[m\] (`dropper_check = "window"`).
+        pub dropper_check_ahead_m: Key<f64>,
+        /// Round-robin period of the droppers outside the window \[steps\].
+        pub dropper_check_sweep_every: Key<i64>,
+        /// Start of the evaluation window, catenary coordinates \[m\].
+        pub evaluation_from_m: Key<f64>,
+        /// End of the evaluation window, catenary coordinates \[m\].
+        pub evaluation_to_m: Key<f64>,
+        /// `[catenary.messenger]`
+        pub messenger: MessengerSection,
+        /// `[catenary.contact_wire]`
+        pub contact_wire: WireSection,
+        /// `[catenary.droppers]`
+        pub droppers: DroppersSection,
+        /// `[catenary.steady_arm]`
+        pub steady_arm: SteadyArmSection,
+        /// `[catenary.pantograph]`
+        pub pantograph: CatenaryPantographSection,
+    }
+
     /// `[catenary.messenger]`
-    pub messenger: Option<MessengerSection>,
+    pub struct MessengerSection {
+        /// \[kg/m\]
+        pub mass_kg_m: Key<f64>,
+        /// \[N\]
+        pub tension_n: Key<f64>,
+        /// Modal damping ratio \[-\].
+        pub damping_ratio: Key<f64>,
+        /// EA \[N\]
+        pub axial_stiffness_n: Key<f64>,
+    }
+
     /// `[catenary.contact_wire]`
-    pub contact_wire: Option<WireSection>,
+    pub struct WireSection {
+        /// \[kg/m\]
+        pub mass_kg_m: Key<f64>,
+        /// \[N\]
+        pub tension_n: Key<f64>,
+        /// Modal damping ratio \[-\].
+        pub damping_ratio: Key<f64>,
+    }
+
     /// `[catenary.droppers]`
-    pub droppers: Option<DroppersSection>,
+    pub struct DroppersSection {
+        /// Tensile stiffness \[N/m\].
+        pub stiffness_n_m: Key<f64>,
+        /// Residual compressive stiffness factor κ \[-\].
+        pub compressive_factor: Key<f64>,
+        /// Positions from the left support of each span \[m\].
+        pub positions_m: Key<Vec<Key<f64>>>,
+    }
+
     /// `[catenary.steady_arm]`
-    pub steady_arm: Option<SteadyArmSection>,
+    pub struct SteadyArmSection {
+        /// Lumped mass \[kg\].
+        pub mass_kg: Key<f64>,
+        /// Vertical stiffness \[N/m\].
+        pub stiffness_n_m: Key<f64>,
+    }
+
     /// `[catenary.pantograph]`
-    pub pantograph: Option<CatenaryPantographSection>,
+    pub struct CatenaryPantographSection {
+        /// \[kg\]
+        pub head_mass_kg: Key<f64>,
+        /// \[kg\]
+        pub frame_mass_kg: Key<f64>,
+        /// Head–frame spring \[N/m\].
+        pub upper_stiffness_n_m: Key<f64>,
+        /// Head–frame damper \[N·s/m\].
+        pub upper_damping_ns_m: Key<f64>,
+        /// Frame–base spring \[N/m\].
+        pub lower_stiffness_n_m: Key<f64>,
+        /// Frame–base damper \[N·s/m\].
+        pub lower_damping_ns_m: Key<f64>,
+        /// Static uplift force \[N\].
+        pub static_force_n: Key<f64>,
+        /// Contact spring \[N/m\].
+        pub contact_stiffness_n_m: Key<f64>,
+        /// Unilateral contact (the spring lets go when it would pull).
+        pub unilateral: Key<bool>,
+    }
 }
 
-/// `[catenary.messenger]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MessengerSection {
-    /// \[kg/m\]
-    pub mass_kg_m: Field<f64>,
-    /// \[N\]
-    pub tension_n: Field<f64>,
-    /// Modal damping ratio \[-\].
-    pub damping_ratio: Field<f64>,
-    /// EA \[N\]
-    pub axial_stiffness_n: Field<f64>,
+impl ScenarioFile {
+    /// Reads scenario text: the shape only, with every key located. The errors (bad TOML, a
+    /// value of the wrong type, an unknown key) name the line and the dotted key but no file:
+    /// the caller knows it.
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let mut file: Self = serde_path_to_error::deserialize(toml::Deserializer::new(text))
+            .map_err(|e| de_error(text, &e))?;
+        file.locate("", text);
+        Ok(file)
+    }
 }
 
-/// `[catenary.contact_wire]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WireSection {
-    /// \[kg/m\]
-    pub mass_kg_m: Field<f64>,
-    /// \[N\]
-    pub tension_n: Field<f64>,
-    /// Modal damping ratio \[-\].
-    pub damping_ratio: Field<f64>,
+/// Turns a toml/serde error into a typed one: serde gives the dotted key, toml the line.
+fn de_error(text: &str, e: &serde_path_to_error::Error<toml::de::Error>) -> ScenarioError {
+    let span = e.inner().span().unwrap_or(0..0);
+    let line = line_of(text, span.start);
+    let key = dotted(e.path());
+    // serde names Rust types; say what the file should hold.
+    let message = e
+        .inner()
+        .message()
+        .trim()
+        .replace("expected i64", "expected an integer")
+        .replace("expected f64", "expected a number")
+        .replace("expected a string", "expected a quoted string");
+    if let Some(allowed) = unknown_field_allowed(&message) {
+        return ScenarioError::UnknownKey {
+            file: String::new(),
+            line,
+            key,
+            allowed,
+        };
+    }
+    let message = if key.is_empty() {
+        // Not TOML, so no key to name yet: quote the line.
+        let line_text = text.lines().nth(line - 1).unwrap_or("").trim();
+        format!("`{line_text}`: {message}")
+    } else {
+        format!("`{key}`: {message}")
+    };
+    ScenarioError::Parse {
+        file: String::new(),
+        line,
+        message,
+    }
 }
 
-/// `[catenary.droppers]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DroppersSection {
-    /// Tensile stiffness \[N/m\].
-    pub stiffness_n_m: Field<f64>,
-    /// Residual compressive stiffness factor κ \[-\].
-    pub compressive_factor: Field<f64>,
-    /// Positions from the left support of each span \[m\].
-    pub positions_m: Option<Spanned<Vec<Spanned<f64>>>>,
+/// The dotted key of a serde path, arrays 1-based: `pantograph[2].unit`.
+fn dotted(path: &serde_path_to_error::Path) -> String {
+    let mut key = String::new();
+    for segment in path {
+        match segment {
+            Segment::Seq { index } => key += &format!("[{}]", index + 1),
+            // toml's spans travel in a private map inside the value.
+            Segment::Map { key: k } if k.starts_with("$__serde_spanned") => {}
+            Segment::Map { key: k } | Segment::Enum { variant: k } => {
+                if !key.is_empty() {
+                    key.push('.');
+                }
+                key += k;
+            }
+            Segment::Unknown => {}
+        }
+    }
+    key
 }
 
-/// `[catenary.steady_arm]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SteadyArmSection {
-    /// Lumped mass \[kg\].
-    pub mass_kg: Field<f64>,
-    /// Vertical stiffness \[N/m\].
-    pub stiffness_n_m: Field<f64>,
+/// The allowed keys of serde's "unknown field `x`, expected one of `a`, `b`" (or "expected
+/// `a`", or "there are no fields").
+fn unknown_field_allowed(message: &str) -> Option<Vec<String>> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (_, rest) = rest.split_once('`')?;
+    Some(
+        rest.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect(),
+    )
 }
 
-/// `[catenary.pantograph]`
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CatenaryPantographSection {
-    /// \[kg\]
-    pub head_mass_kg: Field<f64>,
-    /// \[kg\]
-    pub frame_mass_kg: Field<f64>,
-    /// Head–frame spring \[N/m\].
-    pub upper_stiffness_n_m: Field<f64>,
-    /// Head–frame damper \[N·s/m\].
-    pub upper_damping_ns_m: Field<f64>,
-    /// Frame–base spring \[N/m\].
-    pub lower_stiffness_n_m: Field<f64>,
-    /// Frame–base damper \[N·s/m\].
-    pub lower_damping_ns_m: Field<f64>,
-    /// Static uplift force \[N\].
-    pub static_force_n: Field<f64>,
-    /// Contact spring \[N/m\].
-    pub contact_stiffness_n_m: Field<f64>,
-    /// Unilateral contact (the spring lets go when it would pull).
-    pub unilateral: Field<bool>,
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_field_message_is_read() {
+        let allowed = unknown_field_allowed("unknown field `foo`, expected one of `a`, `b`");
+        assert_eq!(allowed.unwrap(), vec!["a", "b"]);
+        let allowed = unknown_field_allowed("unknown field `foo`, expected `a`").unwrap();
+        assert_eq!(allowed, vec!["a"]);
+        let allowed = unknown_field_allowed("unknown field `foo`, there are no fields").unwrap();
+        assert!(allowed.is_empty());
+        assert!(unknown_field_allowed("invalid type").is_none());
+    }
+
+    #[test]
+    fn every_key_is_located_with_its_dotted_path_line_and_text() {
+        let text = "name = \"x\"\n[[pantograph]]\n[[pantograph]]\nunit = 2\n\
+                    [catenary.droppers]\npositions_m = [5.0, 1e1]\n";
+        let f = ScenarioFile::from_toml(text).unwrap();
+        assert_eq!(
+            (f.name.path(), f.name.line(), f.name.raw()),
+            ("name", Some(1), Some("\"x\""))
+        );
+        let unit = &f.pantograph.value().unwrap()[1].unit;
+        assert_eq!(
+            (unit.path(), unit.line(), unit.raw()),
+            ("pantograph[2].unit", Some(4), Some("2"))
+        );
+        let x = &f.catenary.droppers.positions_m.value().unwrap()[1];
+        assert_eq!(
+            (x.path(), x.line(), x.raw()),
+            ("catenary.droppers.positions_m[2]", Some(6), Some("1e1"))
+        );
+        // Absent keys and tables are named too, for errors of their defaults.
+        assert_eq!(
+            f.train.vehicle.car_length_m.path(),
+            "train.vehicle.car_length_m"
+        );
+        assert_eq!(f.train.vehicle.car_length_m.line(), None);
+        assert!(f.catenary.written);
+        assert_eq!(f.catenary.first_line(), Some(6));
+    }
+
+    #[test]
+    fn a_catenary_table_is_written_when_only_a_sub_table_is() {
+        assert!(!ScenarioFile::from_toml("").unwrap().catenary.written);
+        assert!(
+            ScenarioFile::from_toml("[catenary.messenger]\n")
+                .unwrap()
+                .catenary
+                .written
+        );
+        assert!(
+            ScenarioFile::from_toml("catenary.spans = 4\n")
+                .unwrap()
+                .catenary
+                .written
+        );
+    }
+
+    #[test]
+    fn wrong_type_in_an_array_names_the_element_one_based() {
+        let e = ScenarioFile::from_toml("[catenary.droppers]\npositions_m = [1.0, \"2\"]\n")
+            .unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`catenary.droppers.positions_m[2]`: invalid type")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn unknown_key_under_a_dotted_key_is_dotted() {
+        let e = ScenarioFile::from_toml("catenary.spanz = 4\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::UnknownKey { key, line: 1, .. } if key == "catenary.spanz"),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn bad_toml_quotes_its_line() {
+        let e = ScenarioFile::from_toml("[train]\nunits = eight\n").unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Parse { line: 2, message, .. } if message.starts_with("`units = eight`: ")),
+            "{e:?}"
+        );
+    }
 }

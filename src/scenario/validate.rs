@@ -1,15 +1,16 @@
-//! From the schema ([`super::schema`]) to [`SimulationParams`]: defaults, range checks,
-//! cross-checks. This is the only place where scenario values are checked; what comes out is
-//! valid by construction.
+//! From the schema ([`super::schema`]) to [`SimulationParams`]: defaults, ranges and
+//! cross-checks, one function per table. This is the only place where scenario values are
+//! checked; what comes out is valid by construction. Every key knows its dotted path, line and
+//! text ([`Key`]), so a refusal names it without typing it; the errors carry no file name
+//! ([`super::parse`] adds it).
 
-use std::ops::Range;
+use std::fmt::Display;
 
-use toml::Spanned;
-
+use super::key::Locate;
 use super::schema::{
-    CatenaryPantographSection, CatenarySection, DroppersSection, Field, FoundationEntry,
-    MessengerSection, PantographEntry, RailSection, RunSection, ScenarioFile, SteadyArmSection,
-    TrackSection, TrainSection, VehicleSection, WireSection,
+    CatenaryPantographSection, CatenarySection, DroppersSection, FoundationEntry, Key,
+    PantographEntry, Place, RailSection, RunSection, ScenarioFile, SteadyArmSection, Table,
+    TrackSection, TrainSection, VehicleSection,
 };
 use crate::catenary::en50318::evaluation_window;
 use crate::catenary::{
@@ -126,243 +127,152 @@ impl std::fmt::Display for Interval {
     }
 }
 
-/// Validation context: the origin and the text, to turn spans into lines and values.
-pub(super) struct Ctx<'a> {
-    pub file: &'a str,
-    pub text: &'a str,
-}
-
-impl Ctx<'_> {
-    /// 1-based line of a byte offset.
-    pub fn line_of(&self, offset: usize) -> usize {
-        let end = offset.min(self.text.len());
-        self.text.as_bytes()[..end]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1
-    }
-
-    fn raw(&self, span: &Range<usize>) -> String {
-        self.text
-            .get(span.clone())
-            .unwrap_or("?")
-            .trim()
-            .to_string()
-    }
-
-    fn out_of_range(
-        &self,
-        key: &str,
-        span: &Range<usize>,
-        allowed: impl ToString,
-    ) -> ScenarioError {
+/// Refusals of one key (the file is added by [`super::parse`]).
+impl Place {
+    /// The value as written is outside `allowed`.
+    fn out_of_range(&self, allowed: impl Display) -> ScenarioError {
         ScenarioError::OutOfRange {
-            file: self.file.to_string(),
-            line: self.line_of(span.start),
-            key: key.to_string(),
-            value: self.raw(span),
+            file: String::new(),
+            line: self.line().unwrap_or(1),
+            key: self.path().to_string(),
+            value: self.raw().unwrap_or("?").to_string(),
             allowed: allowed.to_string(),
         }
     }
 
-    /// A defaulted value that a cross-check refuses: blame the line of the key that made it so.
-    fn default_out_of_range(
-        &self,
-        key: &str,
-        value: f64,
-        blame: &Range<usize>,
-        allowed: impl ToString,
-    ) -> ScenarioError {
-        ScenarioError::OutOfRange {
-            file: self.file.to_string(),
-            line: self.line_of(blame.start),
-            key: key.to_string(),
-            value: format!("{value} (the default)"),
-            allowed: allowed.to_string(),
-        }
-    }
-
-    fn conflict(&self, key: &str, span: &Range<usize>, reason: impl ToString) -> ScenarioError {
+    /// The key cannot stand here; the error points at its line, else at `blame`, else line 1.
+    fn conflict(&self, blame: Option<usize>, reason: impl Display) -> ScenarioError {
         ScenarioError::Conflict {
-            file: self.file.to_string(),
-            line: self.line_of(span.start),
-            key: key.to_string(),
+            file: String::new(),
+            line: self.line().or(blame).unwrap_or(1),
+            key: self.path().to_string(),
             reason: reason.to_string(),
         }
     }
+}
 
-    /// A real value or its default, checked against `allowed`.
-    fn real(
-        &self,
-        field: &Field<f64>,
-        key: &str,
-        default: f64,
-        allowed: Interval,
-    ) -> Result<f64, ScenarioError> {
-        match field {
+impl Key<f64> {
+    /// The value or `default`, refused outside `allowed`.
+    fn real(&self, default: f64, allowed: Interval) -> Result<f64, ScenarioError> {
+        match self.value() {
             None => Ok(default),
-            Some(s) if allowed.contains(*s.get_ref()) => Ok(*s.get_ref()),
-            Some(s) => Err(self.out_of_range(key, &s.span(), allowed)),
+            Some(&x) if allowed.contains(x) => Ok(x),
+            Some(_) => Err(self.out_of_range(allowed)),
         }
     }
 
-    /// An integer or its default, checked against `lo..=hi`.
-    fn integer(
+    /// A cross-check: `value` (this key's, or its default) must lie in `allowed`. A refused
+    /// default points at `blame`, the line of the key that made it wrong.
+    fn within(
         &self,
-        field: &Field<i64>,
-        key: &str,
-        default: i64,
-        lo: i64,
-        hi: i64,
-    ) -> Result<i64, ScenarioError> {
-        match field {
-            None => Ok(default),
-            Some(s) if (lo..=hi).contains(s.get_ref()) => Ok(*s.get_ref()),
-            Some(s) => Err(self.out_of_range(key, &s.span(), format!("an integer in {lo}..={hi}"))),
-        }
-    }
-
-    /// One of the given words, or the default.
-    fn word<'w>(
-        &self,
-        field: &Field<String>,
-        key: &str,
-        default: &'w str,
-        words: &[&'w str],
-    ) -> Result<&'w str, ScenarioError> {
-        match field {
-            None => Ok(default),
-            Some(s) => words
-                .iter()
-                .copied()
-                .find(|w| *w == s.get_ref())
-                .ok_or_else(|| {
-                    let list: Vec<String> = words.iter().map(|w| format!("\"{w}\"")).collect();
-                    self.out_of_range(key, &s.span(), format!("one of {}", list.join(", ")))
-                }),
-        }
-    }
-
-    /// A value computed from defaults that a cross-check refuses, or a given one.
-    fn cross_check(
-        &self,
-        field: &Field<f64>,
-        key: &str,
         value: f64,
-        blame: Option<&Range<usize>>,
         allowed: Interval,
+        blame: Option<usize>,
     ) -> Result<(), ScenarioError> {
         if allowed.contains(value) {
-            return Ok(());
+            Ok(())
+        } else if self.is_written() {
+            Err(self.out_of_range(allowed))
+        } else {
+            Err(ScenarioError::OutOfRange {
+                file: String::new(),
+                line: blame.unwrap_or(1),
+                key: self.path().to_string(),
+                value: format!("{value} (the default)"),
+                allowed: allowed.to_string(),
+            })
         }
-        Err(match (field, blame) {
-            (Some(s), _) => self.out_of_range(key, &s.span(), allowed),
-            (None, Some(b)) => self.default_out_of_range(key, value, b, allowed),
-            (None, None) => self.default_out_of_range(key, value, &(0..0), allowed),
+    }
+}
+
+impl Key<i64> {
+    /// The value or `default`, refused outside `lo..=hi`.
+    fn int(&self, default: i64, lo: i64, hi: i64) -> Result<i64, ScenarioError> {
+        match self.value() {
+            None => Ok(default),
+            Some(n) if (lo..=hi).contains(n) => Ok(*n),
+            Some(_) => Err(self.out_of_range(format!("an integer in {lo}..={hi}"))),
+        }
+    }
+}
+
+impl Key<String> {
+    /// One of `words`, or `default`.
+    fn word<'w>(&self, default: &'w str, words: &[&'w str]) -> Result<&'w str, ScenarioError> {
+        let Some(s) = self.value() else {
+            return Ok(default);
+        };
+        words.iter().copied().find(|w| w == s).ok_or_else(|| {
+            let list: Vec<String> = words.iter().map(|w| format!("\"{w}\"")).collect();
+            self.out_of_range(format!("one of {}", list.join(", ")))
         })
     }
 }
 
-/// The span of the first header of table `name` or of one of its sub-tables (`[name]`,
-/// `[name.sub]`), for errors that blame the table; `0..0` if there is none.
-fn table_header_span(text: &str, name: &str) -> Range<usize> {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let l = line.trim_start();
-        if let Some(rest) = l.strip_prefix('[').and_then(|r| r.strip_prefix(name)) {
-            if rest.starts_with(']') || rest.starts_with('.') {
-                return offset..offset + line.trim_end().len();
-            }
-        }
-        offset += line.len();
+impl Key<bool> {
+    fn flag(&self, default: bool) -> bool {
+        self.value().copied().unwrap_or(default)
     }
-    0..0
 }
 
-fn span_of<T>(f: &Field<T>) -> Option<Range<usize>> {
-    f.as_ref().map(Spanned::span)
+/// The first of `keys` that is written.
+fn first_written<'k>(keys: &[&'k Place]) -> Option<&'k Place> {
+    keys.iter().copied().find(|k| k.line().is_some())
 }
 
 /// Converts a parsed file into valid parameters. `default_name` is used when the file has no
 /// `name` (the file stem or the built-in's name).
 pub(super) fn to_params(
-    ctx: &Ctx<'_>,
     file: &ScenarioFile,
     default_name: &str,
 ) -> Result<SimulationParams, ScenarioError> {
-    let name = match &file.name {
+    let name = match file.name.value() {
         None => default_name.to_string(),
-        Some(s) => {
-            let n = s.get_ref();
-            let ok = !n.is_empty()
+        Some(n)
+            if !n.is_empty()
                 && n.len() <= 100
                 && !n.starts_with('.')
-                && n.chars()
-                    .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
-            if !ok {
-                return Err(ctx.out_of_range(
-                    "name",
-                    &s.span(),
-                    "1 to 100 characters of A-Z a-z 0-9 _ - . (it names the .rrd file), not starting with '.'",
-                ));
-            }
+                && n.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c)) =>
+        {
             n.clone()
         }
-    };
-    if let Some(d) = &file.description {
-        if d.get_ref().contains('\n') {
-            return Err(ctx.out_of_range("description", &d.span(), "a single line"));
+        Some(_) => {
+            return Err(file.name.out_of_range(
+                "1 to 100 characters of A-Z a-z 0-9 _ - . (it names the .rrd file), not starting with '.'",
+            ))
         }
+    };
+    if file.description.value().is_some_and(|d| d.contains('\n')) {
+        return Err(file.description.out_of_range("a single line"));
     }
 
-    let default_run = RunSection::default();
-    let run = file.run.as_ref().unwrap_or(&default_run);
-    let default_track = TrackSection::default();
-    let track_s = file.track.as_ref().unwrap_or(&default_track);
-    let default_train = TrainSection::default();
-    let train_s = file.train.as_ref().unwrap_or(&default_train);
+    let (dt, end, display_rate) = run(&file.run)?;
+    let track = track(&file.track)?;
+    let train = train(&file.train, &file.pantograph)?;
 
-    let (dt, end, display_rate) = run_section(ctx, run)?;
-    let track = track_section(ctx, track_s)?;
-    let train = train_section(ctx, train_s, file.pantograph.as_ref())?;
-
-    let has_table = file.catenary.is_some();
-    let subsystems = ctx.word(
-        &run.subsystems,
-        "run.subsystems",
-        if has_table {
+    let c = &file.catenary;
+    let subsystems = file.run.subsystems.word(
+        if c.written {
             "coupled"
         } else {
             "train_track_only"
         },
         &["coupled", "catenary_only", "train_track_only"],
     )?;
-    // A `[catenary]` table is checked even when `train_track_only` switches (A) off.
-    let default_catenary = CatenarySection::default();
-    let setup = match (&file.catenary, subsystems) {
-        (Some(c), _) => Some(catenary_section(
-            ctx,
+    // A `[catenary]` table is checked even when `train_track_only` switches (A) off. Errors of
+    // defaulted values blame the first key written in it, else `run.subsystems`.
+    let setup = if c.written || subsystems != "train_track_only" {
+        let blame = c.first_line().or(file.run.subsystems.line());
+        Some(catenary(
             c,
-            &table_header_span(ctx.text, "catenary"),
+            blame,
             &track,
-            span_of(&track_s.length_m),
+            &file.track.length_m,
             &train,
             dt,
-        )?),
-        (None, "train_track_only") => None,
-        (None, _) => {
-            let blame = span_of(&run.subsystems).unwrap_or(0..0);
-            Some(catenary_section(
-                ctx,
-                &default_catenary,
-                &blame,
-                &track,
-                span_of(&track_s.length_m),
-                &train,
-                dt,
-            )?)
-        }
+        )?)
+    } else {
+        None
     };
     let (track_dynamics, catenary) = match subsystems {
         "coupled" => (true, setup),
@@ -380,86 +290,371 @@ pub(super) fn to_params(
     })
 }
 
-/// `[catenary]` and its sub-tables. `table` is the span of the table (blamed for errors of
-/// defaulted values); `track_length_span` the span of `track.length_m`, if given.
-fn catenary_section(
-    ctx: &Ctx<'_>,
-    c: &CatenarySection,
-    table: &Range<usize>,
+fn run(r: &RunSection) -> Result<(f64, EndCondition, f64), ScenarioError> {
+    let dt = r
+        .dt_s
+        .real(DEFAULT_DT, Interval::open_closed(0.0, MAX_DT))?;
+    let default_end = if r.duration_s.is_written() {
+        "duration"
+    } else {
+        "pantograph_leaves_section"
+    };
+    let end_word = r
+        .end
+        .word(default_end, &["pantograph_leaves_section", "duration"])?;
+    let end = match (end_word, r.duration_s.is_written()) {
+        ("duration", true) => EndCondition::Duration(
+            r.duration_s
+                .real(0.0, Interval::open_closed(0.0, MAX_DURATION))?,
+        ),
+        ("duration", false) => {
+            let reason = format!("= \"duration\" needs `{}`", r.duration_s.path());
+            return Err(r.end.conflict(None, reason));
+        }
+        (_, true) => {
+            let reason = format!(
+                "cannot be given with `{} = \"pantograph_leaves_section\"`",
+                r.end.path()
+            );
+            return Err(r.duration_s.conflict(None, reason));
+        }
+        (_, false) => EndCondition::PantographLeavesSection,
+    };
+    let display_rate = r
+        .display_rate_hz
+        .real(DEFAULT_DISPLAY_RATE, Interval::POSITIVE)?;
+    // At most one snapshot per step.
+    r.display_rate_hz.within(
+        display_rate,
+        Interval::open_closed(0.0, 1.0 / dt),
+        r.dt_s.line(),
+    )?;
+    Ok((dt, end, display_rate))
+}
+
+fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
+    let length = t
+        .length_m
+        .real(300.0, Interval::open_closed(0.0, MAX_LENGTH))?;
+    let element_length = t.element_length_m.real(0.25, Interval::POSITIVE)?;
+    t.element_length_m.within(
+        element_length,
+        Interval::open_closed(0.0, length),
+        t.length_m.line(),
+    )?;
+    let rail = rail(&t.rail)?;
+    let segments = match t.foundation.value() {
+        Some(list) => {
+            let shorthand = first_written(&[
+                &t.discontinuity,
+                &t.step_at_m,
+                &t.ratio,
+                &t.stiffness_n_m2,
+                &t.damping_ns_m2,
+            ]);
+            if let Some(key) = shorthand {
+                let reason = format!(
+                    "is a foundation shorthand and cannot be given together with `[[{}]]` segments",
+                    t.foundation.path()
+                );
+                return Err(key.conflict(None, reason));
+            }
+            explicit_segments(&t.foundation, list, length)?
+        }
+        None => shorthand_segments(t, length)?,
+    };
+    Ok(TrackParams {
+        length,
+        element_length,
+        rail,
+        segments,
+        // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
+        // verification cases only.
+        ends: BeamEnds::Clamped,
+    })
+}
+
+fn rail(r: &RailSection) -> Result<RailBeam, ScenarioError> {
+    let d = RailBeam::default();
+    Ok(RailBeam {
+        bending_stiffness: r
+            .bending_stiffness_n_m2
+            .real(d.bending_stiffness, Interval::POSITIVE)?,
+        mass_per_length: r.mass_kg_m.real(d.mass_per_length, Interval::POSITIVE)?,
+        retardation_time: r
+            .retardation_time_s
+            .real(d.retardation_time, Interval::closed(0.0, 1e-2))?,
+    })
+}
+
+fn shorthand_segments(
+    t: &TrackSection,
+    length: f64,
+) -> Result<Vec<FoundationSegment>, ScenarioError> {
+    let kind = t.discontinuity.word("type1", &["type1", "type2", "none"])?;
+    let stiffness = t
+        .stiffness_n_m2
+        .real(BASIC_FOUNDATION_STIFFNESS, Interval::POSITIVE)?;
+    let damping = t
+        .damping_ns_m2
+        .real(BASIC_FOUNDATION_DAMPING, Interval::NON_NEGATIVE)?;
+    if kind == "none" {
+        if let Some(key) = first_written(&[&t.step_at_m, &t.ratio]) {
+            let reason = format!(
+                "needs `{} = \"type1\"` or `\"type2\"`",
+                t.discontinuity.path()
+            );
+            return Err(key.conflict(None, reason));
+        }
+        return Ok(vec![FoundationSegment {
+            start: 0.0,
+            stiffness,
+            damping,
+        }]);
+    }
+    let step = t.step_at_m.real(length / 2.0, Interval::POSITIVE)?;
+    t.step_at_m
+        .within(step, Interval::open(0.0, length), t.length_m.line())?;
+    let ratio = t
+        .ratio
+        .real(STIFFNESS_STEP_RATIO, Interval::closed(1.0, 1e6))?;
+    let soft = stiffness / ratio;
+    let (k1, k2) = if kind == "type1" {
+        (stiffness, soft)
+    } else {
+        (soft, stiffness)
+    };
+    Ok(vec![
+        FoundationSegment {
+            start: 0.0,
+            stiffness: k1,
+            damping,
+        },
+        FoundationSegment {
+            start: step,
+            stiffness: k2,
+            damping,
+        },
+    ])
+}
+
+fn explicit_segments(
+    key: &Place,
+    list: &[FoundationEntry],
+    length: f64,
+) -> Result<Vec<FoundationSegment>, ScenarioError> {
+    if list.is_empty() {
+        return Err(key.out_of_range("at least one segment"));
+    }
+    let mut out: Vec<FoundationSegment> = Vec::new();
+    for (i, e) in list.iter().enumerate() {
+        let start = match (i, e.start_m.value()) {
+            (0, Some(&x)) if x != 0.0 => {
+                return Err(e
+                    .start_m
+                    .out_of_range("0 (the first segment starts at the section entry)"))
+            }
+            (0, _) => 0.0,
+            (_, None) => {
+                let reason = "is missing: every segment after the first needs its start";
+                return Err(e.start_m.conflict(key.line(), reason));
+            }
+            (_, Some(_)) => e
+                .start_m
+                .real(0.0, Interval::open(out[i - 1].start, length))?,
+        };
+        out.push(FoundationSegment {
+            start,
+            stiffness: e
+                .stiffness_n_m2
+                .real(BASIC_FOUNDATION_STIFFNESS, Interval::POSITIVE)?,
+            damping: e
+                .damping_ns_m2
+                .real(BASIC_FOUNDATION_DAMPING, Interval::NON_NEGATIVE)?,
+        });
+    }
+    Ok(out)
+}
+
+fn train(
+    t: &TrainSection,
+    pantographs: &Key<Vec<PantographEntry>>,
+) -> Result<TrainParams, ScenarioError> {
+    let units = t.units.int(DEFAULT_UNITS as i64, 1, MAX_UNITS)? as usize;
+    let speed = match (t.speed_m_s.is_written(), t.speed_kmh.is_written()) {
+        (true, true) => {
+            let reason = format!("cannot be given together with `{}`", t.speed_m_s.path());
+            return Err(t.speed_kmh.conflict(None, reason));
+        }
+        (_, true) => {
+            t.speed_kmh
+                .real(0.0, Interval::open_closed(0.0, MAX_SPEED * 3.6))?
+                / 3.6
+        }
+        _ => t
+            .speed_m_s
+            .real(DEFAULT_SPEED, Interval::open_closed(0.0, MAX_SPEED))?,
+    };
+    let suspension = match t
+        .suspension
+        .word("two_stage", &["two_stage", "primary_only"])?
+    {
+        "two_stage" => {
+            if t.primary_only_stiffness_factor.is_written() {
+                let reason = format!("needs `{} = \"primary_only\"`", t.suspension.path());
+                return Err(t.primary_only_stiffness_factor.conflict(None, reason));
+            }
+            Suspension::TwoStage
+        }
+        _ => Suspension::PrimaryOnly {
+            stiffness_factor: t
+                .primary_only_stiffness_factor
+                .real(PRIMARY_ONLY_STIFFNESS_FACTOR, Interval::closed(1.0, 1e6))?,
+        },
+    };
+    let vehicle = vehicle(&t.vehicle)?;
+    let pantographs = pantograph_mounts(pantographs, units, &vehicle)?;
+    Ok(TrainParams {
+        units,
+        vehicle,
+        suspension,
+        speed,
+        // The paper: the leading wheelset at the section entry at t = 0.
+        leading_axle_start: 0.0,
+        pantographs,
+    })
+}
+
+fn vehicle(v: &VehicleSection) -> Result<VehicleParams, ScenarioError> {
+    let d = VehicleParams::default();
+    let p = Interval::POSITIVE;
+    let nn = Interval::NON_NEGATIVE;
+    let car_length = v
+        .car_length_m
+        .real(d.car_length, Interval::open_closed(0.0, 100.0))?;
+    let bogie_half_spacing = v.bogie_half_spacing_m.real(d.bogie_half_spacing, p)?;
+    let half_wheelbase = v.half_wheelbase_m.real(d.half_wheelbase, p)?;
+    // Both bogies inside the car...
+    v.bogie_half_spacing_m.within(
+        bogie_half_spacing,
+        Interval::open(0.0, car_length / 2.0),
+        v.car_length_m.line(),
+    )?;
+    // ...the two wheelsets of a bogie on either side of its centre and inside the car, so the
+    // axles of one car stay in order.
+    let max_hw = bogie_half_spacing.min(car_length / 2.0 - bogie_half_spacing);
+    v.half_wheelbase_m.within(
+        half_wheelbase,
+        Interval::open_closed(0.0, max_hw),
+        v.bogie_half_spacing_m.line().or(v.car_length_m.line()),
+    )?;
+    Ok(VehicleParams {
+        body_mass: v.body_mass_kg.real(d.body_mass, p)?,
+        body_pitch_inertia: v.body_pitch_inertia_kg_m2.real(d.body_pitch_inertia, p)?,
+        bogie_mass: v.bogie_mass_kg.real(d.bogie_mass, p)?,
+        bogie_pitch_inertia: v.bogie_pitch_inertia_kg_m2.real(d.bogie_pitch_inertia, p)?,
+        wheelset_mass: v.wheelset_mass_kg.real(d.wheelset_mass, p)?,
+        primary_stiffness: v.primary_stiffness_n_m.real(d.primary_stiffness, p)?,
+        primary_damping: v.primary_damping_ns_m.real(d.primary_damping, nn)?,
+        secondary_stiffness: v.secondary_stiffness_n_m.real(d.secondary_stiffness, p)?,
+        secondary_damping: v.secondary_damping_ns_m.real(d.secondary_damping, nn)?,
+        springs_per_point: v.springs_per_point.int(d.springs_per_point as i64, 1, 2)? as u8,
+        car_length,
+        bogie_half_spacing,
+        half_wheelbase,
+    })
+}
+
+fn pantograph_mounts(
+    list: &Key<Vec<PantographEntry>>,
+    units: usize,
+    vehicle: &VehicleParams,
+) -> Result<Vec<PantographMount>, ScenarioError> {
+    let Some(entries) = list.value() else {
+        return Ok(vec![PantographMount {
+            unit: 0,
+            offset_from_body_centre: vehicle.bogie_half_spacing,
+        }]);
+    };
+    let n = entries.len();
+    if n == 0 || n > MAX_PANTOGRAPHS {
+        return Err(list.out_of_range(format!(
+            "1 to {MAX_PANTOGRAPHS} [[{}]] entries (found {n})",
+            list.path()
+        )));
+    }
+    let half = vehicle.car_length / 2.0;
+    let mut out: Vec<PantographMount> = Vec::new();
+    for e in entries {
+        let mount = PantographMount {
+            unit: e.unit.int(1, 1, units as i64)? as usize - 1,
+            offset_from_body_centre: e
+                .offset_from_body_centre_m
+                .real(vehicle.bogie_half_spacing, Interval::closed(-half, half))?,
+        };
+        if out.contains(&mount) {
+            let blame = e.offset_from_body_centre_m.line().or(list.line());
+            let reason = "places a second pantograph on the same spot as another one";
+            return Err(e.unit.conflict(blame, reason));
+        }
+        out.push(mount);
+    }
+    Ok(out)
+}
+
+/// `[catenary]` and its sub-tables. `table` is the line blamed for errors of defaulted values;
+/// `track_length` is `track.length_m`.
+fn catenary(
+    c: &Table<CatenarySection>,
+    table: Option<usize>,
     track: &TrackParams,
-    track_length_span: Option<Range<usize>>,
+    track_length: &Key<f64>,
     train: &TrainParams,
     dt: f64,
 ) -> Result<CatenarySetup, ScenarioError> {
-    let base = match ctx.word(&c.preset, "catenary.preset", "paper", &["paper", "en50318"])? {
+    let base = match c.preset.word("paper", &["paper", "en50318"])? {
         "en50318" => CatenaryParams::default(),
         _ => CatenaryParams::paper(),
     };
-    let spans = ctx.integer(&c.spans, "catenary.spans", base.spans as i64, 1, MAX_SPANS)? as usize;
-    let span_length = ctx.real(
-        &c.span_length_m,
-        "catenary.span_length_m",
+    let spans = c.spans.int(base.spans as i64, 1, MAX_SPANS)? as usize;
+    let span_length = c.span_length_m.real(
         base.span_length,
         Interval::open_closed(0.0, MAX_SPAN_LENGTH),
     )?;
-    let (messenger, messenger_axial_stiffness) =
-        messenger_section(ctx, c.messenger.as_ref(), &base)?;
-    let contact_wire = wire_section(
-        ctx,
-        c.contact_wire.as_ref(),
-        "catenary.contact_wire",
+    let m = &c.messenger;
+    let messenger = wire(
+        [&m.mass_kg_m, &m.tension_n, &m.damping_ratio],
+        &base.messenger,
+    )?;
+    let messenger_axial_stiffness = m
+        .axial_stiffness_n
+        .real(base.messenger_axial_stiffness, Interval::NON_NEGATIVE)?;
+    let w = &c.contact_wire;
+    let contact_wire = wire(
+        [&w.mass_kg_m, &w.tension_n, &w.damping_ratio],
         &base.contact_wire,
     )?;
-    let droppers = droppers_section(
-        ctx,
-        c.droppers.as_ref(),
-        &base.droppers,
-        span_length,
-        span_of(&c.span_length_m),
-    )?;
-    let steady_arm = steady_arm_section(ctx, c.steady_arm.as_ref(), &base.steady_arm)?;
-    let system_height = ctx.real(
-        &c.system_height_m,
-        "catenary.system_height_m",
+    let droppers = droppers(&c.droppers, &base.droppers, span_length, &c.span_length_m)?;
+    let steady_arm = steady_arm(&c.steady_arm, &base.steady_arm)?;
+    let system_height = c.system_height_m.real(
         base.system_height,
         Interval::open_closed(0.0, MAX_SYSTEM_HEIGHT),
     )?;
-    let presag = ctx.real(
-        &c.presag_m,
-        "catenary.presag_m",
-        base.presag,
-        Interval::closed(0.0, MAX_PRESAG),
-    )?;
-    let terms = ctx.integer(
-        &c.terms_per_span,
-        "catenary.terms_per_span",
-        base.terms_per_span as i64,
-        1,
-        MAX_TERMS_PER_SPAN,
-    )?;
-    let messenger_terms = ctx.integer(
-        &c.messenger_terms_per_span,
-        "catenary.messenger_terms_per_span",
-        terms,
-        1,
-        MAX_TERMS_PER_SPAN,
-    )?;
+    let presag = c
+        .presag_m
+        .real(base.presag, Interval::closed(0.0, MAX_PRESAG))?;
+    let terms = c
+        .terms_per_span
+        .int(base.terms_per_span as i64, 1, MAX_TERMS_PER_SPAN)?;
+    let messenger_terms = c
+        .messenger_terms_per_span
+        .int(terms, 1, MAX_TERMS_PER_SPAN)?;
     let coordinates = spans as i64 * (terms + messenger_terms);
     if coordinates > MAX_RITZ_COORDINATES {
-        let (key, span) = [
-            ("catenary.terms_per_span", span_of(&c.terms_per_span)),
-            (
-                "catenary.messenger_terms_per_span",
-                span_of(&c.messenger_terms_per_span),
-            ),
-            ("catenary.spans", span_of(&c.spans)),
-        ]
-        .into_iter()
-        .find_map(|(k, s)| s.map(|s| (k, s)))
-        .unwrap_or(("catenary.terms_per_span", table.clone()));
-        return Err(ctx.conflict(
-            key,
-            &span,
+        let key = first_written(&[&c.terms_per_span, &c.messenger_terms_per_span, &c.spans])
+            .unwrap_or(&c.terms_per_span);
+        return Err(key.conflict(
+            table,
             format!(
                 "gives spans × (terms_per_span + messenger_terms_per_span) = {spans} × ({terms} + \
                  {messenger_terms}) = {coordinates} Ritz coordinates; at most \
@@ -467,11 +662,8 @@ fn catenary_section(
             ),
         ));
     }
-    let residual_flexibility = c
-        .residual_flexibility
-        .as_ref()
-        .map_or(base.residual_flexibility, |b| *b.get_ref());
-    let dropper_check = dropper_check(ctx, c)?;
+    let residual_flexibility = c.residual_flexibility.flag(base.residual_flexibility);
+    let dropper_check = dropper_check(c)?;
 
     let params = CatenaryParams {
         spans,
@@ -496,14 +688,9 @@ fn catenary_section(
         .into_iter()
         .fold(f64::INFINITY, f64::min);
     if shortest <= 0.0 {
-        let (key, span) = match (&c.system_height_m, &c.presag_m) {
-            (Some(h), _) => ("catenary.system_height_m", h.span()),
-            (None, Some(p)) => ("catenary.presag_m", p.span()),
-            (None, None) => ("catenary.system_height_m", table.clone()),
-        };
-        return Err(ctx.conflict(
-            key,
-            &span,
+        let key = first_written(&[&c.system_height_m, &c.presag_m]).unwrap_or(&c.system_height_m);
+        return Err(key.conflict(
+            table,
             format!(
                 "is too small: with a messenger sag of {:.3} m the shortest dropper would be \
                  {shortest:.3} m long (it must be > 0)",
@@ -515,52 +702,37 @@ fn catenary_section(
     // The section lies on the track.
     let length = params.length();
     if length > track.length + 1e-9 {
-        let span = span_of(&c.spans)
-            .or(span_of(&c.span_length_m))
-            .or(track_length_span)
-            .unwrap_or(table.clone());
-        return Err(ctx.conflict(
-            "catenary.spans",
-            &span,
+        let blame = c.span_length_m.line().or(track_length.line()).or(table);
+        return Err(c.spans.conflict(
+            blame,
             format!(
-                "× `catenary.span_length_m` = {spans} × {span_length} m = {length} m: the \
-                 catenary section must fit on the track (`track.length_m` = {} m)",
+                "× `{}` = {spans} × {span_length} m = {length} m: the catenary section must fit \
+                 on the track (`{}` = {} m)",
+                c.span_length_m.path(),
+                track_length.path(),
                 track.length
             ),
         ));
     }
-    let start = ctx.real(&c.start_m, "catenary.start_m", 0.0, Interval::NON_NEGATIVE)?;
-    ctx.cross_check(
-        &c.start_m,
-        "catenary.start_m",
-        start,
-        Some(table),
-        Interval::closed(0.0, track.length - length),
-    )?;
+    let start = c.start_m.real(0.0, Interval::NON_NEGATIVE)?;
+    c.start_m
+        .within(start, Interval::closed(0.0, track.length - length), table)?;
 
     // The evaluation window, catenary coordinates.
     let (from_default, to_default) = evaluation_window(&params);
-    let from = ctx.real(
-        &c.evaluation_from_m,
-        "catenary.evaluation_from_m",
-        from_default,
-        Interval::closed(0.0, length),
-    )?;
-    let to = ctx.real(
-        &c.evaluation_to_m,
-        "catenary.evaluation_to_m",
-        to_default,
-        Interval::closed(0.0, length),
-    )?;
-    ctx.cross_check(
-        &c.evaluation_to_m,
-        "catenary.evaluation_to_m",
+    let from = c
+        .evaluation_from_m
+        .real(from_default, Interval::closed(0.0, length))?;
+    let to = c
+        .evaluation_to_m
+        .real(to_default, Interval::closed(0.0, length))?;
+    c.evaluation_to_m.within(
         to,
-        span_of(&c.evaluation_from_m).as_ref().or(Some(table)),
         Interval::open_closed(from, length),
+        c.evaluation_from_m.line().or(table),
     )?;
 
-    let pantograph = pantograph_model(ctx, c.pantograph.as_ref())?;
+    let pantograph = pantograph_model(&c.pantograph)?;
 
     // The model validates too: a valid scenario must build.
     let placements: Vec<PantographPlacement> = super::derived::train_pantograph_starts(train)
@@ -570,6 +742,7 @@ fn catenary_section(
             start: x - start,
         })
         .collect();
+    let line = table.unwrap_or(1);
     crate::catenary::model::check_parameters(&params, &placements, train.speed, dt).map_err(
         |e| match e {
             CatenaryError::OutOfRange {
@@ -577,16 +750,16 @@ fn catenary_section(
                 value,
                 allowed,
             } => ScenarioError::OutOfRange {
-                file: ctx.file.to_string(),
-                line: ctx.line_of(table.start),
-                key: format!("catenary ({name})"),
+                file: String::new(),
+                line,
+                key: format!("{} ({name})", c.path()),
                 value: value.to_string(),
                 allowed: allowed.to_string(),
             },
             other => ScenarioError::Conflict {
-                file: ctx.file.to_string(),
-                line: ctx.line_of(table.start),
-                key: "catenary".to_string(),
+                file: String::new(),
+                line,
+                key: c.path().to_string(),
                 reason: other.to_string(),
             },
         },
@@ -600,128 +773,60 @@ fn catenary_section(
     })
 }
 
-fn messenger_section(
-    ctx: &Ctx<'_>,
-    m: Option<&MessengerSection>,
-    base: &CatenaryParams,
-) -> Result<(Wire, f64), ScenarioError> {
-    let d = base.messenger;
-    let Some(m) = m else {
-        return Ok((d, base.messenger_axial_stiffness));
-    };
-    let k = |s: &str| format!("catenary.messenger.{s}");
-    Ok((
-        Wire {
-            mass_per_length: ctx.real(
-                &m.mass_kg_m,
-                &k("mass_kg_m"),
-                d.mass_per_length,
-                Interval::POSITIVE,
-            )?,
-            tension: ctx.real(&m.tension_n, &k("tension_n"), d.tension, Interval::POSITIVE)?,
-            damping_ratio: ctx.real(
-                &m.damping_ratio,
-                &k("damping_ratio"),
-                d.damping_ratio,
-                Interval::UNIT_RATIO,
-            )?,
-        },
-        ctx.real(
-            &m.axial_stiffness_n,
-            &k("axial_stiffness_n"),
-            base.messenger_axial_stiffness,
-            Interval::NON_NEGATIVE,
-        )?,
-    ))
-}
-
-fn wire_section(
-    ctx: &Ctx<'_>,
-    w: Option<&WireSection>,
-    table: &str,
-    d: &Wire,
-) -> Result<Wire, ScenarioError> {
-    let Some(w) = w else { return Ok(*d) };
-    let k = |s: &str| format!("{table}.{s}");
+/// A wire: `[mass_kg_m, tension_n, damping_ratio]`.
+fn wire([mass, tension, damping]: [&Key<f64>; 3], d: &Wire) -> Result<Wire, ScenarioError> {
     Ok(Wire {
-        mass_per_length: ctx.real(
-            &w.mass_kg_m,
-            &k("mass_kg_m"),
-            d.mass_per_length,
-            Interval::POSITIVE,
-        )?,
-        tension: ctx.real(&w.tension_n, &k("tension_n"), d.tension, Interval::POSITIVE)?,
-        damping_ratio: ctx.real(
-            &w.damping_ratio,
-            &k("damping_ratio"),
-            d.damping_ratio,
-            Interval::UNIT_RATIO,
-        )?,
+        mass_per_length: mass.real(d.mass_per_length, Interval::POSITIVE)?,
+        tension: tension.real(d.tension, Interval::POSITIVE)?,
+        damping_ratio: damping.real(d.damping_ratio, Interval::UNIT_RATIO)?,
     })
 }
 
-fn droppers_section(
-    ctx: &Ctx<'_>,
-    s: Option<&DroppersSection>,
+fn droppers(
+    s: &DroppersSection,
     d: &Droppers,
     span_length: f64,
-    span_length_span: Option<Range<usize>>,
+    span_length_key: &Key<f64>,
 ) -> Result<Droppers, ScenarioError> {
-    let default = DroppersSection::default();
-    let s = s.unwrap_or(&default);
-    let k = |s: &str| format!("catenary.droppers.{s}");
-    let stiffness = ctx.real(
-        &s.stiffness_n_m,
-        &k("stiffness_n_m"),
-        d.stiffness,
-        Interval::POSITIVE,
-    )?;
-    let compressive_factor = ctx.real(
-        &s.compressive_factor,
-        &k("compressive_factor"),
-        d.compressive_factor,
-        Interval::UNIT_RATIO,
-    )?;
-    let positions = match &s.positions_m {
+    let stiffness = s.stiffness_n_m.real(d.stiffness, Interval::POSITIVE)?;
+    let compressive_factor = s
+        .compressive_factor
+        .real(d.compressive_factor, Interval::UNIT_RATIO)?;
+    let positions = match s.positions_m.value() {
         None => {
             // The default positions must fit a changed span length.
             let last = d.positions.last().copied().unwrap_or(0.0);
             if last >= span_length {
-                let span = span_length_span.unwrap_or(0..0);
-                return Err(ctx.conflict(
-                    "catenary.span_length_m",
-                    &span,
+                return Err(span_length_key.conflict(
+                    None,
                     format!(
                         "is too short for the default dropper positions (the last at {last} m); \
-                         give `catenary.droppers.positions_m`"
+                         give `{}`",
+                        s.positions_m.path()
                     ),
                 ));
             }
             d.positions.clone()
         }
         Some(list) => {
-            let n = list.get_ref().len();
+            let n = list.len();
             if n == 0 || n > MAX_DROPPERS_PER_SPAN {
-                return Err(ctx.out_of_range(
-                    &k("positions_m"),
-                    &list.span(),
-                    format!("1 to {MAX_DROPPERS_PER_SPAN} positions (found {n})"),
-                ));
+                return Err(s.positions_m.out_of_range(format!(
+                    "1 to {MAX_DROPPERS_PER_SPAN} positions (found {n})"
+                )));
             }
             let mut out: Vec<f64> = Vec::with_capacity(n);
-            for (i, x) in list.get_ref().iter().enumerate() {
+            for x in list {
                 let prev = out.last().copied().unwrap_or(0.0);
                 let allowed = Interval::open(prev, span_length);
-                if !allowed.contains(*x.get_ref()) {
-                    return Err(ctx.out_of_range(
-                        &format!("catenary.droppers.positions_m[{}]", i + 1),
-                        &x.span(),
-                        format!(
+                match x.value() {
+                    Some(&v) if allowed.contains(v) => out.push(v),
+                    _ => {
+                        return Err(x.out_of_range(format!(
                             "{allowed} (strictly increasing, inside the span of {span_length} m)"
-                        ),
-                    ));
+                        )))
+                    }
                 }
-                out.push(*x.get_ref());
             }
             out
         }
@@ -733,57 +838,23 @@ fn droppers_section(
     })
 }
 
-fn steady_arm_section(
-    ctx: &Ctx<'_>,
-    s: Option<&SteadyArmSection>,
-    d: &SteadyArm,
-) -> Result<SteadyArm, ScenarioError> {
-    let Some(s) = s else { return Ok(*d) };
+fn steady_arm(s: &SteadyArmSection, d: &SteadyArm) -> Result<SteadyArm, ScenarioError> {
     Ok(SteadyArm {
-        mass: ctx.real(
-            &s.mass_kg,
-            "catenary.steady_arm.mass_kg",
-            d.mass,
-            Interval::NON_NEGATIVE,
-        )?,
-        stiffness: ctx.real(
-            &s.stiffness_n_m,
-            "catenary.steady_arm.stiffness_n_m",
-            d.stiffness,
-            Interval::NON_NEGATIVE,
-        )?,
+        mass: s.mass_kg.real(d.mass, Interval::NON_NEGATIVE)?,
+        stiffness: s.stiffness_n_m.real(d.stiffness, Interval::NON_NEGATIVE)?,
     })
 }
 
-fn dropper_check(ctx: &Ctx<'_>, c: &CatenarySection) -> Result<DropperCheck, ScenarioError> {
-    let word = ctx.word(
-        &c.dropper_check,
-        "catenary.dropper_check",
-        "window",
-        &["window", "all"],
-    )?;
-    if word == "all" {
-        for (key, span) in [
-            (
-                "catenary.dropper_check_behind_m",
-                span_of(&c.dropper_check_behind_m),
-            ),
-            (
-                "catenary.dropper_check_ahead_m",
-                span_of(&c.dropper_check_ahead_m),
-            ),
-            (
-                "catenary.dropper_check_sweep_every",
-                span_of(&c.dropper_check_sweep_every),
-            ),
-        ] {
-            if let Some(span) = span {
-                return Err(ctx.conflict(
-                    key,
-                    &span,
-                    "needs `catenary.dropper_check = \"window\"`",
-                ));
-            }
+fn dropper_check(c: &CatenarySection) -> Result<DropperCheck, ScenarioError> {
+    if c.dropper_check.word("window", &["window", "all"])? == "all" {
+        let window = first_written(&[
+            &c.dropper_check_behind_m,
+            &c.dropper_check_ahead_m,
+            &c.dropper_check_sweep_every,
+        ]);
+        if let Some(key) = window {
+            let reason = format!("needs `{} = \"window\"`", c.dropper_check.path());
+            return Err(key.conflict(None, reason));
         }
         return Ok(DropperCheck::All);
     }
@@ -796,566 +867,33 @@ fn dropper_check(ctx: &Ctx<'_>, c: &CatenarySection) -> Result<DropperCheck, Sce
         unreachable!("the default dropper check is a window")
     };
     Ok(DropperCheck::Window {
-        behind: ctx.real(
-            &c.dropper_check_behind_m,
-            "catenary.dropper_check_behind_m",
-            behind,
-            Interval::NON_NEGATIVE,
-        )?,
-        ahead: ctx.real(
-            &c.dropper_check_ahead_m,
-            "catenary.dropper_check_ahead_m",
-            ahead,
-            Interval::NON_NEGATIVE,
-        )?,
-        sweep_every: ctx.integer(
-            &c.dropper_check_sweep_every,
-            "catenary.dropper_check_sweep_every",
-            sweep_every as i64,
-            1,
-            1_000_000,
-        )? as usize,
+        behind: c
+            .dropper_check_behind_m
+            .real(behind, Interval::NON_NEGATIVE)?,
+        ahead: c
+            .dropper_check_ahead_m
+            .real(ahead, Interval::NON_NEGATIVE)?,
+        sweep_every: c
+            .dropper_check_sweep_every
+            .int(sweep_every as i64, 1, 1_000_000)? as usize,
     })
 }
 
-fn pantograph_model(
-    ctx: &Ctx<'_>,
-    s: Option<&CatenaryPantographSection>,
-) -> Result<PantographParams, ScenarioError> {
+fn pantograph_model(s: &CatenaryPantographSection) -> Result<PantographParams, ScenarioError> {
     let d = PantographParams::default();
-    let Some(s) = s else { return Ok(d) };
     let p = Interval::POSITIVE;
     let nn = Interval::NON_NEGATIVE;
-    let k = |s: &str| format!("catenary.pantograph.{s}");
     Ok(PantographParams {
-        head_mass: ctx.real(&s.head_mass_kg, &k("head_mass_kg"), d.head_mass, p)?,
-        frame_mass: ctx.real(&s.frame_mass_kg, &k("frame_mass_kg"), d.frame_mass, p)?,
-        upper_stiffness: ctx.real(
-            &s.upper_stiffness_n_m,
-            &k("upper_stiffness_n_m"),
-            d.upper_stiffness,
-            nn,
-        )?,
-        upper_damping: ctx.real(
-            &s.upper_damping_ns_m,
-            &k("upper_damping_ns_m"),
-            d.upper_damping,
-            nn,
-        )?,
-        lower_stiffness: ctx.real(
-            &s.lower_stiffness_n_m,
-            &k("lower_stiffness_n_m"),
-            d.lower_stiffness,
-            nn,
-        )?,
-        lower_damping: ctx.real(
-            &s.lower_damping_ns_m,
-            &k("lower_damping_ns_m"),
-            d.lower_damping,
-            nn,
-        )?,
-        static_force: ctx.real(&s.static_force_n, &k("static_force_n"), d.static_force, p)?,
-        contact_stiffness: ctx.real(
-            &s.contact_stiffness_n_m,
-            &k("contact_stiffness_n_m"),
-            d.contact_stiffness,
-            p,
-        )?,
-        unilateral: s.unilateral.as_ref().map_or(d.unilateral, |b| *b.get_ref()),
+        head_mass: s.head_mass_kg.real(d.head_mass, p)?,
+        frame_mass: s.frame_mass_kg.real(d.frame_mass, p)?,
+        upper_stiffness: s.upper_stiffness_n_m.real(d.upper_stiffness, nn)?,
+        upper_damping: s.upper_damping_ns_m.real(d.upper_damping, nn)?,
+        lower_stiffness: s.lower_stiffness_n_m.real(d.lower_stiffness, nn)?,
+        lower_damping: s.lower_damping_ns_m.real(d.lower_damping, nn)?,
+        static_force: s.static_force_n.real(d.static_force, p)?,
+        contact_stiffness: s.contact_stiffness_n_m.real(d.contact_stiffness, p)?,
+        unilateral: s.unilateral.flag(d.unilateral),
     })
-}
-
-fn run_section(ctx: &Ctx<'_>, run: &RunSection) -> Result<(f64, EndCondition, f64), ScenarioError> {
-    let dt = ctx.real(
-        &run.dt_s,
-        "run.dt_s",
-        DEFAULT_DT,
-        Interval::open_closed(0.0, MAX_DT),
-    )?;
-    let end_word = ctx.word(
-        &run.end,
-        "run.end",
-        if run.duration_s.is_some() {
-            "duration"
-        } else {
-            "pantograph_leaves_section"
-        },
-        &["pantograph_leaves_section", "duration"],
-    )?;
-    let end = match (end_word, &run.duration_s) {
-        ("duration", Some(_)) => EndCondition::Duration(ctx.real(
-            &run.duration_s,
-            "run.duration_s",
-            0.0,
-            Interval::open_closed(0.0, MAX_DURATION),
-        )?),
-        ("duration", None) => {
-            let span = span_of(&run.end).unwrap_or(0..0);
-            return Err(ctx.conflict("run.end", &span, "= \"duration\" needs `run.duration_s`"));
-        }
-        (_, Some(d)) => {
-            return Err(ctx.conflict(
-                "run.duration_s",
-                &d.span(),
-                "cannot be given with `run.end = \"pantograph_leaves_section\"`",
-            ))
-        }
-        (_, None) => EndCondition::PantographLeavesSection,
-    };
-    let display_rate = ctx.real(
-        &run.display_rate_hz,
-        "run.display_rate_hz",
-        DEFAULT_DISPLAY_RATE,
-        Interval::POSITIVE,
-    )?;
-    // At most one snapshot per step.
-    ctx.cross_check(
-        &run.display_rate_hz,
-        "run.display_rate_hz",
-        display_rate,
-        span_of(&run.dt_s).as_ref(),
-        Interval::open_closed(0.0, 1.0 / dt),
-    )?;
-    Ok((dt, end, display_rate))
-}
-
-fn track_section(ctx: &Ctx<'_>, t: &TrackSection) -> Result<TrackParams, ScenarioError> {
-    let length = ctx.real(
-        &t.length_m,
-        "track.length_m",
-        300.0,
-        Interval::open_closed(0.0, MAX_LENGTH),
-    )?;
-    let element_length = ctx.real(
-        &t.element_length_m,
-        "track.element_length_m",
-        0.25,
-        Interval::POSITIVE,
-    )?;
-    ctx.cross_check(
-        &t.element_length_m,
-        "track.element_length_m",
-        element_length,
-        span_of(&t.length_m).as_ref(),
-        Interval::open_closed(0.0, length),
-    )?;
-    let rail = rail_section(ctx, t.rail.as_ref())?;
-    let segments = match &t.foundation {
-        Some(list) => {
-            let shorthand = [
-                ("track.discontinuity", span_of(&t.discontinuity)),
-                ("track.step_at_m", span_of(&t.step_at_m)),
-                ("track.ratio", span_of(&t.ratio)),
-                ("track.stiffness_n_m2", span_of(&t.stiffness_n_m2)),
-                ("track.damping_ns_m2", span_of(&t.damping_ns_m2)),
-            ];
-            if let Some((key, Some(span))) = shorthand.iter().find(|(_, s)| s.is_some()) {
-                return Err(ctx.conflict(
-                    key,
-                    span,
-                    "is a foundation shorthand and cannot be given together with `[[track.foundation]]` segments",
-                ));
-            }
-            explicit_segments(ctx, list, length)?
-        }
-        None => shorthand_segments(ctx, t, length)?,
-    };
-    Ok(TrackParams {
-        length,
-        element_length,
-        rail,
-        segments,
-        // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
-        // verification cases only.
-        ends: BeamEnds::Clamped,
-    })
-}
-
-fn rail_section(ctx: &Ctx<'_>, r: Option<&RailSection>) -> Result<RailBeam, ScenarioError> {
-    let d = RailBeam::default();
-    let Some(r) = r else { return Ok(d) };
-    Ok(RailBeam {
-        bending_stiffness: ctx.real(
-            &r.bending_stiffness_n_m2,
-            "track.rail.bending_stiffness_n_m2",
-            d.bending_stiffness,
-            Interval::POSITIVE,
-        )?,
-        mass_per_length: ctx.real(
-            &r.mass_kg_m,
-            "track.rail.mass_kg_m",
-            d.mass_per_length,
-            Interval::POSITIVE,
-        )?,
-        retardation_time: ctx.real(
-            &r.retardation_time_s,
-            "track.rail.retardation_time_s",
-            d.retardation_time,
-            Interval::closed(0.0, 1e-2),
-        )?,
-    })
-}
-
-fn shorthand_segments(
-    ctx: &Ctx<'_>,
-    t: &TrackSection,
-    length: f64,
-) -> Result<Vec<FoundationSegment>, ScenarioError> {
-    let kind = ctx.word(
-        &t.discontinuity,
-        "track.discontinuity",
-        "type1",
-        &["type1", "type2", "none"],
-    )?;
-    let stiffness = ctx.real(
-        &t.stiffness_n_m2,
-        "track.stiffness_n_m2",
-        BASIC_FOUNDATION_STIFFNESS,
-        Interval::POSITIVE,
-    )?;
-    let damping = ctx.real(
-        &t.damping_ns_m2,
-        "track.damping_ns_m2",
-        BASIC_FOUNDATION_DAMPING,
-        Interval::NON_NEGATIVE,
-    )?;
-    if kind == "none" {
-        for (key, f) in [("track.step_at_m", &t.step_at_m), ("track.ratio", &t.ratio)] {
-            if let Some(s) = f {
-                return Err(ctx.conflict(
-                    key,
-                    &s.span(),
-                    "needs `track.discontinuity = \"type1\"` or `\"type2\"`",
-                ));
-            }
-        }
-        return Ok(vec![FoundationSegment {
-            start: 0.0,
-            stiffness,
-            damping,
-        }]);
-    }
-    let step = ctx.real(
-        &t.step_at_m,
-        "track.step_at_m",
-        length / 2.0,
-        Interval::POSITIVE,
-    )?;
-    ctx.cross_check(
-        &t.step_at_m,
-        "track.step_at_m",
-        step,
-        span_of(&t.length_m).as_ref(),
-        Interval::open(0.0, length),
-    )?;
-    let ratio = ctx.real(
-        &t.ratio,
-        "track.ratio",
-        STIFFNESS_STEP_RATIO,
-        Interval::closed(1.0, 1e6),
-    )?;
-    let soft = stiffness / ratio;
-    let (k1, k2) = if kind == "type1" {
-        (stiffness, soft)
-    } else {
-        (soft, stiffness)
-    };
-    Ok(vec![
-        FoundationSegment {
-            start: 0.0,
-            stiffness: k1,
-            damping,
-        },
-        FoundationSegment {
-            start: step,
-            stiffness: k2,
-            damping,
-        },
-    ])
-}
-
-fn explicit_segments(
-    ctx: &Ctx<'_>,
-    list: &Spanned<Vec<FoundationEntry>>,
-    length: f64,
-) -> Result<Vec<FoundationSegment>, ScenarioError> {
-    if list.get_ref().is_empty() {
-        return Err(ctx.out_of_range("track.foundation", &list.span(), "at least one segment"));
-    }
-    let mut out: Vec<FoundationSegment> = Vec::new();
-    for (i, e) in list.get_ref().iter().enumerate() {
-        let key = |k: &str| format!("track.foundation[{}].{k}", i + 1);
-        let start = if i == 0 {
-            match &e.start_m {
-                Some(s) if *s.get_ref() != 0.0 => {
-                    return Err(ctx.out_of_range(
-                        &key("start_m"),
-                        &s.span(),
-                        "0 (the first segment starts at the section entry)",
-                    ))
-                }
-                _ => 0.0,
-            }
-        } else {
-            let prev = out[i - 1].start;
-            match &e.start_m {
-                None => {
-                    return Err(ctx.conflict(
-                        &key("start_m"),
-                        &list.span(),
-                        "is missing: every segment after the first needs its start",
-                    ))
-                }
-                Some(_) => ctx.real(
-                    &e.start_m,
-                    &key("start_m"),
-                    0.0,
-                    Interval::open(prev, length),
-                )?,
-            }
-        };
-        let stiffness = ctx.real(
-            &e.stiffness_n_m2,
-            &key("stiffness_n_m2"),
-            BASIC_FOUNDATION_STIFFNESS,
-            Interval::POSITIVE,
-        )?;
-        let damping = ctx.real(
-            &e.damping_ns_m2,
-            &key("damping_ns_m2"),
-            BASIC_FOUNDATION_DAMPING,
-            Interval::NON_NEGATIVE,
-        )?;
-        out.push(FoundationSegment {
-            start,
-            stiffness,
-            damping,
-        });
-    }
-    Ok(out)
-}
-
-fn train_section(
-    ctx: &Ctx<'_>,
-    t: &TrainSection,
-    pantographs: Option<&Spanned<Vec<PantographEntry>>>,
-) -> Result<TrainParams, ScenarioError> {
-    let units = ctx.integer(&t.units, "train.units", DEFAULT_UNITS as i64, 1, MAX_UNITS)? as usize;
-    let speed = match (&t.speed_m_s, &t.speed_kmh) {
-        (Some(_), Some(k)) => {
-            return Err(ctx.conflict(
-                "train.speed_kmh",
-                &k.span(),
-                "cannot be given together with `train.speed_m_s`",
-            ))
-        }
-        (_, Some(_)) => {
-            ctx.real(
-                &t.speed_kmh,
-                "train.speed_kmh",
-                0.0,
-                Interval::open_closed(0.0, MAX_SPEED * 3.6),
-            )? / 3.6
-        }
-        _ => ctx.real(
-            &t.speed_m_s,
-            "train.speed_m_s",
-            DEFAULT_SPEED,
-            Interval::open_closed(0.0, MAX_SPEED),
-        )?,
-    };
-    let suspension = match ctx.word(
-        &t.suspension,
-        "train.suspension",
-        "two_stage",
-        &["two_stage", "primary_only"],
-    )? {
-        "two_stage" => {
-            if let Some(f) = &t.primary_only_stiffness_factor {
-                return Err(ctx.conflict(
-                    "train.primary_only_stiffness_factor",
-                    &f.span(),
-                    "needs `train.suspension = \"primary_only\"`",
-                ));
-            }
-            Suspension::TwoStage
-        }
-        _ => Suspension::PrimaryOnly {
-            stiffness_factor: ctx.real(
-                &t.primary_only_stiffness_factor,
-                "train.primary_only_stiffness_factor",
-                PRIMARY_ONLY_STIFFNESS_FACTOR,
-                Interval::closed(1.0, 1e6),
-            )?,
-        },
-    };
-    let vehicle = vehicle_section(ctx, t.vehicle.as_ref())?;
-    let pantographs = pantograph_list(ctx, pantographs, units, &vehicle)?;
-    Ok(TrainParams {
-        units,
-        vehicle,
-        suspension,
-        speed,
-        // The paper: the leading wheelset at the section entry at t = 0.
-        leading_axle_start: 0.0,
-        pantographs,
-    })
-}
-
-fn vehicle_section(
-    ctx: &Ctx<'_>,
-    v: Option<&VehicleSection>,
-) -> Result<VehicleParams, ScenarioError> {
-    let d = VehicleParams::default();
-    let Some(v) = v else { return Ok(d) };
-    let p = Interval::POSITIVE;
-    let nn = Interval::NON_NEGATIVE;
-    let k = |s: &str| format!("train.vehicle.{s}");
-    let car_length = ctx.real(
-        &v.car_length_m,
-        &k("car_length_m"),
-        d.car_length,
-        Interval::open_closed(0.0, 100.0),
-    )?;
-    let bogie_half_spacing = ctx.real(
-        &v.bogie_half_spacing_m,
-        &k("bogie_half_spacing_m"),
-        d.bogie_half_spacing,
-        p,
-    )?;
-    let half_wheelbase = ctx.real(
-        &v.half_wheelbase_m,
-        &k("half_wheelbase_m"),
-        d.half_wheelbase,
-        p,
-    )?;
-    let blame = span_of(&v.car_length_m).or(span_of(&v.bogie_half_spacing_m));
-    // Both bogies inside the car...
-    ctx.cross_check(
-        &v.bogie_half_spacing_m,
-        &k("bogie_half_spacing_m"),
-        bogie_half_spacing,
-        blame.as_ref(),
-        Interval::open(0.0, car_length / 2.0),
-    )?;
-    // ...the two wheelsets of a bogie on either side of its centre and inside the car, so the
-    // axles of one car stay in order.
-    let max_hw = bogie_half_spacing.min(car_length / 2.0 - bogie_half_spacing);
-    let blame = span_of(&v.bogie_half_spacing_m).or(span_of(&v.car_length_m));
-    ctx.cross_check(
-        &v.half_wheelbase_m,
-        &k("half_wheelbase_m"),
-        half_wheelbase,
-        blame.as_ref(),
-        Interval::open_closed(0.0, max_hw),
-    )?;
-    Ok(VehicleParams {
-        body_mass: ctx.real(&v.body_mass_kg, &k("body_mass_kg"), d.body_mass, p)?,
-        body_pitch_inertia: ctx.real(
-            &v.body_pitch_inertia_kg_m2,
-            &k("body_pitch_inertia_kg_m2"),
-            d.body_pitch_inertia,
-            p,
-        )?,
-        bogie_mass: ctx.real(&v.bogie_mass_kg, &k("bogie_mass_kg"), d.bogie_mass, p)?,
-        bogie_pitch_inertia: ctx.real(
-            &v.bogie_pitch_inertia_kg_m2,
-            &k("bogie_pitch_inertia_kg_m2"),
-            d.bogie_pitch_inertia,
-            p,
-        )?,
-        wheelset_mass: ctx.real(
-            &v.wheelset_mass_kg,
-            &k("wheelset_mass_kg"),
-            d.wheelset_mass,
-            p,
-        )?,
-        primary_stiffness: ctx.real(
-            &v.primary_stiffness_n_m,
-            &k("primary_stiffness_n_m"),
-            d.primary_stiffness,
-            p,
-        )?,
-        primary_damping: ctx.real(
-            &v.primary_damping_ns_m,
-            &k("primary_damping_ns_m"),
-            d.primary_damping,
-            nn,
-        )?,
-        secondary_stiffness: ctx.real(
-            &v.secondary_stiffness_n_m,
-            &k("secondary_stiffness_n_m"),
-            d.secondary_stiffness,
-            p,
-        )?,
-        secondary_damping: ctx.real(
-            &v.secondary_damping_ns_m,
-            &k("secondary_damping_ns_m"),
-            d.secondary_damping,
-            nn,
-        )?,
-        springs_per_point: ctx.integer(
-            &v.springs_per_point,
-            &k("springs_per_point"),
-            d.springs_per_point as i64,
-            1,
-            2,
-        )? as u8,
-        car_length,
-        bogie_half_spacing,
-        half_wheelbase,
-    })
-}
-
-fn pantograph_list(
-    ctx: &Ctx<'_>,
-    list: Option<&Spanned<Vec<PantographEntry>>>,
-    units: usize,
-    vehicle: &VehicleParams,
-) -> Result<Vec<PantographMount>, ScenarioError> {
-    let default_mount = PantographMount {
-        unit: 0,
-        offset_from_body_centre: vehicle.bogie_half_spacing,
-    };
-    let Some(list) = list else {
-        return Ok(vec![default_mount]);
-    };
-    let n = list.get_ref().len();
-    if n == 0 || n > MAX_PANTOGRAPHS {
-        return Err(ctx.out_of_range(
-            "pantograph",
-            &list.span(),
-            format!("1 to {MAX_PANTOGRAPHS} [[pantograph]] entries (found {n})"),
-        ));
-    }
-    let half = vehicle.car_length / 2.0;
-    let mut out: Vec<PantographMount> = Vec::new();
-    for (i, e) in list.get_ref().iter().enumerate() {
-        let key = |k: &str| format!("pantograph[{}].{k}", i + 1);
-        let unit = ctx.integer(&e.unit, &key("unit"), 1, 1, units as i64)? as usize - 1;
-        let offset = ctx.real(
-            &e.offset_from_body_centre_m,
-            &key("offset_from_body_centre_m"),
-            vehicle.bogie_half_spacing,
-            Interval::closed(-half, half),
-        )?;
-        let mount = PantographMount {
-            unit,
-            offset_from_body_centre: offset,
-        };
-        if out.contains(&mount) {
-            let span = span_of(&e.unit)
-                .or(span_of(&e.offset_from_body_centre_m))
-                .unwrap_or(list.span());
-            return Err(ctx.conflict(
-                &key("unit"),
-                &span,
-                "places a second pantograph on the same spot as another one",
-            ));
-        }
-        out.push(mount);
-    }
-    Ok(out)
 }
 
 #[cfg(test)]
@@ -1371,31 +909,42 @@ mod tests {
         assert_eq!(Interval::NON_NEGATIVE.to_string(), "≥ 0 (finite)");
     }
 
+    fn refusal(text: &str) -> ScenarioError {
+        let file = ScenarioFile::from_toml(text).unwrap();
+        to_params(&file, "t").unwrap_err()
+    }
+
+    #[test]
+    fn a_refused_default_points_at_the_key_that_made_it_wrong() {
+        let e = refusal("[train.vehicle]\ncar_length_m = 15\n");
+        assert!(
+            matches!(&e, ScenarioError::OutOfRange { key, line: 2, value, .. }
+                if key == "train.vehicle.bogie_half_spacing_m" && value == "8.75 (the default)"),
+            "{e:?}"
+        );
+        // The catenary's own cross-checks point at the first key written in its tables.
+        let e = refusal("[catenary]\n\n[catenary.messenger]\ntension_n = 3000\n");
+        assert!(
+            matches!(&e, ScenarioError::Conflict { key, line: 4, .. } if key == "catenary.system_height_m"),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn a_conflict_names_the_other_key_by_its_path() {
+        let e = refusal("[run]\nend = \"duration\"\n");
+        assert!(
+            matches!(&e, ScenarioError::Conflict { key, line: 2, reason, .. }
+                if key == "run.end" && reason.contains("`run.duration_s`")),
+            "{e:?}"
+        );
+    }
+
     #[test]
     fn interval_refuses_non_finite_values() {
         assert!(!Interval::POSITIVE.contains(f64::INFINITY));
         assert!(!Interval::NON_NEGATIVE.contains(f64::NAN));
         assert!(Interval::NON_NEGATIVE.contains(0.0));
         assert!(!Interval::POSITIVE.contains(0.0));
-    }
-
-    #[test]
-    fn table_header_span_finds_the_table_or_its_first_sub_table() {
-        let text = "[run]\n[catenaryx]\n  [catenary.droppers]\nk = 1\n[catenary]\n";
-        let span = table_header_span(text, "catenary");
-        assert_eq!(&text[span], "  [catenary.droppers]");
-        assert_eq!(table_header_span("[run]\n", "catenary"), 0..0);
-    }
-
-    #[test]
-    fn line_of_counts_newlines_before_the_offset() {
-        let ctx = Ctx {
-            file: "f",
-            text: "a\nb\nc",
-        };
-        assert_eq!(ctx.line_of(0), 1);
-        assert_eq!(ctx.line_of(2), 2);
-        assert_eq!(ctx.line_of(4), 3);
-        assert_eq!(ctx.line_of(100), 3);
     }
 }
