@@ -2,7 +2,7 @@
 //! derived quantities.
 //!
 //! ```text
-//! TOML text --toml + serde (deny_unknown_fields, spans)--> schema::ScenarioFile
+//! TOML text --toml + serde (deny_unknown_fields, spans), keys located--> schema::ScenarioFile
 //!           --validate (defaults, ranges, cross-checks)--> SimulationParams (valid by construction)
 //!           --derived::derive--> Derived (DOFs, steps, characteristic lengths, ...) + warnings
 //! ```
@@ -13,10 +13,10 @@
 
 pub mod builtin;
 pub mod derived;
+mod key;
 pub mod schema;
 mod validate;
 
-use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 pub use builtin::{Builtin, BUILTINS};
@@ -106,10 +106,9 @@ pub fn load_builtin(b: &'static Builtin) -> Result<Scenario, ScenarioError> {
 /// Parses and validates scenario text. `default_name` is used when the text has no `name`.
 pub fn parse(text: &str, source: Source, default_name: &str) -> Result<Scenario, ScenarioError> {
     let label = source.label();
-    let ctx = validate::Ctx { file: &label, text };
-    let file: schema::ScenarioFile = toml::from_str(text).map_err(|e| de_error(&ctx, &e))?;
-    let params = validate::to_params(&ctx, &file, default_name)?;
-    let description = file.description.map(|d| d.into_inner()).unwrap_or_default();
+    let file = schema::ScenarioFile::from_toml(text).map_err(|e| in_file(e, &label))?;
+    let params = validate::to_params(&file, default_name).map_err(|e| in_file(e, &label))?;
+    let description = file.description.value().cloned().unwrap_or_default();
     let warnings = derive(&params).warnings;
     Ok(Scenario {
         params,
@@ -139,107 +138,16 @@ impl Scenario {
     }
 }
 
-/// Turns a toml/serde error into a typed one: unknown keys get their dotted key and the allowed
-/// keys, everything else its line and message.
-fn de_error(ctx: &validate::Ctx<'_>, e: &toml::de::Error) -> ScenarioError {
-    let span = e.span().unwrap_or(0..0);
-    let line = ctx.line_of(span.start);
-    // serde names Rust types; say what the file should hold.
-    let message = e
-        .message()
-        .trim()
-        .replace("expected i64", "expected an integer")
-        .replace("expected f64", "expected a number")
-        .replace("expected a string", "expected a quoted string");
-    if let Some((key, allowed)) = parse_unknown_field(&message) {
-        let table = enclosing_table(ctx.text, &span);
-        let key = if table.is_empty() {
-            key
-        } else {
-            format!("{table}.{key}")
-        };
-        return ScenarioError::UnknownKey {
-            file: ctx.file.to_string(),
-            line,
-            key,
-            allowed,
-        };
+/// Names the origin in an error of [`schema`] or [`validate`], which know only lines.
+fn in_file(mut e: ScenarioError, origin: &str) -> ScenarioError {
+    if let ScenarioError::Parse { file, .. }
+    | ScenarioError::UnknownKey { file, .. }
+    | ScenarioError::OutOfRange { file, .. }
+    | ScenarioError::Conflict { file, .. } = &mut e
+    {
+        *file = origin.to_string();
     }
-    // Name the key when the offending value sits on a `key = value` line.
-    let message = match key_on_line(ctx.text, &span) {
-        Some(key) => {
-            let table = enclosing_table(ctx.text, &span);
-            let key = if table.is_empty() {
-                key
-            } else {
-                format!("{table}.{key}")
-            };
-            format!("`{key}`: {message}")
-        }
-        None => message,
-    };
-    ScenarioError::Parse {
-        file: ctx.file.to_string(),
-        line,
-        message,
-    }
-}
-
-/// The bare key of the `key = value` line that holds `span`, if it is one.
-fn key_on_line(text: &str, span: &Range<usize>) -> Option<String> {
-    let start = span.start.min(text.len());
-    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
-    let line = text[line_start..].lines().next()?;
-    let (key, _) = line.split_once('=')?;
-    let key = key.trim();
-    let bare = !key.is_empty()
-        && key
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
-    bare.then(|| key.to_string())
-}
-
-/// The name inside an array-of-tables header `[[a.b]]`.
-fn array_header(line: &str) -> Option<&str> {
-    line.trim()
-        .strip_prefix("[[")
-        .and_then(|r| r.split("]]").next())
-        .map(str::trim)
-}
-
-/// Reads serde's "unknown field `x`, expected one of `a`, `b`" (or "expected `a`", or "there
-/// are no fields").
-fn parse_unknown_field(message: &str) -> Option<(String, Vec<String>)> {
-    let rest = message.strip_prefix("unknown field `")?;
-    let (key, rest) = rest.split_once('`')?;
-    let allowed = rest
-        .split('`')
-        .skip(1)
-        .step_by(2)
-        .map(str::to_string)
-        .collect();
-    Some((key.to_string(), allowed))
-}
-
-/// The dotted name of the table header above `span`: `a.b` for `[a.b]`, `a.b[n]` for the n-th
-/// `[[a.b]]`, `""` at the top level.
-fn enclosing_table(text: &str, span: &Range<usize>) -> String {
-    let before = text.get(..span.start.min(text.len())).unwrap_or("");
-    for line in before.lines().rev() {
-        let l = line.trim();
-        if let Some(inner) = array_header(l) {
-            // The n-th entry of an array of tables: `pantograph[2]`.
-            let n = before
-                .lines()
-                .filter(|l| array_header(l) == Some(inner))
-                .count();
-            return format!("{inner}[{n}]");
-        }
-        if let Some(inner) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
-            return inner.trim().to_string();
-        }
-    }
-    String::new()
+    e
 }
 
 #[cfg(test)]
@@ -257,17 +165,6 @@ mod tests {
         assert_eq!(s.params.train_track.dt, DEFAULT_DT);
         assert_eq!(s.params.end, EndCondition::PantographLeavesSection);
         assert!(s.warnings.is_empty(), "{:?}", s.warnings);
-    }
-
-    #[test]
-    fn unknown_field_message_is_read() {
-        let (k, a) = parse_unknown_field("unknown field `foo`, expected one of `a`, `b`").unwrap();
-        assert_eq!(k, "foo");
-        assert_eq!(a, vec!["a", "b"]);
-        let (_, a) = parse_unknown_field("unknown field `foo`, expected `a`").unwrap();
-        assert_eq!(a, vec!["a"]);
-        let (_, a) = parse_unknown_field("unknown field `foo`, there are no fields").unwrap();
-        assert!(a.is_empty());
     }
 
     #[test]
