@@ -32,7 +32,7 @@ use super::ritz::{assemble, RitzBasis};
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
 use crate::coupling::BaseMotion;
-use crate::solver::kernels::{axpy, combine4, dot, dot4, mul_into};
+use crate::solver::kernels::{self, axpy, combine4, dot, dot4, mul_into};
 use crate::solver::Newmark;
 
 /// Largest number of pantographs on one catenary (the step keeps their unknowns in fixed-size
@@ -718,7 +718,7 @@ impl CatenaryPantographs {
         }
         // Newmark update.
         let kn = self.model.newmark_constants();
-        let modal_check = kn.update_modal(
+        kn.update_modal(
             &self.scratch.xw,
             &self.model.cmodal,
             &mut self.state.eta,
@@ -750,6 +750,7 @@ impl CatenaryPantographs {
         }
         // The modal sum covers the whole catenary (also the modes no pantograph or judged
         // dropper sees in this step), the states the pantographs.
+        let modal_check = kernels::sum(&self.state.etad) + kernels::sum(&self.state.etadd);
         let finite = modal_check.is_finite()
             && states
                 .iter()

@@ -110,6 +110,28 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     dot_kernel::<Plain>(&a[..n], &b[..n])
 }
 
+#[inline(always)]
+fn sum_kernel<M: MulAdd>(a: &[f64]) -> f64 {
+    // Sixteen accumulators, as in `dot_kernel`, so the additions vectorise and no single
+    // dependency chain runs through the whole vector.
+    const W: usize = 16;
+    let mut acc = [0.0f64; W];
+    let mut chunks = a.chunks_exact(W);
+    for x in &mut chunks {
+        for k in 0..W {
+            acc[k] += x[k];
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().sum();
+    acc.iter().sum::<f64>() + tail
+}
+
+dispatch! {
+    /// `Σ aᵢ`: non-finite when any entry is (or when the sum overflows), so it checks a whole
+    /// state vector for NaN and infinity at the cost of one vectorised pass.
+    pub fn sum(a: &[f64]) -> f64 => sum_kernel
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
@@ -368,13 +390,10 @@ fn newmark_kernel<M: MulAdd>(
     x_new: &[f64],
     pa: &mut [f64],
     pv: &mut [f64],
-) -> f64 {
+) {
     let [a0, a1, a2, a3, a4, a5] = *c;
     let state = q.iter_mut().zip(qd.iter_mut()).zip(qdd.iter_mut());
     let out = x_new.iter().zip(pa.iter_mut().zip(pv.iter_mut()));
-    // The sum of the new accelerations: NaN or infinite exactly when one of them is (or an
-    // overflow), so it checks the whole new state at the cost of one addition per DOF.
-    let mut check = 0.0;
     for (((q, qd), qdd), (x, (pa, pv))) in state.zip(out) {
         let dx = *x - *q;
         let a_new = M::mul_add(a0, dx, -M::mul_add(a2, *qd, a3 * *qdd));
@@ -384,24 +403,21 @@ fn newmark_kernel<M: MulAdd>(
         *qdd = a_new;
         *pa = M::mul_add(a0, *x, M::mul_add(a2, v_new, a3 * a_new));
         *pv = M::mul_add(a1, *x, M::mul_add(a4, v_new, a5 * a_new));
-        check += a_new + v_new;
     }
-    check
 }
 
 dispatch! {
     /// The Newmark update of a whole vector of DOFs given their new displacements `x_new`
     /// (coefficients `c = [a0, a1, a2, a3, a4, a5]`), fused with the histories the next step
     /// needs: `pa = a0·q + a2·q' + a3·q''`, `pv = a1·q + a4·q' + a5·q''` at the new state.
-    /// Returns the sum of the new velocities and accelerations (non-finite exactly when the
-    /// new state is, barring overflow of the sum itself: a finiteness check of the whole
-    /// vector).
-    pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> f64 => newmark_kernel
+    pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
 }
 
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn modal_newmark_kernel<M: MulAdd>(
+/// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]): plain
+/// arithmetic (the catenary's step has always been computed so), compiled for AVX2 when the
+/// processor has it, where the loop vectorises 4-wide.
+#[inline]
+pub fn modal_newmark_update(
     nm: &super::Newmark,
     x: &[f64],
     c: &[f64],
@@ -409,32 +425,57 @@ fn modal_newmark_kernel<M: MulAdd>(
     etad: &mut [f64],
     etadd: &mut [f64],
     history: &mut [f64],
-) -> f64 {
-    // Plain arithmetic whatever `M` (the catenary's step has always been computed so); the
-    // AVX2 build only widens the vectors.
+) {
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() {
+        // SAFETY: the processor supports AVX2 and FMA (checked just above).
+        unsafe { modal_newmark_avx2(nm, x, c, eta, etad, etadd, history) };
+        return;
+    }
+    modal_newmark_kernel(nm, x, c, eta, etad, etadd, history);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn modal_newmark_avx2(
+    nm: &super::Newmark,
+    x: &[f64],
+    c: &[f64],
+    eta: &mut [f64],
+    etad: &mut [f64],
+    etadd: &mut [f64],
+    history: &mut [f64],
+) {
+    modal_newmark_kernel(nm, x, c, eta, etad, etadd, history)
+}
+
+#[inline(always)]
+fn modal_newmark_kernel(
+    k: &super::Newmark,
+    x: &[f64],
+    c: &[f64],
+    eta: &mut [f64],
+    etad: &mut [f64],
+    etadd: &mut [f64],
+    rhist: &mut [f64],
+) {
     let n = x.len();
-    let (c, eta, etad, etadd, history) = (
+    let (c, eta, etad, etadd, rhist) = (
         &c[..n],
         &mut eta[..n],
         &mut etad[..n],
         &mut etadd[..n],
-        &mut history[..n],
+        &mut rhist[..n],
     );
-    let mut check = 0.0;
     for i in 0..n {
-        let (v, acc) = nm.advance(eta[i], etad[i], etadd[i], x[i]);
+        let acc = k.a0 * (x[i] - eta[i]) - k.a2 * etad[i] - k.a3 * etadd[i];
+        let v = etad[i] + k.dt * ((1.0 - k.gamma) * etadd[i] + k.gamma * acc);
         etad[i] = v;
         etadd[i] = acc;
         eta[i] = x[i];
-        history[i] = nm.modal_history(c[i], x[i], v, acc);
-        check += v + acc;
+        rhist[i] =
+            k.a0 * x[i] + k.a2 * v + k.a3 * acc + c[i] * (k.a1 * x[i] + k.a4 * v + k.a5 * acc);
     }
-    check
-}
-
-dispatch! {
-    /// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]).
-    pub fn modal_newmark_update(nm: &super::Newmark, x: &[f64], c: &[f64], eta: &mut [f64], etad: &mut [f64], etadd: &mut [f64], history: &mut [f64]) -> f64 => modal_newmark_kernel
 }
 
 /// One forward-substitution row: `y = b − r₃·y₃ − r₂·y₂ − r₁·y₁`, newest term last.

@@ -70,8 +70,7 @@ impl Newmark {
 
     /// Advances a whole vector of DOFs given their new displacements, and writes the histories
     /// `a0·x + a2·x' + a3·x''` and `a1·x + a4·x' + a5·x''` of the new state (what the next step's
-    /// right-hand side needs), in one pass. Returns the sum of the new velocities and
-    /// accelerations: non-finite when any of them is (the caller's finiteness check).
+    /// right-hand side needs), in one pass.
     #[allow(clippy::too_many_arguments)]
     pub fn update_vector(
         &self,
@@ -81,7 +80,7 @@ impl Newmark {
         x_new: &[f64],
         acceleration_history: &mut [f64],
         velocity_history: &mut [f64],
-    ) -> f64 {
+    ) {
         let n = x.len();
         assert!(v.len() == n && a.len() == n && x_new.len() == n);
         assert!(acceleration_history.len() == n && velocity_history.len() == n);
@@ -93,7 +92,7 @@ impl Newmark {
             x_new,
             acceleration_history,
             velocity_history,
-        )
+        );
     }
 
     /// Advances one scalar DOF given its new displacement, in the velocity form the catenary
@@ -116,8 +115,7 @@ impl Newmark {
 
     /// The Newmark update of every mode to its new displacement `x` ([`Self::advance`]), fused
     /// with the history part of the next step's right-hand side ([`Self::modal_history`]),
-    /// written to `history`. Returns the sum of the new velocities and accelerations (the
-    /// caller's finiteness check).
+    /// written to `history`.
     pub fn update_modal(
         &self,
         x: &[f64],
@@ -126,8 +124,8 @@ impl Newmark {
         etad: &mut [f64],
         etadd: &mut [f64],
         history: &mut [f64],
-    ) -> f64 {
-        super::kernels::modal_newmark_update(self, x, c, eta, etad, etadd, history)
+    ) {
+        super::kernels::modal_newmark_update(self, x, c, eta, etad, etadd, history);
     }
 
     /// [`Self::modal_history`] of every mode (after a state was set).

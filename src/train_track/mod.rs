@@ -39,7 +39,7 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 
 use crate::coupling::BaseMotion;
-use crate::solver::{BandPair, BandedLdlt, Newmark, SplitLdlt};
+use crate::solver::{kernels, BandPair, BandedLdlt, Newmark, SplitLdlt};
 use beam::{BeamPoint, TrackMatrices, TrackMesh};
 use inverse_band::InverseBand;
 use params::TrainTrackParams;
@@ -602,9 +602,7 @@ impl TrainTrack {
         m.effective.solve_in_place(&mut sc.rhs);
 
         // Newmark updates, and the histories of the new state for the next step.
-        // The sum of every new beam velocity and acceleration checks the whole beam state, the
-        // separator of the split solve included (a NaN there need not reach the halves).
-        let mut sum = nm.update_vector(
+        nm.update_vector(
             &mut s.q,
             &mut s.qd,
             &mut s.qdd,
@@ -612,6 +610,10 @@ impl TrainTrack {
             &mut sc.pa[pad..pad + n],
             &mut sc.pv[pad..pad + n],
         );
+        // The sum of every new beam velocity and acceleration checks the whole beam state, the
+        // separator of the split solve included (a NaN there need not reach the halves); a NaN
+        // in a displacement reaches both.
+        let mut sum = kernels::sum(&s.qd) + kernels::sum(&s.qdd);
         for u in 0..units {
             let r = u * nd..(u + 1) * nd;
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
