@@ -413,69 +413,40 @@ dispatch! {
     pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
 }
 
-/// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]): plain
-/// arithmetic (the catenary's step has always been computed so), compiled for AVX2 when the
-/// processor has it, where the loop vectorises 4-wide.
-#[inline]
-pub fn modal_newmark_update(
-    nm: &super::Newmark,
-    x: &[f64],
-    c: &[f64],
-    eta: &mut [f64],
-    etad: &mut [f64],
-    etadd: &mut [f64],
-    history: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if has_fma() {
-        // SAFETY: the processor supports AVX2 and FMA (checked just above).
-        unsafe { modal_newmark_avx2(nm, x, c, eta, etad, etadd, history) };
-        return;
-    }
-    modal_newmark_kernel(nm, x, c, eta, etad, etadd, history);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn modal_newmark_avx2(
-    nm: &super::Newmark,
-    x: &[f64],
-    c: &[f64],
-    eta: &mut [f64],
-    etad: &mut [f64],
-    etadd: &mut [f64],
-    history: &mut [f64],
-) {
-    modal_newmark_kernel(nm, x, c, eta, etad, etadd, history)
-}
-
 #[inline(always)]
-fn modal_newmark_kernel(
-    k: &super::Newmark,
+#[allow(clippy::too_many_arguments)]
+fn modal_newmark_kernel<M: MulAdd>(
+    nm: &super::Newmark,
     x: &[f64],
     c: &[f64],
     eta: &mut [f64],
     etad: &mut [f64],
     etadd: &mut [f64],
-    rhist: &mut [f64],
+    history: &mut [f64],
 ) {
+    // Plain arithmetic whatever `M` (the catenary's step has always been computed so): the
+    // formulas are `Newmark::advance` and `Newmark::modal_history`; the AVX2 build only widens
+    // the vectors. No reduction in this loop: one would stop its vectorisation.
     let n = x.len();
-    let (c, eta, etad, etadd, rhist) = (
+    let (c, eta, etad, etadd, history) = (
         &c[..n],
         &mut eta[..n],
         &mut etad[..n],
         &mut etadd[..n],
-        &mut rhist[..n],
+        &mut history[..n],
     );
     for i in 0..n {
-        let acc = k.a0 * (x[i] - eta[i]) - k.a2 * etad[i] - k.a3 * etadd[i];
-        let v = etad[i] + k.dt * ((1.0 - k.gamma) * etadd[i] + k.gamma * acc);
+        let (v, acc) = nm.advance(eta[i], etad[i], etadd[i], x[i]);
         etad[i] = v;
         etadd[i] = acc;
         eta[i] = x[i];
-        rhist[i] =
-            k.a0 * x[i] + k.a2 * v + k.a3 * acc + c[i] * (k.a1 * x[i] + k.a4 * v + k.a5 * acc);
+        history[i] = nm.modal_history(c[i], x[i], v, acc);
     }
+}
+
+dispatch! {
+    /// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]).
+    pub fn modal_newmark_update(nm: &super::Newmark, x: &[f64], c: &[f64], eta: &mut [f64], etad: &mut [f64], etadd: &mut [f64], history: &mut [f64]) -> () => modal_newmark_kernel
 }
 
 /// One forward-substitution row: `y = b − r₃·y₃ − r₂·y₂ − r₁·y₁`, newest term last.
