@@ -437,7 +437,7 @@ impl Recorder<'_> {
             summary.pantographs.iter().map(|p| f(&p.base)).collect()
         };
         let results = AnyValues::default()
-            .with_component::<Text>("stop_reason", [text::stop_reason_text(summary.stop_reason)])
+            .with_component::<Text>("stop_reason", [summary.stop_reason.text()])
             .with_component::<Scalar>("simulated_time_s", [summary.simulated_time_s])
             .with_component::<Scalar>("steps", [summary.steps as f64])
             .with_component::<Scalar>("wall_time_s", [summary.wall_time_s])

@@ -1,7 +1,7 @@
 //! The text documents of a recording: the scenario as a fenced markdown block and the results as
 //! markdown tables.
 
-use crate::report::{StopReason, Summary};
+use crate::report::Summary;
 
 /// Wraps `text` in a fenced markdown code block with the info string `lang`. The fence is one
 /// backtick longer than the longest run of backticks in `text` (at least three), so the text
@@ -44,11 +44,6 @@ pub fn scenario_markdown(
     )
 }
 
-/// Human-readable stop reason.
-pub fn stop_reason_text(reason: StopReason) -> &'static str {
-    reason.text()
-}
-
 /// The results of a run as markdown: a table of the run and one of the pantograph-base peaks;
 /// with subsystem (A) also the contact-force statistics, the contact-loss events and the
 /// largest uplift at each steady arm.
@@ -56,10 +51,7 @@ pub fn summary_markdown(summary: &Summary) -> String {
     let mut md = format!("# Results of `{}`\n\n", summary.scenario);
     md.push_str("| quantity | value |\n|---|---|\n");
     let rows = [
-        (
-            "stop reason",
-            stop_reason_text(summary.stop_reason).to_owned(),
-        ),
+        ("stop reason", summary.stop_reason.text().to_owned()),
         (
             "simulated time",
             format!("{} s", format_number(summary.simulated_time_s)),
@@ -198,7 +190,7 @@ mod tests {
     fn summary() -> Summary {
         Summary {
             scenario: "seed".into(),
-            stop_reason: StopReason::Completed,
+            stop_reason: crate::report::StopReason::Completed,
             simulated_time_s: 3.0,
             steps: 30_000,
             dt_s: 1e-4,
