@@ -23,15 +23,16 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
 use super::params::{CatenaryParams, DropperCheck, PantographPlacement};
-use super::ritz::{assemble, RitzBasis};
+use super::ritz::{assemble, LinearCatenary, RitzBasis};
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
 use crate::coupling::BaseMotion;
+use crate::solver::dense;
 use crate::solver::kernels::{self, axpy, combine4, dot, dot4, mul_into};
 use crate::solver::Newmark;
 
@@ -155,6 +156,18 @@ fn check(
     }
 }
 
+/// The modal rows `Φᵀv` of the functionals `vs`, row-major (`vs.len()` × N), by one matrix
+/// product.
+fn modal_rows_of(phi: &DMatrix<f64>, vs: &[DVector<f64>]) -> Vec<f64> {
+    let n = phi.nrows();
+    let mut e = DMatrix::zeros(n, vs.len());
+    for (j, v) in vs.iter().enumerate() {
+        e.column_mut(j).copy_from(v);
+    }
+    // Column j of Φᵀ E is row j of the result: contiguous in column-major storage.
+    dense::tr_mul(dense::view(phi), dense::view(&e)).data.into()
+}
+
 impl CatenaryModel {
     /// Builds the model: statics, Ritz matrices, the modal decomposition and the tables, for
     /// the time step `dt` [s] (the Newmark constants enter the modal effective matrix). It
@@ -165,38 +178,36 @@ impl CatenaryModel {
         let statics = CatenaryStatics::new(params);
         let basis = RitzBasis::new(params);
         let n = basis.dofs();
-        let lin = assemble(&basis, params, statics.messenger_sag);
-        let k = &lin.wire_stiffness + &lin.dropper_stiffness;
-        // Generalised eigenproblem K φ = ω² B φ via B = L Lᵀ.
-        let chol = lin.mass.clone().cholesky().ok_or(CatenaryError::Singular(
-            "mass matrix is not positive definite",
-        ))?;
-        let l = chol.l();
-        let x = l
-            .solve_lower_triangular(&k)
-            .ok_or(CatenaryError::Singular("mass factor"))?;
-        let mut a = l
-            .solve_lower_triangular(&x.transpose())
-            .ok_or(CatenaryError::Singular("mass factor"))?;
-        a = (&a + a.transpose()) * 0.5;
-        let eig = SymmetricEigen::new(a);
-        let phi = l
-            .transpose()
-            .solve_upper_triangular(&eig.eigenvectors)
-            .ok_or(CatenaryError::Singular("mass factor"))?;
-        let omega: Vec<f64> = eig
-            .eigenvalues
-            .iter()
-            .map(|&w2| w2.max(0.0).sqrt())
-            .collect();
+        let LinearCatenary {
+            mass,
+            wire_stiffness: mut k,
+            dropper_stiffness,
+            messenger_mass_diag,
+            contact_mass_diag,
+            dropper_vectors,
+            dropper_stiffness_eff,
+        } = assemble(&basis, params, statics.messenger_sag);
+        k += &dropper_stiffness;
+        drop(dropper_stiffness);
+        // Generalised eigenproblem K φ = ω² B φ, Φᵀ B Φ = I (faer: blocked and parallel).
+        let (lambda, phi) = dense::generalized_symmetric_eigen(k, &mass).map_err(|e| {
+            CatenaryError::Singular(match e {
+                dense::DenseError::MassNotPositiveDefinite => {
+                    "mass matrix is not positive definite"
+                }
+                dense::DenseError::NoConvergence => "the eigenvalue iteration did not converge",
+            })
+        })?;
+        drop(mass);
+        let omega: Vec<f64> = lambda.iter().map(|&w2| w2.max(0.0).sqrt()).collect();
         // Modal damping: kinetic-energy-weighted mean of the wires' ratios.
         let mut zeta = vec![0.0; n];
         for (kmode, z) in zeta.iter_mut().enumerate() {
             let col = phi.column(kmode);
             let (mut em, mut ec) = (0.0, 0.0);
             for i in 0..n {
-                em += lin.messenger_mass_diag[i] * col[i] * col[i];
-                ec += lin.contact_mass_diag[i] * col[i] * col[i];
+                em += messenger_mass_diag[i] * col[i] * col[i];
+                ec += contact_mass_diag[i] * col[i] * col[i];
             }
             *z = (params.messenger.damping_ratio * em + params.contact_wire.damping_ratio * ec)
                 / (em + ec);
@@ -209,12 +220,8 @@ impl CatenaryModel {
             .map(|(w, c)| 1.0 / (w * w + a1 * c + a0))
             .collect();
         // Dropper and steady-arm modal rows.
-        let nd = lin.dropper_vectors.len();
-        let mut h = vec![0.0; nd * n];
-        for (d, e) in lin.dropper_vectors.iter().enumerate() {
-            let row = phi.tr_mul(e);
-            h[d * n..(d + 1) * n].copy_from_slice(row.as_slice());
-        }
+        let nd = dropper_vectors.len();
+        let h = modal_rows_of(&phi, &dropper_vectors);
         let mut hd = h.clone();
         for d in 0..nd {
             for (v, di) in hd[d * n..(d + 1) * n].iter_mut().zip(&dinv) {
@@ -228,11 +235,8 @@ impl CatenaryModel {
             }
         }
         let sxs = params.support_positions();
-        let mut sa = vec![0.0; sxs.len() * n];
-        for (i, &xs) in sxs.iter().enumerate() {
-            let row = phi.tr_mul(&basis.contact_vector(xs));
-            sa[i * n..(i + 1) * n].copy_from_slice(row.as_slice());
-        }
+        let support_vectors: Vec<_> = sxs.iter().map(|&xs| basis.contact_vector(xs)).collect();
+        let sa = modal_rows_of(&phi, &support_vectors);
         // Contact-point table.
         let nc = basis.contact_terms;
         let co = basis.contact_offset();
@@ -245,9 +249,10 @@ impl CatenaryModel {
             basis.contact_values(i as f64 * table_dx, &mut tmp);
             psi_t.column_mut(i).copy_from_slice(&tmp);
         }
-        let phi_c = phi.rows(co, nc);
-        let gt = phi_c.tr_mul(&psi_t); // N × rows, column i contiguous
-        let table = gt.as_slice().to_vec();
+        let phi_c = dense::view(&phi).subrows(co, nc);
+        let table = dense::tr_mul(phi_c, dense::view(&psi_t)); // N × rows, column i contiguous
+        drop(psi_t);
+        let table = table.data.into();
         let residual_table: Vec<f64> = (0..table_rows)
             .map(|i| {
                 basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)
@@ -256,7 +261,7 @@ impl CatenaryModel {
         Ok(Self {
             params: params.clone(),
             n0: statics.dropper_tension.clone(),
-            kdrop: lin.dropper_stiffness_eff.clone(),
+            kdrop: dropper_stiffness_eff,
             statics,
             basis,
             dt,
@@ -379,7 +384,7 @@ impl CatenaryModel {
     /// row of column `i` of `functionals` (N × m). One matrix product (blocked, cache-friendly)
     /// instead of m matrix–vector products.
     pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> nalgebra::DMatrix<f64> {
-        self.phi.transpose() * functionals
+        dense::tr_mul(dense::view(&self.phi), dense::view(functionals))
     }
 
     /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward

@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
 use super::params::CatenaryParams;
+use crate::solver::dense;
 
 /// The sine bases of both wires.
 #[derive(Debug, Clone, PartialEq)]
@@ -232,7 +233,9 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
             g[s * nm + j - 1] = l * (1.0 - (j as f64 * PI).cos()) / (j as f64 * PI);
         }
     }
-    k += coef * &g * g.transpose();
+    let mut messenger_coupling = DMatrix::zeros(n, 1);
+    messenger_coupling.set_column(0, &g);
+    dense::add_weighted_outer(&mut k, &messenger_coupling, &[coef]);
     // Contact wire: ρL/2 and T(kπ/L)²L/2.
     let (rho_c, t_c) = (
         params.contact_wire.mass_per_length,
@@ -246,26 +249,42 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
         k[(i, i)] = t_c * w * w * len / 2.0;
     }
     // Steady arms: lumped mass and spring on the contact wire at each interior support.
-    for xs in params.support_positions() {
-        let v = basis.contact_vector(xs);
-        mass += params.steady_arm.mass * &v * v.transpose();
-        k += params.steady_arm.stiffness * &v * v.transpose();
+    let supports = params.support_positions();
+    let mut arms = DMatrix::zeros(n, supports.len());
+    for (j, &xs) in supports.iter().enumerate() {
+        arms.set_column(j, &basis.contact_vector(xs));
     }
+    dense::add_weighted_outer(
+        &mut mass,
+        &arms,
+        &vec![params.steady_arm.mass; supports.len()],
+    );
+    dense::add_weighted_outer(
+        &mut k,
+        &arms,
+        &vec![params.steady_arm.stiffness; supports.len()],
+    );
+    dense::mirror_lower(&mut mass);
+    dense::mirror_lower(&mut k);
     // Droppers.
-    let mut kd = DMatrix::zeros(n, n);
-    let mut dropper_vectors = Vec::new();
-    let mut keff = Vec::new();
-    for xd in params.dropper_positions() {
+    let positions = params.dropper_positions();
+    let mut dropper_vectors = Vec::with_capacity(positions.len());
+    let mut keff = Vec::with_capacity(positions.len());
+    let mut e_all = DMatrix::zeros(n, positions.len());
+    for (j, &xd) in positions.iter().enumerate() {
         let e = basis.messenger_vector(xd) - basis.contact_vector(xd);
         let mut r = 1.0 / params.droppers.stiffness;
         if params.residual_flexibility {
             r += basis.messenger_residual_flexibility(h_m, xd)
                 + basis.contact_residual_flexibility(t_c, xd);
         }
-        kd += (1.0 / r) * &e * e.transpose();
+        e_all.set_column(j, &e);
         dropper_vectors.push(e);
         keff.push(1.0 / r);
     }
+    let mut kd = DMatrix::zeros(n, n);
+    dense::add_weighted_outer(&mut kd, &e_all, &keff);
+    dense::mirror_lower(&mut kd);
     LinearCatenary {
         mass,
         wire_stiffness: k,

@@ -2,6 +2,7 @@
 //! symmetric solver.
 
 pub mod banded;
+pub mod dense;
 pub mod fp;
 pub mod kernels;
 pub mod newmark;
