@@ -196,7 +196,25 @@ impl BandPair {
     pub fn apply(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
         assert!(x.len() == self.padded_len() && z.len() == self.padded_len());
         assert_eq!(y.len(), self.n);
-        super::kernels::band_pair(self.n, self.p, &self.a, &self.b, x, z, y);
+        super::kernels::band_pair(self.n, self.p, &self.a, &self.b, x, z, y, (0, self.n));
+    }
+
+    /// [`Self::apply`] on the rows `rows` only (the other entries of `y` are left alone); the
+    /// values on those rows are the full product's, bit for bit.
+    pub fn apply_rows(&self, x: &[f64], z: &[f64], y: &mut [f64], rows: std::ops::Range<usize>) {
+        assert!(x.len() == self.padded_len() && z.len() == self.padded_len());
+        assert_eq!(y.len(), self.n);
+        assert!(rows.start <= rows.end && rows.end <= self.n);
+        super::kernels::band_pair(
+            self.n,
+            self.p,
+            &self.a,
+            &self.b,
+            x,
+            z,
+            y,
+            (rows.start, rows.end),
+        );
     }
 }
 
@@ -534,6 +552,30 @@ mod tests {
         BandPair::new(&a, &b).apply(&pad(&x), &pad(&z), &mut y);
         for i in 0..17 {
             assert!((y[i] - y1[i] - y2[i]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn band_pair_on_a_range_of_rows_is_the_full_product_there_bit_for_bit() {
+        let n = 600;
+        let a = test_matrix(n, 3);
+        let b = a.linear_combination(0.3, &test_matrix(n, 3), 1.5);
+        let pad = |v: Vec<f64>| [vec![0.0; 3], v, vec![0.0; 3]].concat();
+        let x = pad((0..n).map(|i| (i as f64 * 0.7).sin()).collect());
+        let z = pad((0..n).map(|i| (i as f64 * 0.2).cos()).collect());
+        let pair = BandPair::new(&a, &b);
+        let mut full = vec![0.0; n];
+        pair.apply(&x, &z, &mut full);
+        for rows in [0..n, 1..2, 257..513, 300..600, 599..600, 5..5] {
+            let mut y = vec![f64::NAN; n];
+            pair.apply_rows(&x, &z, &mut y, rows.clone());
+            for i in 0..n {
+                if rows.contains(&i) {
+                    assert_eq!(y[i].to_bits(), full[i].to_bits(), "row {i} of {rows:?}");
+                } else {
+                    assert!(y[i].is_nan(), "row {i} outside {rows:?} was written");
+                }
+            }
         }
     }
 

@@ -295,6 +295,7 @@ mod simd {
 }
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn band_pair_kernel<M: MulAdd>(
     n: usize,
     p: usize,
@@ -303,17 +304,21 @@ fn band_pair_kernel<M: MulAdd>(
     x: &[f64],
     z: &[f64],
     y: &mut [f64],
+    rows: (usize, usize),
 ) {
     // Symmetric diagonal storage: lower diagonal k is d_k = da[k·(n+p) .. (k+1)·(n+p)] with
     // d_k[i] = A[i][i−k] (zero where i < k and past n), so that
     // y_i = d_0[i]·x_i + Σ_k (d_k[i]·x_{i−k} + d_k[i+k]·x_{i+k}), x padded by p on both sides.
     // Rows go in blocks small enough for y, x, z and the diagonals' block to stay in L1: the
     // loops are unit-stride and vectorise, and each stored entry comes from memory once.
+    // Only rows `rows.0 .. rows.1` are computed; each row's arithmetic does not depend on the
+    // blocking, so a range gives the full product's values on its rows.
     const BLOCK: usize = 256;
     let stride = n + p;
     let y = &mut y[..n];
-    for b0 in (0..n).step_by(BLOCK) {
-        let b1 = (b0 + BLOCK).min(n);
+    let (r0, r1) = (rows.0, rows.1.min(n));
+    for b0 in (r0..r1).step_by(BLOCK) {
+        let b1 = (b0 + BLOCK).min(r1);
         let yb = &mut y[b0..b1];
         {
             let (ra, rb) = (&da[b0..b1], &db[b0..b1]);
@@ -343,9 +348,9 @@ fn band_pair_kernel<M: MulAdd>(
 }
 
 dispatch! {
-    /// `y = A·x + B·z` for symmetric diagonal band storage (order `n`, half-bandwidth `p`) and
-    /// padded `x`, `z`.
-    pub fn band_pair(n: usize, p: usize, da: &[f64], db: &[f64], x: &[f64], z: &[f64], y: &mut [f64]) -> () => band_pair_kernel
+    /// `y = A·x + B·z` on the rows `rows.0 .. rows.1` (the others of `y` are left alone), for
+    /// symmetric diagonal band storage (order `n`, half-bandwidth `p`) and padded `x`, `z`.
+    pub fn band_pair(n: usize, p: usize, da: &[f64], db: &[f64], x: &[f64], z: &[f64], y: &mut [f64], rows: (usize, usize)) -> () => band_pair_kernel
 }
 
 #[inline(always)]

@@ -23,6 +23,29 @@
 //! small dense system built from the near-diagonal band of `A⁻¹` ([`inverse_band`]), and then
 //! one banded solve gives `q`. The result is the exact solution of the coupled Newmark equations
 //! (up to the dropped entries of `A⁻¹`, below double precision).
+//!
+//! ## The active region
+//!
+//! The beam is long and the train is short: far from the wheels and from where the beam still
+//! moves, the solution is zero to machine precision. The right-hand side `r_b = M·p_a + C·p_v`
+//! is zero outside the *support* of the state (the DOFs outside of which `q`, `q'`, `q''` are
+//! exactly zero) widened by the matrices' band, and the wheel loads act on their elements. The
+//! response of `A⁻¹` to a load decays away from it like `exp(−|x|/ℓ)` (see [`inverse_band`]);
+//! the band of `A⁻¹` kept for the interface ends where its dimensionless entries fall below
+//! [`inverse_band::TRUNCATION`] (1e-17), so beyond that distance (plus the matrices' band: the
+//! *margin*, computed from the matrix, not chosen) the response is below double precision. Each
+//! step therefore solves only the rows of the sources widened by the margin
+//! ([`BandedLdlt::solve_window_in_place`]: with a right-hand side that is zero before the
+//! window, its forward pass is exact; its backward pass leaves out only what lies beyond the
+//! margin), forms the right-hand side and the Newmark updates there only, and then trims the
+//! support: at its ends, values below [`ACTIVE_TRUNCATION`] of the largest of their kind are set
+//! to zero, so the region follows the train and, behind it, the beam for as long as its wake has
+//! not decayed. The cost of a step is then set by the train and its wake, not by the track's
+//! length. When the window covers most of the beam, the whole beam is solved (the split solve
+//! of two interleaved halves is faster than one chain), still with the trimming. The results
+//! agree with solving the whole beam every step ([`BeamSolve::Whole`]) as closely as two whole-beam
+//! solves that only order their arithmetic differently ([`BeamSolve::WholeSplit`]) agree with
+//! each other (tests/active_region.rs).
 
 pub mod beam;
 pub mod geometry;
@@ -98,6 +121,11 @@ pub struct TrainTrackModel {
     matrices: TrackMatrices,
     newmark: Newmark,
     effective: EffectiveSolver,
+    /// The plain factor of `A`, for the solves restricted to the active region.
+    factor: BandedLdlt,
+    /// Distance [DOFs] beyond which the response of `A⁻¹` to a load is negligible: the band of
+    /// `A⁻¹` plus the matrices' band (see [`active_region`](self#the-active-region)).
+    margin: usize,
     inverse: InverseBand,
     /// `M·p_a + C·p_v`.
     history_product: BandPair,
@@ -137,6 +165,20 @@ pub struct TrainTrackState {
     pub wheel_deflection: Vec<f64>,
 }
 
+/// How the beam's equations are solved in a step (see the module documentation, "The active
+/// region"). The two whole-beam solves are references: they differ from each other only in the
+/// order of their arithmetic, which shows the rounding level any two exact solves agree to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BeamSolve {
+    /// Only where the train and the beam's motion are, the rest exactly zero (the default).
+    #[default]
+    ActiveRegion,
+    /// The whole beam by the LDLᵀ factor the active region's windows use.
+    Whole,
+    /// The whole beam as two interleaved halves and a separator ([`SplitLdlt`]).
+    WholeSplit,
+}
+
 /// Subsystem (B): model and state. The model is shared (it never changes once built), so a
 /// clone copies only the state.
 #[derive(Debug, Clone)]
@@ -144,6 +186,8 @@ pub struct TrainTrack {
     model: Arc<TrainTrackModel>,
     state: TrainTrackState,
     scratch: Scratch,
+    /// How the beam is solved each step.
+    beam_solve: BeamSolve,
 }
 
 /// Per-step work buffers, kept so the hot loop does not allocate.
@@ -171,6 +215,11 @@ struct Scratch {
     near: Vec<(usize, usize)>,
     /// For each row of the interface matrix, its range of columns that may be non-zero.
     rows: Vec<(usize, usize)>,
+    /// The beam DOFs outside of which `q`, `q'`, `q''` (and so the histories) are exactly
+    /// zero; empty when `start >= end`.
+    support: (usize, usize),
+    /// The rows of the last solve: outside them `rhs` is zero.
+    window: (usize, usize),
 }
 
 /// A wheelset on the section during one step.
@@ -239,8 +288,9 @@ impl TrainTrackModel {
         let effective = if a.n() >= 16 {
             EffectiveSolver::Split(Box::new(SplitLdlt::new(&a)?))
         } else {
-            EffectiveSolver::Plain(factor)
+            EffectiveSolver::Plain(factor.clone())
         };
+        let margin = inverse.half_width() + a.half_bandwidth() + 1;
         let history_product = BandPair::new(&matrices.mass, &matrices.damping);
         let unit_effective = newmark.a0 * &unit.mass + newmark.a1 * &unit.damping + &unit.stiffness;
         let unit_effective_inv = if unit.dofs() == 0 {
@@ -265,6 +315,8 @@ impl TrainTrackModel {
             matrices,
             newmark,
             effective,
+            factor,
+            margin,
             inverse,
             history_product,
             unit,
@@ -380,9 +432,73 @@ impl TrainTrack {
                 t_mat: Vec::with_capacity(wheels * wheels),
                 near: Vec::with_capacity(wheels),
                 rows: Vec::with_capacity(wheels),
+                support: nonzero_range(&[&state.q, &state.qd, &state.qdd]),
+                window: (0, 0),
             },
             model,
             state,
+            beam_solve: BeamSolve::ActiveRegion,
+        }
+    }
+
+    /// Chooses how the beam is solved ([`BeamSolve`]; the default is the active region).
+    pub fn set_beam_solve(&mut self, solve: BeamSolve) {
+        self.beam_solve = solve;
+    }
+
+    /// The beam DOFs `start..end` outside of which the beam's state is exactly zero (empty
+    /// when the beam is at rest).
+    pub fn support(&self) -> std::ops::Range<usize> {
+        let (a, b) = self.scratch.support;
+        a..b.max(a)
+    }
+
+    /// The beam DOFs within reach of the wheels on the section at time `t` (the DOFs of
+    /// their elements), if any wheel is on it.
+    fn wheel_dofs(&self, t: f64) -> Option<(usize, usize)> {
+        let m = &self.model;
+        let mut range: Option<(usize, usize)> = None;
+        for u in 0..m.params.train.units {
+            let xc = m.body_centre(u, t);
+            for off in &m.unit.axle_offsets {
+                let Some(point) = m.mesh.point(xc + off) else {
+                    continue;
+                };
+                for d in point.dofs.into_iter().flatten() {
+                    range = Some(range.map_or((d, d + 1), |(a, b)| (a.min(d), b.max(d + 1))));
+                }
+            }
+        }
+        range
+    }
+
+    /// The rows to solve in the step to time `t`, and whether by the split solve: the sources
+    /// of the right-hand side (the support widened by the matrices' band, and the wheels)
+    /// widened by the model's margin, or the whole beam by the split solve when that is most
+    /// of it (two interleaved halves are then faster than one chain over the window); the
+    /// whole beam for the reference solves.
+    fn solve_window(&self, t: f64) -> (usize, usize, bool) {
+        let m = &self.model;
+        let n = self.state.q.len();
+        match self.beam_solve {
+            BeamSolve::Whole => return (0, n, false),
+            BeamSolve::WholeSplit => return (0, n, true),
+            BeamSolve::ActiveRegion => {}
+        }
+        let p = m.history_product.pad();
+        let (s0, s1) = self.scratch.support;
+        let mut src = (s0 < s1).then(|| (s0.saturating_sub(p), (s1 + p).min(n)));
+        if let Some((w0, w1)) = self.wheel_dofs(t) {
+            src = Some(src.map_or((w0, w1), |(a, b)| (a.min(w0), b.max(w1))));
+        }
+        let Some((a, b)) = src else {
+            return (0, 0, false);
+        };
+        let (lo, hi) = (a.saturating_sub(m.margin), (b + m.margin).min(n));
+        if 2 * (hi - lo) > n {
+            (0, n, true)
+        } else {
+            (lo, hi, false)
         }
     }
 
@@ -398,13 +514,14 @@ impl TrainTrack {
 
     /// Advances one time step `t_n → t_n + dt`.
     pub fn step(&mut self) -> Result<(), TrainTrackError> {
+        // Time from the step count, so it does not drift by repeated addition.
+        let t1 = (self.state.step + 1) as f64 * self.model.newmark.dt;
+        let (w0, w1, full) = self.solve_window(t1);
         let m = &self.model;
         let nm = m.newmark;
         let s = &mut self.state;
         let sc = &mut self.scratch;
         let v = m.params.train.speed;
-        // Time from the step count, so it does not drift by repeated addition.
-        let t1 = (s.step + 1) as f64 * nm.dt;
         let unit = &m.unit;
         let (nd, nwu) = (unit.dofs(), unit.wheelsets());
         let (k1, c1, mw) = (
@@ -417,9 +534,15 @@ impl TrainTrack {
 
         // The beam's right-hand side r_b = M·p_a + C·p_v (the histories p_a, p_v of the state
         // at t_n were written by the previous update).
+        // Only on the solve window: outside it the right-hand side is zero (see the module
+        // documentation, "The active region").
         let pad = m.history_product.pad();
         let n = s.q.len();
-        m.history_product.apply(&sc.pa, &sc.pv, &mut sc.rhs);
+        let (old0, old1) = sc.window;
+        sc.rhs[old0..old1].fill(0.0);
+        sc.window = (w0, w1);
+        m.history_product
+            .apply_rows(&sc.pa, &sc.pv, &mut sc.rhs, w0..w1);
         let (beam_pa, beam_pv) = (&sc.pa[pad..pad + n], &sc.pv[pad..pad + n]);
 
         // Vehicles: b_u = M_v·p_a + C_v·p_v (the wheel drives are added below).
@@ -599,21 +722,33 @@ impl TrainTrack {
                 }
             }
         }
-        m.effective.solve_in_place(&mut sc.rhs);
+        if full {
+            m.effective.solve_in_place(&mut sc.rhs);
+        } else {
+            m.factor.solve_window_in_place(w0, &mut sc.rhs[w0..w1]);
+        }
 
-        // Newmark updates, and the histories of the new state for the next step.
+        // Newmark updates, and the histories of the new state for the next step (outside the
+        // window the state is zero and stays zero).
         nm.update_vector(
-            &mut s.q,
-            &mut s.qd,
-            &mut s.qdd,
-            &sc.rhs,
-            &mut sc.pa[pad..pad + n],
-            &mut sc.pv[pad..pad + n],
+            &mut s.q[w0..w1],
+            &mut s.qd[w0..w1],
+            &mut s.qdd[w0..w1],
+            &sc.rhs[w0..w1],
+            &mut sc.pa[pad + w0..pad + w1],
+            &mut sc.pv[pad + w0..pad + w1],
         );
         // The sum of every new beam velocity and acceleration checks the whole beam state, the
         // separator of the split solve included (a NaN there need not reach the halves); a NaN
         // in a displacement reaches both.
-        let mut sum = kernels::sum(&s.qd) + kernels::sum(&s.qdd);
+        let mut sum = kernels::sum(&s.qd[w0..w1]) + kernels::sum(&s.qdd[w0..w1]);
+        if self.beam_solve == BeamSolve::ActiveRegion {
+            sc.support = trim_support(
+                (w0, w1),
+                [&mut s.q, &mut s.qd, &mut s.qdd],
+                [&mut sc.pa[pad..pad + n], &mut sc.pv[pad..pad + n]],
+            );
+        }
         for u in 0..units {
             let r = u * nd..(u + 1) * nd;
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
@@ -728,6 +863,54 @@ impl TrainTrack {
             rail_deflection: self.rail_deflection(),
             units: self.unit_poses(),
         }
+    }
+}
+
+/// Magnitude, relative to the largest of the same quantity on the beam, below which the
+/// displacements, velocities and accelerations at the ends of the active region are set to
+/// zero (see the module documentation, "The active region").
+pub const ACTIVE_TRUNCATION: f64 = 1e-18;
+
+/// The range of indices outside of which every vector of `vs` is zero.
+fn nonzero_range(vs: &[&Vec<f64>]) -> (usize, usize) {
+    let n = vs.first().map_or(0, |v| v.len());
+    let live = |i: usize| vs.iter().any(|v| v[i] != 0.0);
+    match (0..n).find(|&i| live(i)) {
+        Some(a) => (a, (a..n).rev().find(|&i| live(i)).map_or(a, |b| b + 1)),
+        None => (0, 0),
+    }
+}
+
+/// The new support of the beam's state after a solve on `window`: the state is zero outside
+/// the window; at its ends, the values below [`ACTIVE_TRUNCATION`] of the largest of the same
+/// quantity (all three negligible) are set to zero, together with their histories. Returns the
+/// range outside of which the state is now exactly zero.
+fn trim_support(
+    (w0, w1): (usize, usize),
+    state: [&mut Vec<f64>; 3],
+    histories: [&mut [f64]; 2],
+) -> (usize, usize) {
+    let mut limit = [0.0f64; 3];
+    for (l, v) in limit.iter_mut().zip(&state) {
+        *l = v[w0..w1].iter().fold(0.0f64, |m, x| m.max(x.abs())) * ACTIVE_TRUNCATION;
+    }
+    let live = |i: usize| state.iter().zip(&limit).any(|(v, &l)| v[i].abs() > l);
+    let (s0, s1) = match (w0..w1).find(|&i| live(i)) {
+        Some(a) => (a, (a..w1).rev().find(|&i| live(i)).map_or(a, |b| b + 1)),
+        None => (w0, w0),
+    };
+    for v in state {
+        v[w0..s0].fill(0.0);
+        v[s1..w1].fill(0.0);
+    }
+    for h in histories {
+        h[w0..s0].fill(0.0);
+        h[s1..w1].fill(0.0);
+    }
+    if s0 < s1 {
+        (s0, s1)
+    } else {
+        (0, 0)
     }
 }
 
