@@ -1,10 +1,10 @@
 //! The modal decomposition of the catenary (docs/model.md §3): `K φ = ω² B φ` with
-//! `Φᵀ B Φ = I`. Reference: the definition itself. A backward-stable symmetric eigen-solver
-//! leaves residuals `‖Kφ − λBφ‖` of the order of `ε·‖K‖·‖φ‖`; relative to `max(λ, 1)·‖φ‖` that
-//! is ~1e-11 for the lowest modes of these matrices (eigenvalues from ~30 to ~6e5). The bound
-//! 1e-8 leaves room for the Cholesky transformation and catches what was seen: a
-//! divide-and-conquer solver with residuals of 1e-6 in the lowest modes at 1200 coordinates,
-//! and an unblocked QR solver with one wrong vector (residual 5) at 400.
+//! `Φᵀ B Φ = I`, as the model computes it (B diagonal plus the steady arms' rank-one masses).
+//! References: the definition itself, and the static response `K⁻¹f` by a direct Cholesky
+//! solve. A backward-stable solver leaves a normwise residual
+//! `‖Kφ − λBφ‖ / ((‖K‖ + λ‖B‖)·‖φ‖)` of a few ε·n; the bound 1e-10 allows the divide and
+//! conquer's ~1e-11 (solver::dense) and catches a wrong vector (seen with nalgebra's
+//! unblocked QR solver at 400 coordinates: 3e-4).
 
 use ctsim::catenary::ritz::{assemble, RitzBasis};
 use ctsim::catenary::{CatenaryParams, CatenaryStatics};
@@ -22,30 +22,60 @@ fn check(spans: usize, terms: usize) {
     let lin = assemble(&basis, &p, CatenaryStatics::new(&p).messenger_sag);
     let k = &lin.wire_stiffness + &lin.dropper_stiffness;
     let n = k.nrows();
-    let (lambda, phi) = dense::generalized_symmetric_eigen(k.clone(), &lin.mass).unwrap();
+    let wire_mass: Vec<f64> = lin
+        .messenger_mass_diag
+        .iter()
+        .zip(&lin.contact_mass_diag)
+        .map(|(m, c)| m + c)
+        .collect();
+    let arms = vec![p.steady_arm.mass; lin.steady_arm_vectors.ncols()];
+    let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
+        k.clone(),
+        &wire_mass,
+        &lin.steady_arm_vectors,
+        &arms,
+    )
+    .unwrap();
     assert!(lambda.windows(2).all(|w| w[0] <= w[1]), "ascending");
     assert!(
         lambda[0] > 0.0,
         "the catenary is fixed at its ends: K is positive definite"
     );
-    // Residuals, mode by mode.
+    // Normwise residuals, mode by mode.
     let kphi = dense::mul(dense::view(&k), dense::view(&phi));
     let mphi = dense::mul(dense::view(&lin.mass), dense::view(&phi));
+    let (norm_k, norm_m) = (k.norm(), lin.mass.norm());
     let mut worst = (0.0f64, 0);
     for j in 0..n {
         let r = (kphi.column(j) - lambda[j] * mphi.column(j)).norm();
-        let rel = r / (lambda[j].max(1.0) * phi.column(j).norm());
-        if rel > worst.0 {
-            worst = (rel, j);
+        let eta = r / ((norm_k + lambda[j] * norm_m) * phi.column(j).norm());
+        if eta > worst.0 {
+            worst = (eta, j);
         }
     }
     assert!(
-        worst.0 <= 1e-8,
-        "{n} coordinates: mode {} (λ = {:e}) has a relative residual {:e}",
+        worst.0 <= 1e-10,
+        "{n} coordinates: mode {} (λ = {:e}) has a normwise residual {:e}",
         worst.1,
         lambda[worst.1],
         worst.0
     );
+    // The static response through the modes, Φ Λ⁻¹ Φᵀ f, against a direct solve.
+    let kk = k.clone().cholesky().expect("K positive definite");
+    for x in [0.37 * basis.length(), 0.5 * basis.length() + 1.0] {
+        let f = basis.contact_vector(x);
+        let direct = kk.solve(&f);
+        let mut eta = phi.tr_mul(&f);
+        for (e, l) in eta.iter_mut().zip(&lambda) {
+            *e /= l;
+        }
+        let modal = &phi * eta;
+        let err = (&modal - &direct).amax() / direct.amax();
+        assert!(
+            err <= 1e-10,
+            "{n} coordinates: static response at {x} m off by {err:e}"
+        );
+    }
     // Mass-orthonormality.
     let gram = dense::tr_mul(dense::view(&phi), dense::view(&mphi));
     let off = (gram - DMatrix::identity(n, n)).amax();

@@ -180,6 +180,7 @@ impl CatenaryModel {
         let n = basis.dofs();
         let LinearCatenary {
             mass,
+            steady_arm_vectors,
             wire_stiffness: mut k,
             dropper_stiffness,
             messenger_mass_diag,
@@ -189,8 +190,22 @@ impl CatenaryModel {
         } = assemble(&basis, params, statics.messenger_sag);
         k += &dropper_stiffness;
         drop(dropper_stiffness);
-        // Generalised eigenproblem K φ = ω² B φ, Φᵀ B Φ = I (faer: blocked and parallel).
-        let (lambda, phi) = dense::generalized_symmetric_eigen(k, &mass).map_err(|e| {
+        // Generalised eigenproblem K φ = ω² B φ, Φᵀ B Φ = I (faer: blocked and parallel), with
+        // B = diag(wires) + the steady arms' rank-one masses.
+        drop(mass);
+        let wire_mass: Vec<f64> = messenger_mass_diag
+            .iter()
+            .zip(&contact_mass_diag)
+            .map(|(m, c)| m + c)
+            .collect();
+        let arm_masses = vec![params.steady_arm.mass; steady_arm_vectors.ncols()];
+        let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
+            k,
+            &wire_mass,
+            &steady_arm_vectors,
+            &arm_masses,
+        )
+        .map_err(|e| {
             CatenaryError::Singular(match e {
                 dense::DenseError::MassNotPositiveDefinite => {
                     "mass matrix is not positive definite"
@@ -198,7 +213,7 @@ impl CatenaryModel {
                 dense::DenseError::NoConvergence => "the eigenvalue iteration did not converge",
             })
         })?;
-        drop(mass);
+        drop(steady_arm_vectors);
         let omega: Vec<f64> = lambda.iter().map(|&w2| w2.max(0.0).sqrt()).collect();
         // Modal damping: kinetic-energy-weighted mean of the wires' ratios.
         let mut zeta = vec![0.0; n];

@@ -192,6 +192,10 @@ pub struct LinearCatenary {
     pub wire_stiffness: DMatrix<f64>,
     /// Stiffness of all droppers as if taut, `K^_const`.
     pub dropper_stiffness: DMatrix<f64>,
+    /// The structure of `mass`: `diag(wires) + m_s·V Vᵀ`, the columns of V the contact wire's
+    /// shape functions at the steady arms, m_s their mass (for the eigen-solver, which then
+    /// needs no factorisation of the dense mass matrix).
+    pub steady_arm_vectors: DMatrix<f64>,
     /// Diagonal of the messenger's mass (kinetic energy share of the messenger).
     pub messenger_mass_diag: Vec<f64>,
     /// Diagonal of the contact wire's mass.
@@ -287,6 +291,7 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
     dense::mirror_lower(&mut kd);
     LinearCatenary {
         mass,
+        steady_arm_vectors: arms,
         wire_stiffness: k,
         dropper_stiffness: kd,
         messenger_mass_diag: mm,

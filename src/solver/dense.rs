@@ -99,22 +99,20 @@ pub fn mirror_lower(a: &mut DMatrix<f64>) {
 }
 
 /// The symmetric eigenproblem `A = U Λ Uᵀ` (lower triangle of `a` read): eigenvalues ascending,
-/// eigenvectors orthonormal.
+/// eigenvectors orthonormal. faer's blocked tridiagonalisation and divide and conquer (parallel,
+/// its work in matrix products).
 ///
-/// faer's blocked tridiagonalisation, then the implicit QR algorithm on the tridiagonal matrix.
-/// Not faer's default divide and conquer: on the catenary's matrices (eigenvalues spread over
-/// four decades, clusters of near-equal messenger modes of equal spans) its eigenvectors of the
-/// lowest modes had residuals `‖Aφ − λφ‖` up to 1e-6 relative, 500 times those of the QR
-/// algorithm, and the contact force of the default scenario moved by 1e-5 relative; the QR
-/// algorithm costs some 30 % more here. `tests/catenary_modes.rs` checks the residuals.
+/// Its vectors are less clean than the QR algorithm's: on the catenary's matrices (eigenvalues
+/// over four decades) the lowest modes carry components of the highest of ~1e-10, a normwise
+/// residual `‖Aφ − λφ‖/‖A‖` of ~7e-11 against ~1e-13, harmless for the dynamics (the contact
+/// force of the default scenario agrees with the QR algorithm's to 2e-11). The QR algorithm
+/// applies its rotations on one core: 22 s at 2400 coordinates. `tests/catenary_modes.rs`
+/// bounds the residuals.
 pub fn symmetric_eigen(a: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), DenseError> {
-    // A recursion threshold above any size: the QR algorithm at every size.
-    let recursion_threshold = usize::MAX;
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::evd::{self, ComputeEigenvectors, SelfAdjointEvdParams};
     let n = a.nrows();
-    let mut params: faer::Spec<SelfAdjointEvdParams, f64> = Default::default();
-    params.recursion_threshold = recursion_threshold;
+    let params: faer::Spec<SelfAdjointEvdParams, f64> = Default::default();
     let mut s = faer::diag::Diag::<f64>::zeros(n);
     let mut u = DMatrix::zeros(n, n);
     let mut buffer = MemBuffer::new(evd::self_adjoint_evd_scratch::<f64>(
@@ -166,6 +164,120 @@ pub fn generalized_symmetric_eigen(
     drop(a);
     l.transpose()
         .solve_upper_triangular_in_place(view_mut(&mut phi));
+    Ok((lambda, phi))
+}
+
+/// [`generalized_symmetric_eigen`] for a mass matrix that is diagonal plus low rank,
+/// `M = diag(d) + V diag(w) Vᵀ` (`d > 0`, `w ≥ 0`, V: n × r with r ≪ n), as the catenary's is
+/// (the wires' sine bases are orthogonal; the steady arms' lumped masses add one rank each).
+///
+/// The factor of `M` is then known in closed form: with `W = diag(d)^-½ V diag(w)^½ = Q Σ Rᵀ`
+/// (from the r × r eigenproblem of `WᵀW`), `M = G Gᵀ`, `G = diag(d)^½ (I + Q Σ² Qᵀ)^½` and
+/// `(I + Q Σ² Qᵀ)^-½ = I + Q C Qᵀ`, `C = (1 + Σ²)^-½ − 1`. So `A = G⁻¹ K G⁻ᵀ` and
+/// `Φ = G⁻ᵀ U` cost O(n²·r) instead of three triangular solves with n right-hand sides
+/// (O(n³) each); only the eigen-solver is O(n³).
+pub fn generalized_symmetric_eigen_diagonal_mass(
+    k: DMatrix<f64>,
+    d: &[f64],
+    v: &DMatrix<f64>,
+    w: &[f64],
+) -> Result<(Vec<f64>, DMatrix<f64>), DenseError> {
+    let n = k.nrows();
+    assert!(k.is_square() && d.len() == n && v.nrows() == n && v.ncols() == w.len());
+    if !d.iter().all(|&x| x > 0.0 && x.is_finite()) || !w.iter().all(|&x| x >= 0.0) {
+        return Err(DenseError::MassNotPositiveDefinite);
+    }
+    let s: Vec<f64> = d.iter().map(|x| 1.0 / x.sqrt()).collect();
+    // K' = D^-½ K D^-½ (the full square, from the lower triangle).
+    let mut a = k;
+    mirror_lower(&mut a);
+    for j in 0..n {
+        for i in 0..n {
+            a[(i, j)] *= s[i] * s[j];
+        }
+    }
+    // W = D^-½ V diag(w)^½ and its orthonormal range Q with the factors C.
+    let mut wm = v.clone();
+    for (j, mut col) in wm.column_iter_mut().enumerate() {
+        let sw = w[j].sqrt();
+        for (i, x) in col.iter_mut().enumerate() {
+            *x *= s[i] * sw;
+        }
+    }
+    let (mut q, mut c) = (DMatrix::zeros(n, 0), Vec::new());
+    if !w.is_empty() {
+        let small = nalgebra::SymmetricEigen::new(wm.transpose() * &wm);
+        let scale = small.eigenvalues.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let keep: Vec<usize> = (0..w.len())
+            .filter(|&j| small.eigenvalues[j] > 1e-14 * scale.max(f64::MIN_POSITIVE))
+            .collect();
+        q = DMatrix::zeros(n, keep.len());
+        for (jj, &j) in keep.iter().enumerate() {
+            let sigma2 = small.eigenvalues[j];
+            let col = &wm * small.eigenvectors.column(j) / sigma2.sqrt();
+            q.set_column(jj, &col);
+            c.push(1.0 / (1.0 + sigma2).sqrt() - 1.0);
+        }
+    }
+    let keep = &c;
+    if !keep.is_empty() {
+        // A = (I + QCQᵀ) K' (I + QCQᵀ) = K' + Q C Pᵀ + P C Qᵀ + Q (C T C) Qᵀ, P = K'Q, T = QᵀP.
+        let p = mul(view(&a), view(&q));
+        let t = tr_mul(view(&q), view(&p));
+        let mut qc = q.clone();
+        for (j, mut col) in qc.column_iter_mut().enumerate() {
+            col *= c[j];
+        }
+        let ctc = DMatrix::from_fn(c.len(), c.len(), |i, j| c[i] * t[(i, j)] * c[j]);
+        let par = par();
+        matmul(
+            view_mut(&mut a),
+            Accum::Add,
+            view(&qc),
+            view(&p).transpose(),
+            1.0,
+            par,
+        );
+        matmul(
+            view_mut(&mut a),
+            Accum::Add,
+            view(&p),
+            view(&qc).transpose(),
+            1.0,
+            par,
+        );
+        let qctc = mul(view(&q), view(&ctc));
+        matmul(
+            view_mut(&mut a),
+            Accum::Add,
+            view(&qctc),
+            view(&q).transpose(),
+            1.0,
+            par,
+        );
+    }
+    let (lambda, mut phi) = symmetric_eigen(&a)?;
+    drop(a);
+    // Φ = D^-½ (U + Q C (Qᵀ U)).
+    if !keep.is_empty() {
+        let mut qtu = tr_mul(view(&q), view(&phi));
+        for (i, mut row) in qtu.row_iter_mut().enumerate() {
+            row *= c[i];
+        }
+        matmul(
+            view_mut(&mut phi),
+            Accum::Add,
+            view(&q),
+            view(&qtu),
+            1.0,
+            par(),
+        );
+    }
+    for j in 0..n {
+        for i in 0..n {
+            phi[(i, j)] *= s[i];
+        }
+    }
     Ok((lambda, phi))
 }
 
@@ -254,6 +366,57 @@ mod tests {
         assert!((&a - &reference).amax() < 1e-12 * reference.amax());
         mirror_lower(&mut a);
         assert_eq!(a, a.transpose());
+    }
+
+    #[test]
+    fn diagonal_plus_low_rank_mass_gives_the_general_solution() {
+        let n = 80;
+        let k = spd(n, 9, 1.0);
+        let d: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+        let v = spd(n, 10, 0.0).columns(0, 3).into_owned();
+        let w = [0.5, 2.0, 0.0];
+        let mut m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(d.clone()));
+        add_weighted_outer(&mut m, &v, &w);
+        mirror_lower(&mut m);
+        let (l1, p1) = generalized_symmetric_eigen(k.clone(), &m).unwrap();
+        let (l2, p2) = generalized_symmetric_eigen_diagonal_mass(k.clone(), &d, &v, &w).unwrap();
+        for (a, b) in l1.iter().zip(&l2) {
+            assert!((a - b).abs() < 1e-11 * b.abs(), "{a} vs {b}");
+        }
+        // Φᵀ M Φ = I and Φᵀ K Φ = Λ for the low-rank path too.
+        let mm = p2.transpose() * &m * &p2;
+        let kk = p2.transpose() * &k * &p2;
+        let scale = l2[n - 1];
+        for i in 0..n {
+            for j in 0..n {
+                let id = if i == j { 1.0 } else { 0.0 };
+                assert!((mm[(i, j)] - id).abs() < 1e-12, "M at {i},{j}");
+                let dg = if i == j { l2[i] } else { 0.0 };
+                assert!((kk[(i, j)] - dg).abs() < 1e-12 * scale, "K at {i},{j}");
+            }
+        }
+        // Same modes up to sign (distinct eigenvalues here).
+        for j in 0..n {
+            let sign = p1.column(j).dot(&(&m * p2.column(j))).signum();
+            assert!(
+                (p1.column(j) - sign * p2.column(j)).amax() < 1e-9,
+                "mode {j}"
+            );
+        }
+    }
+
+    #[test]
+    fn diagonal_mass_without_low_rank_part() {
+        let n = 30;
+        let k = spd(n, 11, 1.0);
+        let d: Vec<f64> = (0..n).map(|i| 2.0 + i as f64).collect();
+        let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(d.clone()));
+        let (l1, _) = generalized_symmetric_eigen(k.clone(), &m).unwrap();
+        let (l2, _) =
+            generalized_symmetric_eigen_diagonal_mass(k, &d, &DMatrix::zeros(n, 0), &[]).unwrap();
+        for (a, b) in l1.iter().zip(&l2) {
+            assert!((a - b).abs() < 1e-12 * b.abs(), "{a} vs {b}");
+        }
     }
 
     #[test]
