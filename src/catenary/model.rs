@@ -44,6 +44,8 @@ pub const MAX_ITERATIONS: usize = 50;
 /// Grid refinement of the contact-point table: grid points per contact wire half-wavelength of
 /// the highest term (cubic interpolation error ≈ 5e-4 for the highest term, far less below).
 pub const TABLE_REFINEMENT: usize = 8;
+/// Grid points of the contact-point table computed per matrix product at the build.
+const TABLE_BLOCK: usize = 1024;
 
 /// The constant part of subsystem (A): parameters, statics, the Ritz basis, the modal
 /// decomposition of the linear catenary and the tables of the step, for one time step. Built
@@ -258,16 +260,27 @@ impl CatenaryModel {
         let len = basis.length();
         let table_rows = TABLE_REFINEMENT * nc + 1;
         let table_dx = len / (table_rows - 1) as f64;
-        let mut psi_t = DMatrix::zeros(nc, table_rows);
-        let mut tmp = vec![0.0; nc];
-        for i in 0..table_rows {
-            basis.contact_values(i as f64 * table_dx, &mut tmp);
-            psi_t.column_mut(i).copy_from_slice(&tmp);
-        }
+        // Φ_cᵀΨ by blocks of grid points, so that the sine values of only one block exist at
+        // a time (the whole Ψ would be half the table's size).
         let phi_c = dense::view(&phi).subrows(co, nc);
-        let table = dense::tr_mul(phi_c, dense::view(&psi_t)); // N × rows, column i contiguous
-        drop(psi_t);
-        let table = table.data.into();
+        let mut table = vec![0.0; n * table_rows];
+        let block = TABLE_BLOCK.min(table_rows);
+        let mut psi = DMatrix::zeros(nc, block);
+        let mut tmp = vec![0.0; nc];
+        for b0 in (0..table_rows).step_by(block) {
+            let b1 = (b0 + block).min(table_rows);
+            for i in b0..b1 {
+                basis.contact_values(i as f64 * table_dx, &mut tmp);
+                psi.column_mut(i - b0).copy_from_slice(&tmp);
+            }
+            // Column i of the block (grid point b0 + i) is contiguous: row b0 + i of the table.
+            dense::tr_mul_into(
+                phi_c,
+                dense::view(&psi).subcols(0, b1 - b0),
+                &mut table[b0 * n..b1 * n],
+            );
+        }
+        drop(psi);
         let residual_table: Vec<f64> = (0..table_rows)
             .map(|i| {
                 basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)

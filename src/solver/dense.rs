@@ -54,6 +54,13 @@ pub fn tr_mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
     out
 }
 
+/// `aᵀ · b` into `out`, column-major `a.ncols() × b.ncols()`.
+pub fn tr_mul_into(a: MatRef<'_, f64>, b: MatRef<'_, f64>, out: &mut [f64]) {
+    assert_eq!(a.nrows(), b.nrows(), "tr_mul_into: inner dimensions differ");
+    let out = MatMut::from_column_major_slice_mut(out, a.ncols(), b.ncols());
+    matmul(out, Accum::Replace, a.transpose(), b, 1.0, par());
+}
+
 /// `a · b` (a: m × k, b: k × n).
 pub fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
     assert_eq!(a.ncols(), b.nrows(), "mul: inner dimensions differ");
