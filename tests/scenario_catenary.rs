@@ -411,13 +411,18 @@ fn evaluation_window_must_be_an_interval_of_the_section() {
 
 #[test]
 fn too_many_ritz_coordinates_are_refused() {
-    let e = err("[catenary]\nterms_per_span = 700\n");
+    // 5 spans × (1000 + 1000).
+    let e = err("[catenary]\nterms_per_span = 1000\n");
     let msg = e.to_string();
     assert!(
         matches!(&e, ScenarioError::Conflict { key, line: 2, .. } if key == "catenary.terms_per_span"),
         "{e:?}"
     );
-    assert!(msg.contains("7000") && msg.contains("6000"), "{msg}");
+    assert!(msg.contains("10000") && msg.contains("8000"), "{msg}");
+    assert!(
+        msg.contains("GB"),
+        "the message says what the model would need: {msg}"
+    );
 }
 
 #[test]

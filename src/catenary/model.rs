@@ -47,6 +47,16 @@ pub const TABLE_REFINEMENT: usize = 8;
 /// Grid points of the contact-point table computed per matrix product at the build.
 const TABLE_BLOCK: usize = 1024;
 
+/// Bytes a built model holds for `contact_terms` contact wire and `messenger_terms` messenger
+/// Ritz terms in all (N = their sum): the modal matrix Φ (N²) and the contact-point table
+/// (N × (8·contact_terms + 1)), the two that grow as N²; the build needs about as much again
+/// for a few N² work matrices.
+pub fn memory_estimate(contact_terms: usize, messenger_terms: usize) -> u64 {
+    let n = (contact_terms + messenger_terms) as u64;
+    let rows = (TABLE_REFINEMENT * contact_terms + 1) as u64;
+    8 * (n * n + n * rows)
+}
+
 /// The constant part of subsystem (A): parameters, statics, the Ritz basis, the modal
 /// decomposition of the linear catenary and the tables of the step, for one time step. Built
 /// once and never changed: several runs (and threads) share it behind an [`Arc`].

@@ -57,8 +57,10 @@ pub const MAX_SPAN_LENGTH: f64 = 500.0;
 pub const MAX_TERMS_PER_SPAN: i64 = 1000;
 /// Largest number of Ritz coordinates of the whole catenary, `spans × (terms_per_span +
 /// messenger_terms_per_span)`: the model is diagonalised once with a dense eigensolver, O(N³)
-/// in time and O(N²) in memory (6000 coordinates: about 300 MB per matrix).
-pub const MAX_RITZ_COORDINATES: i64 = 6000;
+/// in time and O(N²) in memory ([`crate::catenary::model::memory_estimate`]; 8000 coordinates
+/// with equal terms on both wires: about 2.6 GB held, some minutes of build on 2 cores; the
+/// README's "Performance" gives measured times).
+pub const MAX_RITZ_COORDINATES: i64 = 8000;
 /// Largest system height \[m\].
 pub const MAX_SYSTEM_HEIGHT: f64 = 10.0;
 /// Largest contact wire pre-sag \[m\].
@@ -662,7 +664,13 @@ fn catenary(
             format!(
                 "gives spans × (terms_per_span + messenger_terms_per_span) = {spans} × ({terms} + \
                  {messenger_terms}) = {coordinates} Ritz coordinates; at most \
-                 {MAX_RITZ_COORDINATES} (the model is diagonalised with a dense solver)"
+                 {MAX_RITZ_COORDINATES} (the model is diagonalised with a dense solver, O(N³) \
+                 in time; it would hold {:.1} GB)",
+                crate::catenary::model::memory_estimate(
+                    spans as usize * terms as usize,
+                    spans as usize * messenger_terms as usize
+                ) as f64
+                    / 1e9
             ),
         ));
     }
