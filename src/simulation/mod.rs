@@ -205,6 +205,47 @@ impl WireSampler {
     }
 }
 
+/// What a frame needs from subsystem (B) after a step: the base motion of every pantograph, the
+/// wheel–rail contacts of the carrier units and, on snapshot steps, the track's snapshot.
+///
+/// [`Simulation`] keeps the latest one and [`Simulation::frame`] reads (B) only from it, so
+/// a frame can be built without the [`TrainTrack`] at hand (e.g. with (B) stepped elsewhere),
+/// as long as its output is built with [`TrackStep::of`].
+#[derive(Debug, Clone, PartialEq)]
+struct TrackStep {
+    base: Vec<BaseMotion>,
+    wheel_rail: Vec<WheelRail>,
+    snapshot: Option<TrackSnapshot>,
+}
+
+impl TrackStep {
+    /// The output of subsystem (B) in its current state, for the units in `carriers`, with
+    /// the track's snapshot if `snapshot`.
+    fn of(tt: &TrainTrack, carriers: &[usize], snapshot: bool) -> Self {
+        let pantographs = tt.model().params().train.pantographs.len();
+        Self {
+            base: (0..pantographs).map(|p| tt.base_motion(p)).collect(),
+            wheel_rail: carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect(),
+            snapshot: snapshot.then(|| tt.snapshot()),
+        }
+    }
+
+    /// Without subsystem (B): the pantograph bases do not move and no contact is reported (the
+    /// snapshot of the undeformed track is drawn by [`Simulation::frame`]).
+    fn still(pantographs: usize) -> Self {
+        Self {
+            base: vec![BaseMotion::default(); pantographs],
+            wheel_rail: Vec::new(),
+            snapshot: None,
+        }
+    }
+}
+
+/// Whether step `step` carries a spatial snapshot (step 0 always does).
+fn snapshot_at(step: u64, snapshot_every: u64) -> bool {
+    step.is_multiple_of(snapshot_every)
+}
+
 /// The coupled simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -215,7 +256,8 @@ pub struct Simulation {
     /// The beam nodes (drawn also when (B) is not simulated).
     rail_x: Vec<f64>,
     catenary: Option<CatenaryRun>,
-    base: Vec<BaseMotion>,
+    /// The output of (B) at the current step (the frames read (B) only from here).
+    track: TrackStep,
     /// The units that carry pantographs, ascending (their wheel–rail contacts are reported).
     carriers: Vec<usize>,
     steps: u64,
@@ -357,13 +399,22 @@ impl Simulation {
             .collect();
         carriers.sort_unstable();
         carriers.dedup();
+        // Frame 0 reports the bases at rest (+0.0, whatever the initial state; the state's
+        // `-(0 + d·0)` would be -0.0, other bits for the pinned golden series).
+        let track = match &train_track {
+            Some(tt) => TrackStep {
+                base: TrackStep::still(n_panto).base,
+                ..TrackStep::of(tt, &carriers, true)
+            },
+            None => TrackStep::still(n_panto),
+        };
         Ok(Self {
             params: params.clone(),
             geometry,
             train_track,
             rail_x,
             catenary,
-            base: vec![BaseMotion::default(); n_panto],
+            track,
             carriers,
             steps: 0,
             total_steps,
@@ -476,42 +527,26 @@ impl Simulation {
     }
 
     /// The current state as a frame (with a snapshot on display-rate steps and at step 0).
+    /// Subsystem (B) is read only from the output of its last step, not from the
+    /// [`TrainTrack`].
     pub fn frame(&self) -> Frame {
         let time = self.time();
-        let geometry = &self.geometry;
-        let snapshot = self.steps.is_multiple_of(self.snapshot_every).then(|| {
-            let track = match &self.train_track {
-                Some(tt) => tt.snapshot(),
-                // The train moves rigidly over an undeformed track.
-                None => TrackSnapshot {
-                    rail_deflection: vec![0.0; self.rail_x.len()],
-                    units: (0..self.params.train_track.train.units)
-                        .map(|u| UnitPose {
-                            x: geometry.body_centre(u, time),
-                            ..UnitPose::default()
-                        })
-                        .collect(),
-                },
-            };
-            Snapshot {
-                rail_deflection: track.rail_deflection,
-                units: track.units,
-                catenary: self.catenary.as_ref().map(catenary_snapshot),
-            }
+        let track = if self.params.track_dynamics {
+            self.track.snapshot.clone()
+        } else {
+            snapshot_at(self.steps, self.snapshot_every).then(|| self.undeformed_track(time))
+        };
+        let snapshot = track.map(|track| Snapshot {
+            rail_deflection: track.rail_deflection,
+            units: track.units,
+            catenary: self.catenary.as_ref().map(catenary_snapshot),
         });
         Frame {
             step: self.steps,
             time,
-            position: geometry.leading_pantograph(time),
-            pantographs: self.base.clone(),
-            wheel_rail: match &self.train_track {
-                Some(tt) => self
-                    .carriers
-                    .iter()
-                    .flat_map(|&u| tt.wheel_rail(u))
-                    .collect(),
-                None => Vec::new(),
-            },
+            position: self.geometry.leading_pantograph(time),
+            pantographs: self.track.base.clone(),
+            wheel_rail: self.track.wheel_rail.clone(),
             contact: self
                 .catenary
                 .as_ref()
@@ -524,19 +559,37 @@ impl Simulation {
         }
     }
 
+    /// Without subsystem (B) the train moves rigidly over an undeformed track.
+    fn undeformed_track(&self, time: f64) -> TrackSnapshot {
+        TrackSnapshot {
+            rail_deflection: vec![0.0; self.rail_x.len()],
+            units: (0..self.params.train_track.train.units)
+                .map(|u| UnitPose {
+                    x: self.geometry.body_centre(u, time),
+                    ..UnitPose::default()
+                })
+                .collect(),
+        }
+    }
+
     /// Advances one step, (B) then (A) with the base motion of the new time, and returns its
     /// frame (also taken by the observer). A non-finite state of either subsystem is an error
     /// before any frame of that step exists.
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
         if let Some(tt) = &mut self.train_track {
             tt.step()?;
-            for (p, b) in self.base.iter_mut().enumerate() {
-                *b = tt.base_motion(p);
-            }
+            let snapshot = snapshot_at(self.steps + 1, self.snapshot_every);
+            self.track = TrackStep::of(tt, &self.carriers, snapshot);
         }
+        self.finish_step()
+    }
+
+    /// The rest of a step once the output of (B) at the new time is in `self.track`: (A) with
+    /// that base motion, the frame, the observer.
+    fn finish_step(&mut self) -> Result<Frame, SimulationError> {
         self.steps += 1;
         if let Some(c) = &mut self.catenary {
-            let out = c.model.step(&self.base)?;
+            let out = c.model.step(&self.track.base)?;
             self.observer
                 .observe_dropper_iteration(out.iterations, out.converged);
             c.last_uplift.clear();
