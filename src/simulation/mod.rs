@@ -4,10 +4,12 @@
 //! [`Frame`] per step (a spatial [`Snapshot`] every `snapshot_every` steps); its [`Observer`]
 //! accumulates the results from those frames. [`run`] drives it to its end condition, an
 //! interruption, a consumer that went away or a numerical error, and says which
-//! ([`RunOutcome`]).
+//! ([`RunOutcome`]). When both subsystems run, [`run`] steps (B) on a worker thread ahead of
+//! (A); the frames are the same, bit for bit.
 
 pub mod frame;
 pub mod observer;
+mod pipeline;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -17,6 +19,7 @@ pub use frame::{
     Snapshot, TrackSnapshot, UnitPose, WheelRail,
 };
 pub use observer::{ObservedCatenary, Observer};
+pub use pipeline::TRACK_AHEAD;
 
 use crate::catenary::{
     CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
@@ -209,8 +212,8 @@ impl WireSampler {
 /// wheel–rail contacts of the carrier units and, on snapshot steps, the track's snapshot.
 ///
 /// [`Simulation`] keeps the latest one and [`Simulation::frame`] reads (B) only from it, so
-/// a frame can be built without the [`TrainTrack`] at hand (e.g. with (B) stepped elsewhere),
-/// as long as its output is built with [`TrackStep::of`].
+/// the frames are the same whether (B) steps on the simulation thread ([`Simulation::step`])
+/// or ahead of it on the worker of [`run`]: both build it with [`TrackStep::of`].
 #[derive(Debug, Clone, PartialEq)]
 struct TrackStep {
     base: Vec<BaseMotion>,
@@ -264,6 +267,8 @@ pub struct Simulation {
     total_steps: u64,
     snapshot_every: u64,
     observer: Observer,
+    /// Whether [`run`] steps (B) on a worker thread when both subsystems run.
+    pipelined: bool,
 }
 
 impl Simulation {
@@ -420,6 +425,7 @@ impl Simulation {
             total_steps,
             snapshot_every: params.snapshot_every(),
             observer,
+            pipelined: true,
         })
     }
 
@@ -439,7 +445,27 @@ impl Simulation {
         &self.geometry
     }
 
-    /// Subsystem (B), when it is simulated.
+    /// Chooses whether [`run`] steps subsystem (B) on a worker thread ahead of (A) when both
+    /// run (the default) or steps both on the calling thread; the frames are the same either
+    /// way. Sequential runs are the reference of the tests and benches of the pipeline.
+    pub fn set_pipelined(&mut self, pipelined: bool) {
+        self.pipelined = pipelined;
+    }
+
+    /// Whether [`run`] would step (B) on a worker thread now: pipelining is on, both
+    /// subsystems run and steps are left. A train–track-only run has nothing to overlap (its
+    /// frames need only (B)), so it stays on the calling thread.
+    fn pipelines(&self) -> bool {
+        self.pipelined
+            && self.train_track.is_some()
+            && self.catenary.is_some()
+            && !self.is_finished()
+    }
+
+    /// Subsystem (B), when it is simulated, in the state of the last step taken: after
+    /// [`run`], whatever ended it, also when (B) ran ahead on the worker thread (it is brought
+    /// back to that step). After a numerical error of (B) it is as the failed step left it, as
+    /// after a failed [`Self::step`].
     pub fn train_track(&self) -> Option<&TrainTrack> {
         self.train_track.as_ref()
     }
@@ -528,7 +554,7 @@ impl Simulation {
 
     /// The current state as a frame (with a snapshot on display-rate steps and at step 0).
     /// Subsystem (B) is read only from the output of its last step, not from the
-    /// [`TrainTrack`].
+    /// [`TrainTrack`] (which may be on the worker thread of [`run`]).
     pub fn frame(&self) -> Frame {
         let time = self.time();
         let track = if self.params.track_dynamics {
@@ -574,7 +600,8 @@ impl Simulation {
 
     /// Advances one step, (B) then (A) with the base motion of the new time, and returns its
     /// frame (also taken by the observer). A non-finite state of either subsystem is an error
-    /// before any frame of that step exists.
+    /// before any frame of that step exists. Always on the calling thread (only [`run`]
+    /// pipelines).
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
         if let Some(tt) = &mut self.train_track {
             tt.step()?;
@@ -585,7 +612,8 @@ impl Simulation {
     }
 
     /// The rest of a step once the output of (B) at the new time is in `self.track`: (A) with
-    /// that base motion, the frame, the observer.
+    /// that base motion, the frame, the observer. Shared by [`Self::step`] and the pipelined
+    /// loop, so both do the same arithmetic.
     fn finish_step(&mut self) -> Result<Frame, SimulationError> {
         self.steps += 1;
         if let Some(c) = &mut self.catenary {
@@ -708,6 +736,15 @@ impl RunOutcome {
 /// `emit`. Stops early when `stop` is raised (checked every step), when `emit` returns false
 /// (the consumer is gone), or on a numerical error. Subnormal numbers are flushed to zero on
 /// the calling thread ([`crate::solver::fp`]).
+///
+/// When both subsystems run (and [`Simulation::set_pipelined`] did not turn it off), subsystem
+/// (B) steps on a worker thread (`ctsim-train-track`, flushing subnormals too) up to
+/// [`TRACK_AHEAD`] steps ahead of (A), which steps, builds the frames and feeds the observer on
+/// the calling thread. The frames, the observer, the outcome and the final state are those of
+/// the sequential run, bit for bit: a numerical error of (B) ends the run at the same step with
+/// the same error, and after any early stop (interruption, consumer gone, an error of (A))
+/// subsystem (B) is brought back to the step of the last frame ([`Simulation::train_track`]).
+/// A panic of the worker is resumed on the calling thread.
 pub fn run(
     sim: &mut Simulation,
     stop: &AtomicBool,
@@ -717,6 +754,22 @@ pub fn run(
     if sim.steps_taken() == 0 && !emit(sim.frame()) {
         return RunOutcome::RecorderGone;
     }
+    if sim.pipelines() {
+        if let Some(outcome) = pipeline::run(sim, stop, &mut emit) {
+            return outcome;
+        }
+        // The worker thread could not be started (or stopped sending early): (B) is back in
+        // `sim` at the step of the last frame, so the run goes on here.
+    }
+    run_sequential(sim, stop, &mut emit)
+}
+
+/// The rest of [`run`] on the calling thread alone.
+fn run_sequential(
+    sim: &mut Simulation,
+    stop: &AtomicBool,
+    emit: &mut impl FnMut(Frame) -> bool,
+) -> RunOutcome {
     while !sim.is_finished() {
         if stop.load(Ordering::Relaxed) {
             return RunOutcome::Interrupted;
