@@ -19,7 +19,7 @@ pub use frame::{
     Snapshot, TrackSnapshot, UnitPose, WheelRail,
 };
 pub use observer::{ObservedCatenary, Observer};
-pub use pipeline::TRACK_AHEAD;
+pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
     CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
@@ -739,8 +739,8 @@ impl RunOutcome {
 ///
 /// When both subsystems run (and [`Simulation::set_pipelined`] did not turn it off), subsystem
 /// (B) steps on a worker thread (`ctsim-train-track`, flushing subnormals too) up to
-/// [`TRACK_AHEAD`] steps ahead of (A), which steps, builds the frames and feeds the observer on
-/// the calling thread. The frames, the observer, the outcome and the final state are those of
+/// [`TRACK_AHEAD`] steps ahead of (A), handing over its outputs in batches of [`TRACK_BATCH`];
+/// (A) steps, the frames are built and the observer fed on the calling thread. The frames, the observer, the outcome and the final state are those of
 /// the sequential run, bit for bit: a numerical error of (B) ends the run at the same step with
 /// the same error, and after any early stop (interruption, consumer gone, an error of (A))
 /// subsystem (B) is brought back to the step of the last frame ([`Simulation::train_track`]).

@@ -2,18 +2,18 @@
 //!
 //! The coupling is one way: (B) never needs (A). [`run`] takes the [`TrainTrack`] out of the
 //! [`Simulation`] and steps it on a scoped thread, `ctsim-train-track`, which sends each step's
-//! [`TrackStep`] (or the step's error) through a bounded channel. The simulation thread keeps
-//! the lockstep: it takes the outputs in order and finishes each step with one, (A), frame and
-//! observer ([`Simulation::finish_step`], as [`Simulation::step`] does after stepping (B) in
-//! place), so both paths do the same arithmetic in the same order and the frames are the same
-//! bit for bit.
+//! [`TrackStep`] (or the step's error), in batches of [`TRACK_BATCH`] steps, through a bounded
+//! channel of [`TRACK_AHEAD`] steps. The simulation thread keeps the lockstep: it takes the
+//! outputs in order and finishes each step with one, (A), frame and observer
+//! ([`Simulation::finish_step`], as [`Simulation::step`] does after stepping (B) in place), so
+//! both paths do the same arithmetic in the same order and the frames are the same bit for bit.
 //!
 //! The worker steps at most the steps left and stops after an error or when the channel closes.
 //! Whatever ends the run, the simulation thread closes the channel, joins the worker and puts
 //! (B) back into the simulation at the step of the last frame: after an early stop the worker
-//! may be up to [`TRACK_AHEAD`] + 1 steps further, so it keeps a copy of (B) every
-//! [`CHECKPOINT_EVERY`] steps, and (B) is stepped again from the latest copy not past that step
-//! (deterministic, so exactly to the state of the sequential run).
+//! may be up to [`TRACK_AHEAD`] + 2 × [`TRACK_BATCH`] steps further, so it keeps a copy of (B)
+//! every [`CHECKPOINT_EVERY`] steps, and (B) is stepped again from the latest copy not past that
+//! step (deterministic, so exactly to the state of the sequential run).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -23,13 +23,20 @@ use super::{snapshot_at, Frame, RunOutcome, Simulation, SimulationError, TrackSt
 use crate::train_track::{TrainTrack, TrainTrackError};
 
 /// Depth of the channel from the worker to the simulation thread, in steps: how far (B) may run
-/// ahead of the frames. On the default scenario (B) steps in about half the time of (A) and the
-/// frame, so the channel is full in steady state and the depth does not set the speed; it only
-/// has to absorb the worker's irregular steps (a track snapshot every `snapshot_every` steps,
-/// the scheduler preempting it on a shared machine) without the simulation thread waiting. 128
-/// steps are over a millisecond of (B)'s work, several scheduler time slices, in messages of a
-/// few hundred bytes (about 10 kB with a snapshot): a few hundred kilobytes at most.
+/// ahead of the frames (besides the batch each side has in hand). Whichever side is slower sets
+/// the speed (on the default scenario (B) takes about four times as long as (A)); the depth only
+/// has to absorb the irregular steps of the faster one (a snapshot every `snapshot_every` steps,
+/// the scheduler preempting a thread on a shared machine) so that the slower one does not wait.
+/// 128 steps are over a millisecond of work of either, several scheduler time slices, in
+/// outputs of a few hundred bytes (about 10 kB with a snapshot): a few hundred kilobytes at most.
 pub const TRACK_AHEAD: usize = 128;
+
+/// Steps per message of the worker. The faster side waits on the channel, so a message (or a
+/// freed slot) finds its thread asleep and has to wake it: a system call on the slower side,
+/// which sets the speed, and a wake-up on the other core, microseconds against tens per step.
+/// Batching makes that 16 times rarer, at the cost of the simulation thread waiting for the
+/// first 16 steps of (B) at the start (as the recorder's channel does with frames).
+pub const TRACK_BATCH: usize = 16;
 
 /// Steps of the worker between two copies of (B) kept to re-synchronise it after an early stop.
 /// A copy is a few state vectors (about 100 kB on the paper's 300 m track), so at 1024 steps
@@ -37,11 +44,12 @@ pub const TRACK_AHEAD: usize = 128;
 /// (B) (about 10 ms), once, at the end of an interrupted run.
 pub const CHECKPOINT_EVERY: u64 = 1024;
 
-// The worker is at most `TRACK_AHEAD + 1` steps past the last frame, so the older of the two
-// newest copies is never past it (the copy at step 0 is kept anyway).
-const _: () = assert!(CHECKPOINT_EVERY > TRACK_AHEAD as u64 + 1);
+// The worker is at most `TRACK_AHEAD + 2 · TRACK_BATCH` steps past the last frame (the channel,
+// the rest of the batch the simulation thread is on, the batch the worker is filling), so the
+// older of the two newest copies is never past it (the copy at step 0 is kept anyway).
+const _: () = assert!(CHECKPOINT_EVERY > (TRACK_AHEAD + 2 * TRACK_BATCH) as u64);
 
-/// What the worker sends per step.
+/// The output of one step of (B).
 type TrackMsg = Result<TrackStep, TrainTrackError>;
 
 /// What the worker needs to know of the simulation.
@@ -77,7 +85,7 @@ pub(super) fn run(
     let mut tt = sim.train_track.take()?;
     let plan = Plan::of(sim);
     let ran = std::thread::scope(|scope| {
-        let (tx, rx) = crossbeam_channel::bounded(TRACK_AHEAD);
+        let (tx, rx) = crossbeam_channel::bounded(TRACK_AHEAD / TRACK_BATCH);
         let (track, plan) = (&mut tt, &plan);
         let worker = std::thread::Builder::new()
             .name("ctsim-train-track".into())
@@ -87,9 +95,8 @@ pub(super) fn run(
                 step_ahead(track, plan, &tx)
             })
             .ok()?;
-        let (outcome, taken) = consume(sim, stop, emit, &rx);
-        // Closing the channel stops the worker at its next send.
-        drop(rx);
+        let (outcome, taken) = consume(sim, stop, emit, Outputs::new(rx));
+        // `consume` dropped the receiver: the worker stops at its next send.
         match worker.join() {
             Ok(ahead) => Some((outcome, taken, ahead)),
             Err(panic) => std::panic::resume_unwind(panic),
@@ -116,14 +123,14 @@ fn consume(
     sim: &mut Simulation,
     stop: &AtomicBool,
     emit: &mut impl FnMut(Frame) -> bool,
-    rx: &Receiver<TrackMsg>,
+    mut outputs: Outputs,
 ) -> (Option<RunOutcome>, u64) {
     let mut taken = 0;
     while !sim.is_finished() {
         if stop.load(Ordering::Relaxed) {
             return (Some(RunOutcome::Interrupted), taken);
         }
-        let Ok(track) = rx.recv() else {
+        let Some(track) = outputs.next() else {
             return (None, taken);
         };
         taken += 1;
@@ -143,22 +150,53 @@ fn consume(
     (Some(RunOutcome::Completed), taken)
 }
 
-/// The worker's side: steps (B) at most `plan.steps` times, sending each step's output (with
-/// the track's snapshot on snapshot steps) or its error. Stops after an error or when the
-/// channel is closed; returns how far it got, with its copies of (B).
-fn step_ahead(tt: &mut TrainTrack, plan: &Plan, tx: &Sender<TrackMsg>) -> Ahead {
+/// The outputs of (B) in order, received batch by batch.
+struct Outputs {
+    rx: Receiver<Vec<TrackMsg>>,
+    batch: std::vec::IntoIter<TrackMsg>,
+}
+
+impl Outputs {
+    fn new(rx: Receiver<Vec<TrackMsg>>) -> Self {
+        Self {
+            rx,
+            batch: Vec::new().into_iter(),
+        }
+    }
+
+    /// The next output, waiting for the worker if need be; `None` once it has gone.
+    fn next(&mut self) -> Option<TrackMsg> {
+        loop {
+            if let Some(out) = self.batch.next() {
+                return Some(out);
+            }
+            self.batch = self.rx.recv().ok()?.into_iter();
+        }
+    }
+}
+
+/// The worker's side: steps (B) at most `plan.steps` times and sends each step's output (with
+/// the track's snapshot on snapshot steps) or its error, in batches of [`TRACK_BATCH`] (the
+/// last one and one ending with an error are sent as they are). Stops after an error or when
+/// the channel is closed; returns how far it got, with its copies of (B).
+fn step_ahead(tt: &mut TrainTrack, plan: &Plan, tx: &Sender<Vec<TrackMsg>>) -> Ahead {
     let mut checkpoints = Checkpoints::new(tt);
+    let mut batch = Vec::with_capacity(TRACK_BATCH);
     for done in 1..=plan.steps {
         let snapshot = snapshot_at(plan.first + done, plan.snapshot_every);
         let out = tt
             .step()
             .map(|()| TrackStep::of(tt, &plan.carriers, snapshot));
         let failed = out.is_err();
-        if tx.send(out).is_err() || failed {
-            return Ahead {
-                stepped: done,
-                checkpoints,
-            };
+        batch.push(out);
+        if failed || batch.len() == TRACK_BATCH || done == plan.steps {
+            let full = std::mem::replace(&mut batch, Vec::with_capacity(TRACK_BATCH));
+            if tx.send(full).is_err() || failed {
+                return Ahead {
+                    stepped: done,
+                    checkpoints,
+                };
+            }
         }
         checkpoints.keep(done, tt);
     }
