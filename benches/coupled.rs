@@ -1,14 +1,16 @@
 //! The default scenario fully coupled (issue 4): the paper's primary-only vehicle, type 1,
 //! 100 m/s, 8 units on 300 m of track under the 5-span catenary with 120 Ritz terms per span,
 //! dt = 1e-4 s. Measures, per step, subsystem (A) alone (driven by a prescribed base motion),
-//! the whole lockstep step (B then A, frame included), and the recorder's work per frame on
-//! frames of that run. Real time needs ≤ 100 µs per step; the target of the coupled run is ≥ 3×
-//! (≤ 33 µs for the simulation thread, the recorder running on the other core).
+//! the whole lockstep step (B then A, frame included), the whole loop of `simulation::run` over
+//! a fixed number of steps with (B) on a worker thread ahead of (A) and without (their ratio is
+//! the pipeline's gain), and the recorder's work per frame on frames of that run. Real time
+//! needs ≤ 100 µs per step; the target of the coupled run is ≥ 3× (≤ 33 µs for the simulation
+//! thread, the recorder running on the other core).
 
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use ctsim::catenary::{CatenaryPantographs, CatenaryParams, PantographParams, PantographPlacement};
 use ctsim::recording::{self, RecorderConfig, RecorderMsg, Sink};
 use ctsim::simulation::{
@@ -115,6 +117,47 @@ fn lockstep_step(c: &mut Criterion) {
     });
 }
 
+/// Steps of one measured run of the whole loop.
+const RUN_STEPS: u64 = 2000;
+
+/// One iteration is a whole `simulation::run` of [`RUN_STEPS`] steps with a no-op consumer, from
+/// the state 2.0 s into the default run (the end condition set so the run completes there: no
+/// early stop, no re-synchronisation of (B)); the time per step is the median over
+/// [`RUN_STEPS`].
+fn coupled_loop(c: &mut Criterion) {
+    let warm: u64 = 20_000;
+    let mut p = default_coupled();
+    p.end = EndCondition::Duration((warm + RUN_STEPS) as f64 * p.train_track.dt);
+    let mut warmed = Simulation::new(&p).unwrap();
+    for _ in 0..warm {
+        warmed.step().unwrap();
+    }
+    assert_eq!(warmed.total_steps() - warmed.steps_taken(), RUN_STEPS);
+    let mut group = c.benchmark_group("coupled/run_2000_steps");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(RUN_STEPS));
+    for (name, pipelined) in [("sequential", false), ("pipelined", true)] {
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let mut sim = warmed.clone();
+                    sim.set_pipelined(pipelined);
+                    let t0 = Instant::now();
+                    let outcome = simulation::run(&mut sim, &AtomicBool::new(false), |f| {
+                        criterion::black_box(f);
+                        true
+                    });
+                    total += t0.elapsed();
+                    assert_eq!(outcome, simulation::RunOutcome::Completed);
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
 fn recorder_per_frame(c: &mut Criterion) {
     // 0.3 s of frames of the coupled run (three snapshots per 300 frames, like the default).
     let mut sim = Simulation::new(&default_coupled()).unwrap();
@@ -156,6 +199,6 @@ fn recorder_per_frame(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(Duration::from_secs(5));
-    targets = catenary_step, lockstep_step, recorder_per_frame
+    targets = catenary_step, lockstep_step, coupled_loop, recorder_per_frame
 }
 criterion_main!(benches);
