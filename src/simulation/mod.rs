@@ -4,10 +4,12 @@
 //! [`Frame`] per step (a spatial [`Snapshot`] every `snapshot_every` steps); its [`Observer`]
 //! accumulates the results from those frames. [`run`] drives it to its end condition, an
 //! interruption, a consumer that went away or a numerical error, and says which
-//! ([`RunOutcome`]).
+//! ([`RunOutcome`]). When both subsystems run, [`run`] steps (B) on a worker thread ahead of
+//! (A); the frames are the same, bit for bit.
 
 pub mod frame;
 pub mod observer;
+mod pipeline;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -17,6 +19,7 @@ pub use frame::{
     Snapshot, TrackSnapshot, UnitPose, WheelRail,
 };
 pub use observer::{ObservedCatenary, Observer};
+pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
     CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
@@ -205,6 +208,47 @@ impl WireSampler {
     }
 }
 
+/// What a frame needs from subsystem (B) after a step: the base motion of every pantograph, the
+/// wheel–rail contacts of the carrier units and, on snapshot steps, the track's snapshot.
+///
+/// [`Simulation`] keeps the latest one and [`Simulation::frame`] reads (B) only from it, so
+/// the frames are the same whether (B) steps on the simulation thread ([`Simulation::step`])
+/// or ahead of it on the worker of [`run`]: both build it with [`TrackStep::of`].
+#[derive(Debug, Clone, PartialEq)]
+struct TrackStep {
+    base: Vec<BaseMotion>,
+    wheel_rail: Vec<WheelRail>,
+    snapshot: Option<TrackSnapshot>,
+}
+
+impl TrackStep {
+    /// The output of subsystem (B) in its current state, for the units in `carriers`, with
+    /// the track's snapshot if `snapshot`.
+    fn of(tt: &TrainTrack, carriers: &[usize], snapshot: bool) -> Self {
+        let pantographs = tt.model().params().train.pantographs.len();
+        Self {
+            base: (0..pantographs).map(|p| tt.base_motion(p)).collect(),
+            wheel_rail: carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect(),
+            snapshot: snapshot.then(|| tt.snapshot()),
+        }
+    }
+
+    /// Without subsystem (B): the pantograph bases do not move and no contact is reported (the
+    /// snapshot of the undeformed track is drawn by [`Simulation::frame`]).
+    fn still(pantographs: usize) -> Self {
+        Self {
+            base: vec![BaseMotion::default(); pantographs],
+            wheel_rail: Vec::new(),
+            snapshot: None,
+        }
+    }
+}
+
+/// Whether step `step` carries a spatial snapshot (step 0 always does).
+fn snapshot_at(step: u64, snapshot_every: u64) -> bool {
+    step.is_multiple_of(snapshot_every)
+}
+
 /// The coupled simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -215,13 +259,16 @@ pub struct Simulation {
     /// The beam nodes (drawn also when (B) is not simulated).
     rail_x: Vec<f64>,
     catenary: Option<CatenaryRun>,
-    base: Vec<BaseMotion>,
+    /// The output of (B) at the current step (the frames read (B) only from here).
+    track: TrackStep,
     /// The units that carry pantographs, ascending (their wheel–rail contacts are reported).
     carriers: Vec<usize>,
     steps: u64,
     total_steps: u64,
     snapshot_every: u64,
     observer: Observer,
+    /// Whether [`run`] steps (B) on a worker thread when both subsystems run.
+    pipelined: bool,
 }
 
 impl Simulation {
@@ -357,18 +404,28 @@ impl Simulation {
             .collect();
         carriers.sort_unstable();
         carriers.dedup();
+        // Frame 0 reports the bases at rest (+0.0, whatever the initial state; the state's
+        // `-(0 + d·0)` would be -0.0, other bits for the pinned golden series).
+        let track = match &train_track {
+            Some(tt) => TrackStep {
+                base: TrackStep::still(n_panto).base,
+                ..TrackStep::of(tt, &carriers, true)
+            },
+            None => TrackStep::still(n_panto),
+        };
         Ok(Self {
             params: params.clone(),
             geometry,
             train_track,
             rail_x,
             catenary,
-            base: vec![BaseMotion::default(); n_panto],
+            track,
             carriers,
             steps: 0,
             total_steps,
             snapshot_every: params.snapshot_every(),
             observer,
+            pipelined: true,
         })
     }
 
@@ -388,7 +445,27 @@ impl Simulation {
         &self.geometry
     }
 
-    /// Subsystem (B), when it is simulated.
+    /// Chooses whether [`run`] steps subsystem (B) on a worker thread ahead of (A) when both
+    /// run (the default) or steps both on the calling thread; the frames are the same either
+    /// way. Sequential runs are the reference of the tests and benches of the pipeline.
+    pub fn set_pipelined(&mut self, pipelined: bool) {
+        self.pipelined = pipelined;
+    }
+
+    /// Whether [`run`] would step (B) on a worker thread now: pipelining is on, both
+    /// subsystems run and steps are left. A train–track-only run has nothing to overlap (its
+    /// frames need only (B)), so it stays on the calling thread.
+    fn pipelines(&self) -> bool {
+        self.pipelined
+            && self.train_track.is_some()
+            && self.catenary.is_some()
+            && !self.is_finished()
+    }
+
+    /// Subsystem (B), when it is simulated, in the state of the last step taken: after
+    /// [`run`], whatever ended it, also when (B) ran ahead on the worker thread (it is brought
+    /// back to that step). After a numerical error of (B) it is as the failed step left it, as
+    /// after a failed [`Self::step`].
     pub fn train_track(&self) -> Option<&TrainTrack> {
         self.train_track.as_ref()
     }
@@ -476,42 +553,26 @@ impl Simulation {
     }
 
     /// The current state as a frame (with a snapshot on display-rate steps and at step 0).
+    /// Subsystem (B) is read only from the output of its last step, not from the
+    /// [`TrainTrack`] (which may be on the worker thread of [`run`]).
     pub fn frame(&self) -> Frame {
         let time = self.time();
-        let geometry = &self.geometry;
-        let snapshot = self.steps.is_multiple_of(self.snapshot_every).then(|| {
-            let track = match &self.train_track {
-                Some(tt) => tt.snapshot(),
-                // The train moves rigidly over an undeformed track.
-                None => TrackSnapshot {
-                    rail_deflection: vec![0.0; self.rail_x.len()],
-                    units: (0..self.params.train_track.train.units)
-                        .map(|u| UnitPose {
-                            x: geometry.body_centre(u, time),
-                            ..UnitPose::default()
-                        })
-                        .collect(),
-                },
-            };
-            Snapshot {
-                rail_deflection: track.rail_deflection,
-                units: track.units,
-                catenary: self.catenary.as_ref().map(catenary_snapshot),
-            }
+        let track = if self.params.track_dynamics {
+            self.track.snapshot.clone()
+        } else {
+            snapshot_at(self.steps, self.snapshot_every).then(|| self.undeformed_track(time))
+        };
+        let snapshot = track.map(|track| Snapshot {
+            rail_deflection: track.rail_deflection,
+            units: track.units,
+            catenary: self.catenary.as_ref().map(catenary_snapshot),
         });
         Frame {
             step: self.steps,
             time,
-            position: geometry.leading_pantograph(time),
-            pantographs: self.base.clone(),
-            wheel_rail: match &self.train_track {
-                Some(tt) => self
-                    .carriers
-                    .iter()
-                    .flat_map(|&u| tt.wheel_rail(u))
-                    .collect(),
-                None => Vec::new(),
-            },
+            position: self.geometry.leading_pantograph(time),
+            pantographs: self.track.base.clone(),
+            wheel_rail: self.track.wheel_rail.clone(),
             contact: self
                 .catenary
                 .as_ref()
@@ -524,19 +585,39 @@ impl Simulation {
         }
     }
 
+    /// Without subsystem (B) the train moves rigidly over an undeformed track.
+    fn undeformed_track(&self, time: f64) -> TrackSnapshot {
+        TrackSnapshot {
+            rail_deflection: vec![0.0; self.rail_x.len()],
+            units: (0..self.params.train_track.train.units)
+                .map(|u| UnitPose {
+                    x: self.geometry.body_centre(u, time),
+                    ..UnitPose::default()
+                })
+                .collect(),
+        }
+    }
+
     /// Advances one step, (B) then (A) with the base motion of the new time, and returns its
     /// frame (also taken by the observer). A non-finite state of either subsystem is an error
-    /// before any frame of that step exists.
+    /// before any frame of that step exists. Always on the calling thread (only [`run`]
+    /// pipelines).
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
         if let Some(tt) = &mut self.train_track {
             tt.step()?;
-            for (p, b) in self.base.iter_mut().enumerate() {
-                *b = tt.base_motion(p);
-            }
+            let snapshot = snapshot_at(self.steps + 1, self.snapshot_every);
+            self.track = TrackStep::of(tt, &self.carriers, snapshot);
         }
+        self.finish_step()
+    }
+
+    /// The rest of a step once the output of (B) at the new time is in `self.track`: (A) with
+    /// that base motion, the frame, the observer. Shared by [`Self::step`] and the pipelined
+    /// loop, so both do the same arithmetic.
+    fn finish_step(&mut self) -> Result<Frame, SimulationError> {
         self.steps += 1;
         if let Some(c) = &mut self.catenary {
-            let out = c.model.step(&self.base)?;
+            let out = c.model.step(&self.track.base)?;
             self.observer
                 .observe_dropper_iteration(out.iterations, out.converged);
             c.last_uplift.clear();
@@ -655,6 +736,15 @@ impl RunOutcome {
 /// `emit`. Stops early when `stop` is raised (checked every step), when `emit` returns false
 /// (the consumer is gone), or on a numerical error. Subnormal numbers are flushed to zero on
 /// the calling thread ([`crate::solver::fp`]).
+///
+/// When both subsystems run (and [`Simulation::set_pipelined`] did not turn it off), subsystem
+/// (B) steps on a worker thread (`ctsim-train-track`, flushing subnormals too) up to
+/// [`TRACK_AHEAD`] steps ahead of (A), handing over its outputs in batches of [`TRACK_BATCH`];
+/// (A) steps, the frames are built and the observer fed on the calling thread. The frames, the observer, the outcome and the final state are those of
+/// the sequential run, bit for bit: a numerical error of (B) ends the run at the same step with
+/// the same error, and after any early stop (interruption, consumer gone, an error of (A))
+/// subsystem (B) is brought back to the step of the last frame ([`Simulation::train_track`]).
+/// A panic of the worker is resumed on the calling thread.
 pub fn run(
     sim: &mut Simulation,
     stop: &AtomicBool,
@@ -664,6 +754,22 @@ pub fn run(
     if sim.steps_taken() == 0 && !emit(sim.frame()) {
         return RunOutcome::RecorderGone;
     }
+    if sim.pipelines() {
+        if let Some(outcome) = pipeline::run(sim, stop, &mut emit) {
+            return outcome;
+        }
+        // The worker thread could not be started (or stopped sending early): (B) is back in
+        // `sim` at the step of the last frame, so the run goes on here.
+    }
+    run_sequential(sim, stop, &mut emit)
+}
+
+/// The rest of [`run`] on the calling thread alone.
+fn run_sequential(
+    sim: &mut Simulation,
+    stop: &AtomicBool,
+    emit: &mut impl FnMut(Frame) -> bool,
+) -> RunOutcome {
     while !sim.is_finished() {
         if stop.load(Ordering::Relaxed) {
             return RunOutcome::Interrupted;
