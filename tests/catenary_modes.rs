@@ -46,9 +46,9 @@ fn check(spans: usize, terms: usize) {
     let mphi = dense::mul(dense::view(&lin.mass), dense::view(&phi));
     let (norm_k, norm_m) = (k.norm(), lin.mass.norm());
     let mut worst = (0.0f64, 0);
-    for j in 0..n {
-        let r = (kphi.column(j) - lambda[j] * mphi.column(j)).norm();
-        let eta = r / ((norm_k + lambda[j] * norm_m) * phi.column(j).norm());
+    for (j, &l) in lambda.iter().enumerate() {
+        let r = (kphi.column(j) - l * mphi.column(j)).norm();
+        let eta = r / ((norm_k + l * norm_m) * phi.column(j).norm());
         if eta > worst.0 {
             worst = (eta, j);
         }

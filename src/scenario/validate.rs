@@ -667,8 +667,8 @@ fn catenary(
                  {MAX_RITZ_COORDINATES} (the model is diagonalised with a dense solver, O(N³) \
                  in time; it would hold {:.1} GB)",
                 crate::catenary::model::memory_estimate(
-                    spans as usize * terms as usize,
-                    spans as usize * messenger_terms as usize
+                    spans * terms as usize,
+                    spans * messenger_terms as usize
                 ) as f64
                     / 1e9
             ),
