@@ -24,11 +24,12 @@ use crate::train_track::{TrainTrack, TrainTrackError};
 
 /// Depth of the channel from the worker to the simulation thread, in steps: how far (B) may run
 /// ahead of the frames (besides the batch each side has in hand). Whichever side is slower sets
-/// the speed (on the default scenario (B) takes about four times as long as (A)); the depth only
-/// has to absorb the irregular steps of the faster one (a snapshot every `snapshot_every` steps,
-/// the scheduler preempting a thread on a shared machine) so that the slower one does not wait.
-/// 128 steps are over a millisecond of work of either, several scheduler time slices, in
-/// outputs of a few hundred bytes (about 10 kB with a snapshot): a few hundred kilobytes at most.
+/// the speed (on the default scenario (B), about 48 µs per step against 19 for (A), the frame
+/// and the observer); the depth only has to absorb the irregular steps of the faster one (a
+/// snapshot every `snapshot_every` steps, the scheduler preempting a thread on a shared
+/// machine) so that the slower one does not wait. 128 steps are over a millisecond of work of
+/// either, several scheduler time slices, in outputs of a few hundred bytes (about 10 kB with a
+/// snapshot): a few hundred kilobytes at most.
 pub const TRACK_AHEAD: usize = 128;
 
 /// Steps per message of the worker. The faster side waits on the channel, so a message (or a
