@@ -132,6 +132,31 @@ dispatch! {
     pub fn sum(a: &[f64]) -> f64 => sum_kernel
 }
 
+#[inline(always)]
+fn max_abs_kernel<M: MulAdd>(a: &[f64]) -> f64 {
+    // Sixteen running maxima, as the accumulators of `sum_kernel`, so the comparisons
+    // vectorise (a single running maximum is one dependency chain).
+    const W: usize = 16;
+    let mut acc = [0.0f64; W];
+    let mut chunks = a.chunks_exact(W);
+    for x in &mut chunks {
+        for k in 0..W {
+            let v = x[k].abs();
+            acc[k] = if v > acc[k] { v } else { acc[k] };
+        }
+    }
+    let tail = chunks
+        .remainder()
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    acc.iter().fold(tail, |m, &x| m.max(x))
+}
+
+dispatch! {
+    /// `max |aᵢ|` (0 for an empty slice; NaN entries are passed over).
+    pub fn max_abs(a: &[f64]) -> f64 => max_abs_kernel
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
@@ -530,4 +555,22 @@ fn ldlt_p3_pair_kernel<M: MulAdd>(
 dispatch! {
     /// Solves two independent half-bandwidth-3 LDLᵀ systems at once (see [`ldlt_p3`]).
     pub fn ldlt_p3_pair(l1: &[f64], lt1: &[f64], d1: &[f64], b1: &mut [f64], l2: &[f64], lt2: &[f64], d2: &[f64], b2: &mut [f64]) -> () => ldlt_p3_pair_kernel
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn max_abs_is_the_largest_magnitude_at_every_length() {
+        for n in [0usize, 1, 15, 16, 17, 33, 100] {
+            let a: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) * 0.5).collect();
+            let expected = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert_eq!(max_abs(&a), expected, "n = {n}");
+            assert_eq!(max_abs_kernel::<Plain>(&a), expected, "n = {n}");
+        }
+        let mut b = vec![0.0; 40];
+        b[39] = -7.0;
+        assert_eq!(max_abs(&b), 7.0);
+    }
 }

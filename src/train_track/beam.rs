@@ -169,6 +169,11 @@ impl TrackMesh {
         }
     }
 
+    /// Section length [m].
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
     /// Number of elements.
     pub fn elements(&self) -> usize {
         self.elements
@@ -212,15 +217,24 @@ impl TrackMesh {
         }
     }
 
+    /// Whether `x` is strictly inside the section (where a wheel loads the beam).
+    pub fn on_section(&self, x: f64) -> bool {
+        x > 0.0 && x < self.length
+    }
+
+    /// The element that holds `x` (the first or last one for `x` off the section).
+    pub fn element_at(&self, x: f64) -> usize {
+        ((x / self.element_length).floor().max(0.0) as usize).min(self.elements - 1)
+    }
+
     /// The beam point at `x`, or `None` when `x` is not strictly inside the section (a wheel
     /// there stands on rigid ground).
     pub fn point(&self, x: f64) -> Option<BeamPoint> {
-        if !(x > 0.0 && x < self.length) {
+        if !self.on_section(x) {
             return None;
         }
-        let s = x / self.element_length;
-        let e = (s.floor() as usize).min(self.elements - 1);
-        let xi = (s - e as f64).clamp(0.0, 1.0);
+        let e = self.element_at(x);
+        let xi = (x / self.element_length - e as f64).clamp(0.0, 1.0);
         Some(BeamPoint {
             element: e,
             dofs: self.element_dofs(e),

@@ -453,23 +453,40 @@ impl TrainTrack {
         a..b.max(a)
     }
 
-    /// The beam DOFs within reach of the wheels on the section at time `t` (the DOFs of
-    /// their elements), if any wheel is on it.
+    /// The beam DOFs of the elements from the last to the leading wheel on the section at time
+    /// `t` (a superset of the wheels' own DOFs), if any wheel is on it. From the axle positions
+    /// alone: the wheel loop of the step evaluates the shape functions.
     fn wheel_dofs(&self, t: f64) -> Option<(usize, usize)> {
         let m = &self.model;
-        let mut range: Option<(usize, usize)> = None;
+        let offsets = &m.unit.axle_offsets;
+        let (lead, last) = offsets
+            .iter()
+            .fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), &o| {
+                (a.max(o), b.min(o))
+            });
+        let (mut front, mut rear) = (f64::NEG_INFINITY, f64::INFINITY);
         for u in 0..m.params.train.units {
             let xc = m.body_centre(u, t);
-            for off in &m.unit.axle_offsets {
-                let Some(point) = m.mesh.point(xc + off) else {
-                    continue;
-                };
-                for d in point.dofs.into_iter().flatten() {
-                    range = Some(range.map_or((d, d + 1), |(a, b)| (a.min(d), b.max(d + 1))));
-                }
-            }
+            front = front.max(xc + lead);
+            rear = rear.min(xc + last);
         }
-        range
+        let mesh = &m.mesh;
+        // Some axle is on the section unless they all are before its start or past its end
+        // (an axle exactly at an end stands on rigid ground; the superset may include it).
+        if !(front > 0.0 && rear < mesh.length()) {
+            return None;
+        }
+        let first = mesh
+            .element_dofs(mesh.element_at(rear))
+            .into_iter()
+            .flatten()
+            .min()?;
+        let end = mesh
+            .element_dofs(mesh.element_at(front))
+            .into_iter()
+            .flatten()
+            .max()?;
+        Some((first, end + 1))
     }
 
     /// The rows to solve in the step to time `t`, and whether by the split solve: the sources
@@ -871,13 +888,26 @@ impl TrainTrack {
 /// zero (see the module documentation, "The active region").
 pub const ACTIVE_TRUNCATION: f64 = 1e-18;
 
+/// The first and one past the last index of `range` where `live` holds (an empty range at
+/// `range.start` if nowhere).
+fn live_range(range: std::ops::Range<usize>, live: impl Fn(usize) -> bool) -> (usize, usize) {
+    match range.clone().find(|&i| live(i)) {
+        Some(a) => (
+            a,
+            (a..range.end).rev().find(|&i| live(i)).map_or(a, |b| b + 1),
+        ),
+        None => (range.start, range.start),
+    }
+}
+
 /// The range of indices outside of which every vector of `vs` is zero.
 fn nonzero_range(vs: &[&Vec<f64>]) -> (usize, usize) {
     let n = vs.first().map_or(0, |v| v.len());
-    let live = |i: usize| vs.iter().any(|v| v[i] != 0.0);
-    match (0..n).find(|&i| live(i)) {
-        Some(a) => (a, (a..n).rev().find(|&i| live(i)).map_or(a, |b| b + 1)),
-        None => (0, 0),
+    let (a, b) = live_range(0..n, |i| vs.iter().any(|v| v[i] != 0.0));
+    if a < b {
+        (a, b)
+    } else {
+        (0, 0)
     }
 }
 
@@ -892,13 +922,11 @@ fn trim_support(
 ) -> (usize, usize) {
     let mut limit = [0.0f64; 3];
     for (l, v) in limit.iter_mut().zip(&state) {
-        *l = v[w0..w1].iter().fold(0.0f64, |m, x| m.max(x.abs())) * ACTIVE_TRUNCATION;
+        *l = kernels::max_abs(&v[w0..w1]) * ACTIVE_TRUNCATION;
     }
-    let live = |i: usize| state.iter().zip(&limit).any(|(v, &l)| v[i].abs() > l);
-    let (s0, s1) = match (w0..w1).find(|&i| live(i)) {
-        Some(a) => (a, (a..w1).rev().find(|&i| live(i)).map_or(a, |b| b + 1)),
-        None => (w0, w0),
-    };
+    let (s0, s1) = live_range(w0..w1, |i| {
+        state.iter().zip(&limit).any(|(v, &l)| v[i].abs() > l)
+    });
     for v in state {
         v[w0..s0].fill(0.0);
         v[s1..w1].fill(0.0);
