@@ -22,13 +22,9 @@ fn check(spans: usize, terms: usize) {
     let lin = assemble(&basis, &p, CatenaryStatics::new(&p).messenger_sag);
     let k = &lin.wire_stiffness + &lin.dropper_stiffness;
     let n = k.nrows();
-    let wire_mass: Vec<f64> = lin
-        .messenger_mass_diag
-        .iter()
-        .zip(&lin.contact_mass_diag)
-        .map(|(m, c)| m + c)
-        .collect();
-    let arms = vec![p.steady_arm.mass; lin.steady_arm_vectors.ncols()];
+    let wire_mass = lin.wire_mass_diag();
+    let mass = lin.mass_matrix();
+    let arms = vec![lin.steady_arm_mass; lin.steady_arm_vectors.ncols()];
     let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
         k.clone(),
         &wire_mass,
@@ -43,8 +39,8 @@ fn check(spans: usize, terms: usize) {
     );
     // Normwise residuals, mode by mode.
     let kphi = dense::mul(dense::view(&k), dense::view(&phi));
-    let mphi = dense::mul(dense::view(&lin.mass), dense::view(&phi));
-    let (norm_k, norm_m) = (k.norm(), lin.mass.norm());
+    let mphi = dense::mul(dense::view(&mass), dense::view(&phi));
+    let (norm_k, norm_m) = (k.norm(), mass.norm());
     let mut worst = (0.0f64, 0);
     for (j, &l) in lambda.iter().enumerate() {
         let r = (kphi.column(j) - l * mphi.column(j)).norm();

@@ -35,11 +35,12 @@ proptest! {
         p.steady_arm.stiffness = ks;
         let b = RitzBasis::new(&p);
         let lin = assemble(&b, &p, CatenaryStatics::new(&p).messenger_sag);
-        for m in [&lin.mass, &lin.wire_stiffness, &lin.dropper_stiffness] {
+        let mass = lin.mass_matrix();
+        for m in [&mass, &lin.wire_stiffness, &lin.dropper_stiffness] {
             let asym = (m - m.transpose()).amax();
             prop_assert!(asym <= 1e-12 * m.amax());
         }
-        prop_assert!(lin.mass.clone().cholesky().is_some());
+        prop_assert!(mass.cholesky().is_some());
     }
 
     #[test]

@@ -23,7 +23,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
@@ -53,7 +53,7 @@ const TABLE_BLOCK: usize = 1024;
 /// for a few N² work matrices.
 pub fn memory_estimate(contact_terms: usize, messenger_terms: usize) -> u64 {
     let n = (contact_terms + messenger_terms) as u64;
-    let rows = (TABLE_REFINEMENT * contact_terms + 1) as u64;
+    let rows = table_rows(contact_terms) as u64;
     8 * (n * n + n * rows)
 }
 
@@ -168,16 +168,25 @@ fn check(
     }
 }
 
-/// The modal rows `Φᵀv` of the functionals `vs`, row-major (`vs.len()` × N), by one matrix
-/// product.
-fn modal_rows_of(phi: &DMatrix<f64>, vs: &[DVector<f64>]) -> Vec<f64> {
-    let n = phi.nrows();
-    let mut e = DMatrix::zeros(n, vs.len());
-    for (j, v) in vs.iter().enumerate() {
-        e.column_mut(j).copy_from(v);
+/// The modal rows `Φᵀv` of the functionals in the columns of `vs` (N × m), row-major (m × N:
+/// the row of functional j contiguous), by one matrix product.
+fn modal_rows_of(phi: &DMatrix<f64>, vs: &DMatrix<f64>) -> Vec<f64> {
+    // Column j of Φᵀ V is row j of the result: contiguous in column-major storage.
+    dense::tr_mul(dense::view(phi), dense::view(vs)).data.into()
+}
+
+impl From<dense::DenseError> for CatenaryError {
+    fn from(e: dense::DenseError) -> Self {
+        Self::Singular(match e {
+            dense::DenseError::MassNotPositiveDefinite => "mass matrix is not positive definite",
+            dense::DenseError::NoConvergence => "the eigenvalue iteration did not converge",
+        })
     }
-    // Column j of Φᵀ E is row j of the result: contiguous in column-major storage.
-    dense::tr_mul(dense::view(phi), dense::view(&e)).data.into()
+}
+
+/// Rows of the contact-point table of `contact_terms` contact wire terms.
+fn table_rows(contact_terms: usize) -> usize {
+    TABLE_REFINEMENT * contact_terms + 1
 }
 
 impl CatenaryModel {
@@ -190,42 +199,29 @@ impl CatenaryModel {
         let statics = CatenaryStatics::new(params);
         let basis = RitzBasis::new(params);
         let n = basis.dofs();
+        let lin = assemble(&basis, params, statics.messenger_sag);
+        let wire_mass = lin.wire_mass_diag();
         let LinearCatenary {
-            mass,
-            steady_arm_vectors,
             wire_stiffness: mut k,
             dropper_stiffness,
+            steady_arm_vectors,
+            steady_arm_mass,
             messenger_mass_diag,
             contact_mass_diag,
             dropper_vectors,
             dropper_stiffness_eff,
-        } = assemble(&basis, params, statics.messenger_sag);
+        } = lin;
         k += &dropper_stiffness;
         drop(dropper_stiffness);
         // Generalised eigenproblem K φ = ω² B φ, Φᵀ B Φ = I (faer: blocked and parallel), with
         // B = diag(wires) + the steady arms' rank-one masses.
-        drop(mass);
-        let wire_mass: Vec<f64> = messenger_mass_diag
-            .iter()
-            .zip(&contact_mass_diag)
-            .map(|(m, c)| m + c)
-            .collect();
-        let arm_masses = vec![params.steady_arm.mass; steady_arm_vectors.ncols()];
+        let arm_masses = vec![steady_arm_mass; steady_arm_vectors.ncols()];
         let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
             k,
             &wire_mass,
             &steady_arm_vectors,
             &arm_masses,
-        )
-        .map_err(|e| {
-            CatenaryError::Singular(match e {
-                dense::DenseError::MassNotPositiveDefinite => {
-                    "mass matrix is not positive definite"
-                }
-                dense::DenseError::NoConvergence => "the eigenvalue iteration did not converge",
-            })
-        })?;
-        drop(steady_arm_vectors);
+        )?;
         let omega: Vec<f64> = lambda.iter().map(|&w2| w2.max(0.0).sqrt()).collect();
         // Modal damping: kinetic-energy-weighted mean of the wires' ratios.
         let mut zeta = vec![0.0; n];
@@ -247,7 +243,7 @@ impl CatenaryModel {
             .map(|(w, c)| 1.0 / (w * w + a1 * c + a0))
             .collect();
         // Dropper and steady-arm modal rows.
-        let nd = dropper_vectors.len();
+        let nd = dropper_vectors.ncols();
         let h = modal_rows_of(&phi, &dropper_vectors);
         let mut hd = h.clone();
         for d in 0..nd {
@@ -261,14 +257,14 @@ impl CatenaryModel {
                 gdd[d * nd + e] = dot(&h[d * n..(d + 1) * n], &hd[e * n..(e + 1) * n]);
             }
         }
-        let sxs = params.support_positions();
-        let support_vectors: Vec<_> = sxs.iter().map(|&xs| basis.contact_vector(xs)).collect();
-        let sa = modal_rows_of(&phi, &support_vectors);
+        // The steady arms' rows: their shape functions are the columns of the low-rank mass.
+        let sa = modal_rows_of(&phi, &steady_arm_vectors);
+        drop(steady_arm_vectors);
         // Contact-point table.
         let nc = basis.contact_terms;
         let co = basis.contact_offset();
         let len = basis.length();
-        let table_rows = TABLE_REFINEMENT * nc + 1;
+        let table_rows = table_rows(nc);
         let table_dx = len / (table_rows - 1) as f64;
         // Φ_cᵀΨ by blocks of grid points, so that the sine values of only one block exist at
         // a time (the whole Ψ would be half the table's size).
@@ -418,11 +414,12 @@ impl CatenaryModel {
         self.phi.tr_mul(v).as_slice().to_vec()
     }
 
-    /// [`Self::modal_row`] of many functionals at once: column `i` of the result is the modal
-    /// row of column `i` of `functionals` (N × m). One matrix product (blocked, cache-friendly)
-    /// instead of m matrix–vector products.
-    pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> nalgebra::DMatrix<f64> {
-        dense::tr_mul(dense::view(&self.phi), dense::view(functionals))
+    /// [`Self::modal_row`] of many functionals at once: the functionals are the columns of
+    /// `functionals` (N × m), the result row-major (m × N, the row of functional `i`
+    /// contiguous). One matrix product (blocked, cache-friendly) instead of m matrix–vector
+    /// products.
+    pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+        modal_rows_of(&self.phi, functionals)
     }
 
     /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward

@@ -184,26 +184,55 @@ pub fn sines(theta: f64, out: &mut [f64]) {
 pub use crate::solver::kernels::{axpy, combine4, dot, dot4, mul_into};
 
 /// The matrices of the linear catenary in Ritz coordinates (all droppers taut).
+///
+/// The mass matrix is diagonal (the sine bases of both wires are orthogonal) plus one rank per
+/// steady arm, so it is kept in that form ([`Self::wire_mass_diag`], `steady_arm_vectors`,
+/// `steady_arm_mass`; the eigen-solver uses it so) and made dense only on request
+/// ([`Self::mass_matrix`]).
 #[derive(Debug, Clone)]
 pub struct LinearCatenary {
-    /// Mass matrix B.
-    pub mass: DMatrix<f64>,
     /// Stiffness of the wires and steady arms, `K_const`.
     pub wire_stiffness: DMatrix<f64>,
     /// Stiffness of all droppers as if taut, `K^_const`.
     pub dropper_stiffness: DMatrix<f64>,
-    /// The structure of `mass`: `diag(wires) + m_s·V Vᵀ`, the columns of V the contact wire's
-    /// shape functions at the steady arms, m_s their mass (for the eigen-solver, which then
-    /// needs no factorisation of the dense mass matrix).
+    /// The contact wire's shape functions at the steady arms (interior supports), a column
+    /// each.
     pub steady_arm_vectors: DMatrix<f64>,
+    /// The lumped mass of each steady arm [kg].
+    pub steady_arm_mass: f64,
     /// Diagonal of the messenger's mass (kinetic energy share of the messenger).
     pub messenger_mass_diag: Vec<f64>,
     /// Diagonal of the contact wire's mass.
     pub contact_mass_diag: Vec<f64>,
-    /// Dropper coordinate vectors `e_d = ∂(w_m(x_d) − w_c(x_d))/∂q` (dropper elongation).
-    pub dropper_vectors: Vec<DVector<f64>>,
+    /// Dropper coordinate vectors `e_d = ∂(w_m(x_d) − w_c(x_d))/∂q` (dropper elongation), a
+    /// column each.
+    pub dropper_vectors: DMatrix<f64>,
     /// Effective dropper stiffness (k in series with the residual flexibility when enabled).
     pub dropper_stiffness_eff: Vec<f64>,
+}
+
+impl LinearCatenary {
+    /// The diagonal of the mass matrix without the steady arms: both wires' terms.
+    pub fn wire_mass_diag(&self) -> Vec<f64> {
+        self.messenger_mass_diag
+            .iter()
+            .zip(&self.contact_mass_diag)
+            .map(|(m, c)| m + c)
+            .collect()
+    }
+
+    /// The mass matrix B, dense: the wires' diagonal plus `m_s·v vᵀ` for every steady arm.
+    pub fn mass_matrix(&self) -> DMatrix<f64> {
+        let mut mass = DMatrix::from_diagonal(&DVector::from_vec(self.wire_mass_diag()));
+        let arms = self.steady_arm_vectors.ncols();
+        dense::add_weighted_outer(
+            &mut mass,
+            &self.steady_arm_vectors,
+            &vec![self.steady_arm_mass; arms],
+        );
+        dense::mirror_lower(&mut mass);
+        mass
+    }
 }
 
 /// Assemble the matrices; `sag` is the messenger sag f of each span [m].
@@ -213,7 +242,6 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
     let co = basis.contact_offset();
     let l = basis.span_length;
     let len = basis.length();
-    let mut mass = DMatrix::zeros(n, n);
     let mut k = DMatrix::zeros(n, n);
     let mut mm = vec![0.0; n];
     let mut mc = vec![0.0; n];
@@ -222,8 +250,7 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
     for s in 0..basis.spans {
         for j in 1..=nm {
             let i = s * nm + j - 1;
-            mass[(i, i)] = rho_m * l / 2.0;
-            mm[i] = mass[(i, i)];
+            mm[i] = rho_m * l / 2.0;
             let kj = j as f64 * PI / l;
             k[(i, i)] = h_m * kj * kj * l / 2.0;
         }
@@ -247,8 +274,7 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
     );
     for kk in 1..=basis.contact_terms {
         let i = co + kk - 1;
-        mass[(i, i)] = rho_c * len / 2.0;
-        mc[i] = mass[(i, i)];
+        mc[i] = rho_c * len / 2.0;
         let w = kk as f64 * PI / len;
         k[(i, i)] = t_c * w * w * len / 2.0;
     }
@@ -259,22 +285,15 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
         arms.set_column(j, &basis.contact_vector(xs));
     }
     dense::add_weighted_outer(
-        &mut mass,
-        &arms,
-        &vec![params.steady_arm.mass; supports.len()],
-    );
-    dense::add_weighted_outer(
         &mut k,
         &arms,
         &vec![params.steady_arm.stiffness; supports.len()],
     );
-    dense::mirror_lower(&mut mass);
     dense::mirror_lower(&mut k);
     // Droppers.
     let positions = params.dropper_positions();
-    let mut dropper_vectors = Vec::with_capacity(positions.len());
     let mut keff = Vec::with_capacity(positions.len());
-    let mut e_all = DMatrix::zeros(n, positions.len());
+    let mut dropper_vectors = DMatrix::zeros(n, positions.len());
     for (j, &xd) in positions.iter().enumerate() {
         let e = basis.messenger_vector(xd) - basis.contact_vector(xd);
         let mut r = 1.0 / params.droppers.stiffness;
@@ -282,16 +301,15 @@ pub fn assemble(basis: &RitzBasis, params: &CatenaryParams, sag: f64) -> LinearC
             r += basis.messenger_residual_flexibility(h_m, xd)
                 + basis.contact_residual_flexibility(t_c, xd);
         }
-        e_all.set_column(j, &e);
-        dropper_vectors.push(e);
+        dropper_vectors.set_column(j, &e);
         keff.push(1.0 / r);
     }
     let mut kd = DMatrix::zeros(n, n);
-    dense::add_weighted_outer(&mut kd, &e_all, &keff);
+    dense::add_weighted_outer(&mut kd, &dropper_vectors, &keff);
     dense::mirror_lower(&mut kd);
     LinearCatenary {
-        mass,
         steady_arm_vectors: arms,
+        steady_arm_mass: params.steady_arm.mass,
         wire_stiffness: k,
         dropper_stiffness: kd,
         messenger_mass_diag: mm,
@@ -375,9 +393,10 @@ mod tests {
         };
         let b = RitzBasis::new(&p);
         let lin = assemble(&b, &p, 0.5);
-        assert!((lin.mass[(0, 0)] - 1.07 * 30.0).abs() < 1e-12);
-        assert!(lin.mass.is_square());
-        assert!((&lin.mass - lin.mass.transpose()).amax() < 1e-12);
+        let mass = lin.mass_matrix();
+        assert!((mass[(0, 0)] - 1.07 * 30.0).abs() < 1e-12);
+        assert!(mass.is_square());
+        assert!((&mass - mass.transpose()).amax() < 1e-12);
         assert!((&lin.wire_stiffness - lin.wire_stiffness.transpose()).amax() < 1e-9);
     }
 }

@@ -188,8 +188,8 @@ impl WireSampler {
             for (i, &x) in xs.iter().enumerate() {
                 shapes.set_column(i, &f(x));
             }
-            // Column i of the product is point i's modal row: contiguous, as `sample` reads it.
-            model.modal_rows(&shapes).as_slice().to_vec()
+            // Point i's modal row contiguous, as `sample` reads it.
+            model.modal_rows(&shapes)
         };
         let dx: Vec<f64> = model.statics().dropper_x.clone();
         Self {

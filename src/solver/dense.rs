@@ -9,7 +9,7 @@
 //! in place, not converted, and only the results are copied once.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Side};
+use faer::{Accum, MatMut, MatRef};
 use nalgebra::DMatrix;
 
 /// Why a dense decomposition failed.
@@ -140,43 +140,12 @@ pub fn symmetric_eigen(a: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), Den
     Ok((s.column_vector().iter().copied().collect(), u))
 }
 
-/// The generalised symmetric eigenproblem `K φ = λ M φ` with `M` symmetric positive definite:
-/// the eigenvalues in ascending order and the eigenvectors as columns, normalised to
-/// `Φᵀ M Φ = I` (so that `Φᵀ K Φ = diag(λ)`).
-///
-/// By the Cholesky factor `M = L Lᵀ`: the standard problem `A = L⁻¹ K L⁻ᵀ`, `A = U Λ Uᵀ`,
-/// `Φ = L⁻ᵀ U`. Only the lower triangles of `K` and `M` are read; `K` is taken by value as the
-/// workspace (at 4800 coordinates each square matrix is 184 MB).
-pub fn generalized_symmetric_eigen(
-    k: DMatrix<f64>,
-    m: &DMatrix<f64>,
-) -> Result<(Vec<f64>, DMatrix<f64>), DenseError> {
-    let n = k.nrows();
-    assert!(
-        k.is_square() && m.shape() == (n, n),
-        "generalized_symmetric_eigen: K and M must be square of one size"
-    );
-    let llt = view(m)
-        .llt(Side::Lower)
-        .map_err(|_| DenseError::MassNotPositiveDefinite)?;
-    let l = llt.L();
-    // X = L⁻¹ K (K symmetric: its full square from the lower triangle), then A = L⁻¹ Xᵀ.
-    let mut x = k;
-    mirror_lower(&mut x);
-    l.solve_lower_triangular_in_place(view_mut(&mut x));
-    x.transpose_mut();
-    l.solve_lower_triangular_in_place(view_mut(&mut x));
-    let a = x; // symmetric up to rounding; the eigen-solver reads its lower triangle
-    let (lambda, mut phi) = symmetric_eigen(&a)?;
-    drop(a);
-    l.transpose()
-        .solve_upper_triangular_in_place(view_mut(&mut phi));
-    Ok((lambda, phi))
-}
-
-/// [`generalized_symmetric_eigen`] for a mass matrix that is diagonal plus low rank,
-/// `M = diag(d) + V diag(w) Vᵀ` (`d > 0`, `w ≥ 0`, V: n × r with r ≪ n), as the catenary's is
-/// (the wires' sine bases are orthogonal; the steady arms' lumped masses add one rank each).
+/// The generalised symmetric eigenproblem `K φ = λ M φ` for a mass matrix that is diagonal
+/// plus low rank, `M = diag(d) + V diag(w) Vᵀ` (`d > 0`, `w ≥ 0`, V: n × r with r ≪ n), as
+/// the catenary's is (the wires' sine bases are orthogonal; the steady arms' lumped masses add
+/// one rank each): the eigenvalues ascending, the eigenvectors as columns normalised to
+/// `Φᵀ M Φ = I` (so that `Φᵀ K Φ = diag(λ)`). Only the lower triangle of `K` is read; `K` is
+/// taken by value as the workspace (at 4800 coordinates a square matrix is 184 MB).
 ///
 /// The factor of `M` is then known in closed form: with `W = diag(d)^-½ V diag(w)^½ = Q Σ Rᵀ`
 /// (from the r × r eigenproblem of `WᵀW`), `M = G Gᵀ`, `G = diag(d)^½ (I + Q Σ² Qᵀ)^½` and
@@ -226,8 +195,7 @@ pub fn generalized_symmetric_eigen_diagonal_mass(
             c.push(1.0 / (1.0 + sigma2).sqrt() - 1.0);
         }
     }
-    let keep = &c;
-    if !keep.is_empty() {
+    if !c.is_empty() {
         // A = (I + QCQᵀ) K' (I + QCQᵀ) = K' + Q C Pᵀ + P C Qᵀ + Q (C T C) Qᵀ, P = K'Q, T = QᵀP.
         let p = mul(view(&a), view(&q));
         let t = tr_mul(view(&q), view(&p));
@@ -266,7 +234,7 @@ pub fn generalized_symmetric_eigen_diagonal_mass(
     let (lambda, mut phi) = symmetric_eigen(&a)?;
     drop(a);
     // Φ = D^-½ (U + Q C (Qᵀ U)).
-    if !keep.is_empty() {
+    if !c.is_empty() {
         let mut qtu = tr_mul(view(&q), view(&phi));
         for (i, mut row) in qtu.row_iter_mut().enumerate() {
             row *= c[i];
@@ -291,6 +259,35 @@ pub fn generalized_symmetric_eigen_diagonal_mass(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The general problem `K φ = λ M φ` through the Cholesky factor `M = L Lᵀ` (`A = L⁻¹ K L⁻ᵀ`,
+    /// `Φ = L⁻ᵀ U`): the reference the low-rank path is checked against.
+    fn generalized_symmetric_eigen(
+        k: DMatrix<f64>,
+        m: &DMatrix<f64>,
+    ) -> Result<(Vec<f64>, DMatrix<f64>), DenseError> {
+        let n = k.nrows();
+        assert!(
+            k.is_square() && m.shape() == (n, n),
+            "generalized_symmetric_eigen: K and M must be square of one size"
+        );
+        let llt = view(m)
+            .llt(faer::Side::Lower)
+            .map_err(|_| DenseError::MassNotPositiveDefinite)?;
+        let l = llt.L();
+        // X = L⁻¹ K (K symmetric: its full square from the lower triangle), then A = L⁻¹ Xᵀ.
+        let mut x = k;
+        mirror_lower(&mut x);
+        l.solve_lower_triangular_in_place(view_mut(&mut x));
+        x.transpose_mut();
+        l.solve_lower_triangular_in_place(view_mut(&mut x));
+        let a = x; // symmetric up to rounding; the eigen-solver reads its lower triangle
+        let (lambda, mut phi) = symmetric_eigen(&a)?;
+        drop(a);
+        l.transpose()
+            .solve_upper_triangular_in_place(view_mut(&mut phi));
+        Ok((lambda, phi))
+    }
 
     fn spd(n: usize, seed: u64, diag: f64) -> DMatrix<f64> {
         // A deterministic pseudo-random symmetric positive definite matrix.
