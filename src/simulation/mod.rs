@@ -404,13 +404,8 @@ impl Simulation {
             .collect();
         carriers.sort_unstable();
         carriers.dedup();
-        // Frame 0 reports the bases at rest (+0.0, whatever the initial state; the state's
-        // `-(0 + d·0)` would be -0.0, other bits for the pinned golden series).
         let track = match &train_track {
-            Some(tt) => TrackStep {
-                base: TrackStep::still(n_panto).base,
-                ..TrackStep::of(tt, &carriers, true)
-            },
+            Some(tt) => TrackStep::of(tt, &carriers, true),
             None => TrackStep::still(n_panto),
         };
         Ok(Self {

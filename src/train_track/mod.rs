@@ -813,10 +813,12 @@ impl TrainTrack {
         let d = mount.offset_from_body_centre;
         let i = mount.unit * self.model.unit.dofs();
         let s = &self.state;
+        // `0 − x`, not `−x`: the same value, but +0 at rest (the sprung DOFs are positive
+        // downwards), not −0.
         BaseMotion {
-            displacement: -(s.y[i] + d * s.y[i + 1]),
-            velocity: -(s.yd[i] + d * s.yd[i + 1]),
-            acceleration: -(s.ydd[i] + d * s.ydd[i + 1]),
+            displacement: 0.0 - (s.y[i] + d * s.y[i + 1]),
+            velocity: 0.0 - (s.yd[i] + d * s.yd[i + 1]),
+            acceleration: 0.0 - (s.ydd[i] + d * s.ydd[i + 1]),
         }
     }
 
