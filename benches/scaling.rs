@@ -6,14 +6,16 @@
 //!
 //! `cargo bench --bench scaling -- build` or `-- track_step` runs a part.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ctsim::catenary::{CatenaryModel, CatenaryParams};
 use ctsim::train_track::params::{
     DiscontinuityType, Suspension, TrainTrackParams, PRIMARY_ONLY_STIFFNESS_FACTOR,
 };
-use ctsim::train_track::{TrainTrack, TrainTrackModel};
+use ctsim::train_track::TrainTrackModel;
 
 /// A catenary of `spans` spans with `terms` Ritz terms per span on both wires:
 /// `2 · spans · terms` coordinates.
@@ -74,37 +76,15 @@ fn track_build(c: &mut Criterion) {
     group.finish();
 }
 
-/// Steps measured from one warmed state before it is restored (untimed): 0.2 s of travel.
-const CHUNK: u64 = 2000;
-
 fn track_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("track_step/track_length_m");
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(5));
     for length in LENGTHS {
         let p = track(length);
-        // Until the whole train is on the track (every wheelset in the interface system).
-        let mut warmed = TrainTrack::new(&p).expect("model");
-        let train = p.train.units as f64 * p.train.vehicle.car_length;
-        for _ in 0..((train + 1.0) / p.train.speed / p.dt) as usize {
-            warmed.step().expect("stable");
-        }
+        let warmed = common::warmed(&p);
         group.bench_with_input(BenchmarkId::from_parameter(length), &warmed, |b, warmed| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                let mut left = iters;
-                while left > 0 {
-                    let n = left.min(CHUNK);
-                    let mut tt = warmed.clone();
-                    let t0 = Instant::now();
-                    for _ in 0..n {
-                        tt.step().expect("stable");
-                    }
-                    total += t0.elapsed();
-                    left -= n;
-                }
-                total
-            })
+            b.iter_custom(|iters| common::time_steps(warmed, iters))
         });
     }
     group.finish();

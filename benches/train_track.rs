@@ -2,13 +2,13 @@
 //! elements, dt = 1e-4 s), and how it scales with the number of units and elements.
 //! Real time needs ≤ 100 µs per step at dt = 1e-4 s; the target is 3× faster (≤ 33 µs).
 
-use std::time::{Duration, Instant};
+mod common;
 
+use common::{time_steps, warmed};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ctsim::train_track::params::{
     DiscontinuityType, Suspension, TrainTrackParams, PRIMARY_ONLY_STIFFNESS_FACTOR,
 };
-use ctsim::train_track::TrainTrack;
 
 fn seed_case() -> TrainTrackParams {
     TrainTrackParams::paper(
@@ -18,40 +18,6 @@ fn seed_case() -> TrainTrackParams {
             stiffness_factor: PRIMARY_ONLY_STIFFNESS_FACTOR,
         },
     )
-}
-
-/// Steps measured from one warmed state before it is restored (0.2 s of travel at 100 m/s: the
-/// whole train stays on the section).
-const CHUNK: u64 = 2000;
-
-/// Times `iters` steps, restarting from `warmed` every [`CHUNK`] steps (the restore is not
-/// timed), so every timed step has the whole train on the section however long criterion runs.
-fn time_steps(warmed: &TrainTrack, iters: u64) -> Duration {
-    let mut total = Duration::ZERO;
-    let mut left = iters;
-    while left > 0 {
-        let n = left.min(CHUNK);
-        let mut tt = warmed.clone();
-        let t0 = Instant::now();
-        for _ in 0..n {
-            tt.step().expect("stable");
-        }
-        total += t0.elapsed();
-        left -= n;
-    }
-    total
-}
-
-/// A train-track system advanced until the whole train is on the section (the costliest
-/// steps: every wheelset in the interface system).
-fn warmed(params: &TrainTrackParams) -> TrainTrack {
-    let mut tt = TrainTrack::new(params).expect("valid parameters");
-    let train_length = params.train.units as f64 * params.train.vehicle.car_length;
-    let steps = ((train_length + 1.0) / params.train.speed / params.dt) as usize;
-    for _ in 0..steps {
-        tt.step().expect("stable");
-    }
-    tt
 }
 
 fn step_seed_case(c: &mut Criterion) {
