@@ -131,25 +131,40 @@ fn a_beam_at_rest_has_an_empty_support_and_a_moving_one_follows_the_train() {
     let p = long_track(DiscontinuityType::Type1);
     let mut tt = TrainTrack::new(&p).unwrap();
     assert!(tt.support().is_empty());
-    let dofs_per_metre = tt.state().q.len() as f64 / p.track.length;
-    let mut starts = Vec::new();
+    let mut whole = with(&tt, BeamSolve::Whole);
+    let mut ends = Vec::new();
     for k in 0..4000 {
         tt.step().unwrap();
+        whole.step().unwrap();
         if k % 1000 == 999 {
-            starts.push(tt.support());
+            ends.push(tt.support().end);
         }
     }
-    // The region's front runs ahead of the leading axle, never far ahead.
+    let dofs_per_metre = tt.state().q.len() as f64 / p.track.length;
+    // The region's front runs ahead of the leading axle, and no further than where the
+    // whole-beam solution (the reference) falls below the trimming level, by the same rule
+    // (all of q, q', q'' below ACTIVE_TRUNCATION of their largest), plus the solve's margin.
     let lead = tt.model().leading_axle(tt.state().time);
-    let front = starts.last().unwrap().end as f64 / dofs_per_metre;
+    let front = *ends.last().unwrap();
     assert!(
-        front > lead,
-        "front {front} m ahead of the leading axle {lead} m"
+        front as f64 / dofs_per_metre > lead,
+        "front {front} (DOF) ahead of the leading axle at {lead} m"
     );
+    let w = whole.state();
+    let limit = |v: &[f64]| {
+        v.iter().fold(0.0f64, |m, x| m.max(x.abs())) * ctsim::train_track::ACTIVE_TRUNCATION
+    };
+    let (lq, lv, la) = (limit(&w.q), limit(&w.qd), limit(&w.qdd));
+    let reference = (0..w.q.len())
+        .rev()
+        .find(|&i| w.q[i].abs() > lq || w.qd[i].abs() > lv || w.qdd[i].abs() > la)
+        .map_or(0, |i| i + 1);
+    let margin = tt.model().inverse_half_width() + 4;
     assert!(
-        front < lead + 100.0,
-        "front {front} m, leading axle {lead} m"
+        front <= reference + margin,
+        "front {front} (DOF), the whole-beam solution above the trimming level up to \
+         {reference}, margin {margin}"
     );
     // And it advances with the train.
-    assert!(starts.windows(2).all(|w| w[1].end > w[0].end), "{starts:?}");
+    assert!(ends.windows(2).all(|w| w[1] > w[0]), "{ends:?}");
 }
