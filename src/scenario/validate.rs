@@ -57,9 +57,9 @@ pub const MAX_SPAN_LENGTH: f64 = 500.0;
 pub const MAX_TERMS_PER_SPAN: i64 = 1000;
 /// Largest number of Ritz coordinates of the whole catenary, `spans × (terms_per_span +
 /// messenger_terms_per_span)`: the model is diagonalised once with a dense eigensolver, O(N³)
-/// in time and O(N²) in memory ([`crate::catenary::model::memory_estimate`]; 8000 coordinates
-/// with equal terms on both wires: about 2.6 GB held, some minutes of build on 2 cores; the
-/// README's "Performance" gives measured times).
+/// in time and O(N²) in memory ([`crate::catenary::model::memory_estimate`]). 8000 coordinates
+/// with equal terms on both wires hold 2.6 GB by that estimate and, by the N³ growth from the
+/// 45 s measured at 4800 on 2 cores (README, "Performance"), take about 3.5 minutes to build.
 pub const MAX_RITZ_COORDINATES: i64 = 8000;
 /// Largest system height \[m\].
 pub const MAX_SYSTEM_HEIGHT: f64 = 10.0;
