@@ -58,20 +58,28 @@ fn catenary_snapshot_equals_the_models_shape_synthesis() {
     let scene = sim.scene();
     let sc = scene.catenary.unwrap();
     let model = sim.catenary().unwrap();
-    let (contact, _) = model.wire_shapes(&sc.sample_x);
+    let xs: Vec<f64> = sc.sample_x.iter().map(|x| x - sc.start).collect();
+    let (contact, _) = model.wire_shapes(&xs);
     assert!(contact.iter().any(|w| w.abs() > 1e-4), "the wire has moved");
-    for ((z, u), w) in snap
+    let statics = model.model().statics();
+    let mut sagged = 0;
+    for (((z, u), w), &x) in snap
         .contact_wire
         .iter()
         .zip(&snap.contact_wire_uplift)
         .zip(&contact)
+        .zip(&xs)
     {
         assert!((u - w).abs() < 1e-12, "uplift {u} vs {w}");
+        // The drawn height is the static profile (the default) plus the uplift.
+        let zs = statics.contact_wire_height(x);
         assert!(
-            (z - w).abs() < 1e-12,
-            "the level wire's height is its uplift"
+            (z - (zs + w)).abs() < 1e-12,
+            "height {z} vs {zs} + {w} at {x}"
         );
+        sagged += usize::from(zs < -1e-3);
     }
+    assert!(sagged > 0, "the samples see the sag between droppers");
     for (a, b) in snap.droppers.iter().zip(model.dropper_endpoints()) {
         assert!((a.0 - b.0).abs() < 1e-12);
         assert!((a.1 - b.1).abs() < 1e-12, "top {a:?} vs {b:?}");

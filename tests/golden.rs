@@ -31,13 +31,42 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
+/// How a case's contact meets the contact wire (`[catenary] static_profile`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Contact {
+    /// As the built-in says (the static profile, the default).
+    AsBuiltIn,
+    /// Against a level wire (`static_profile = false`): the kinematics these numbers were
+    /// pinned with before the static profile became the default, kept bit for bit.
+    LevelWire,
+}
+
+/// The scenario argument of a case: the built-in's name, or for [`Contact::LevelWire`] a copy
+/// of the built-in's file with `static_profile = false`.
+fn scenario_arg(scenario: &str, contact: Contact, dir: &Path) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenarios/{scenario}.toml")),
+    )
+    .expect("the built-in's file");
+    const ON: &str = "static_profile = true";
+    match contact {
+        Contact::LevelWire if text.contains(ON) => {
+            let path = dir.join(format!("{scenario}_level_wire.toml"));
+            std::fs::write(&path, text.replace(ON, "static_profile = false")).unwrap();
+            path.to_string_lossy().into_owned()
+        }
+        _ => scenario.to_owned(),
+    }
+}
+
 /// Runs `ctsim run SCENARIO --duration-s D` and returns the summary JSON and the recording path.
-fn run(scenario: &str, duration_s: &str) -> (serde_json::Value, PathBuf) {
-    let dir = tmpdir(scenario);
+fn run(scenario: &str, contact: Contact, duration_s: &str) -> (serde_json::Value, PathBuf) {
+    let dir = tmpdir(&format!("{scenario}-{contact:?}"));
     let rrd = dir.join("run.rrd");
     let json = dir.join("summary.json");
+    let arg = scenario_arg(scenario, contact, &dir);
     let out = Command::new(env!("CARGO_BIN_EXE_ctsim"))
-        .args(["run", scenario, "--quiet", "--duration-s", duration_s])
+        .args(["run", &arg, "--quiet", "--duration-s", duration_s])
         .arg("--save")
         .arg(&rrd)
         .arg("--summary-json")
@@ -187,16 +216,17 @@ use Pinned::{L, N, T};
 
 fn check(
     scenario: &str,
+    contact: Contact,
     duration_s: &str,
     pinned: &[(&str, Pinned)],
     series: &[(&str, usize, u64)],
 ) {
-    let (json, rrd) = run(scenario, duration_s);
+    let (json, rrd) = run(scenario, contact, duration_s);
     let mut summary = BTreeMap::new();
     flatten(&json, "", &mut summary);
     let checksums = series_checksums(&rrd);
     if std::env::var_os("CTSIM_GOLDEN_PRINT").is_some() {
-        print_golden(scenario, &summary, &checksums);
+        print_golden(&format!("{scenario} {contact:?}"), &summary, &checksums);
         return;
     }
     let mut failures = Vec::new();
@@ -238,18 +268,42 @@ fn check(
     );
 }
 
-/// The coupled default: 0.8 s takes the contact point to 78.75 m, across the first steady arm
-/// and 48.75 m into the evaluation window (30–270 m).
+/// The coupled default on a level contact wire: 0.8 s takes the contact point to 78.75 m,
+/// across the first steady arm and 48.75 m into the evaluation window (30–270 m).
 #[test]
 fn golden_default_coupled() {
-    check("default", "0.8", DEFAULT_SUMMARY, DEFAULT_SERIES);
+    check(
+        "default",
+        Contact::LevelWire,
+        "0.8",
+        DEFAULT_SUMMARY,
+        DEFAULT_SERIES,
+    );
 }
 
-/// The EN 50318 reference at 300 km/h: 3.5 s takes the contact point about 51 m into the
+/// The coupled default as built in, on the contact wire's static profile.
+#[test]
+fn golden_default_coupled_static_profile() {
+    check(
+        "default",
+        Contact::AsBuiltIn,
+        "0.8",
+        PROFILE_SUMMARY,
+        PROFILE_SERIES,
+    );
+}
+
+/// The EN 50318 reference at 300 km/h on a level contact wire: 3.5 s takes the contact point about 51 m into the
 /// evaluation window (240–360 m), past the steady arm at 240 m.
 #[test]
 fn golden_en50318_300kmh() {
-    check("en50318_300kmh", "3.5", EN50318_SUMMARY, EN50318_SERIES);
+    check(
+        "en50318_300kmh",
+        Contact::LevelWire,
+        "3.5",
+        EN50318_SUMMARY,
+        EN50318_SERIES,
+    );
 }
 
 /// Train–track only, soft to stiff at 60 m/s: 3 s takes the train across the step at 150 m.
@@ -257,6 +311,7 @@ fn golden_en50318_300kmh() {
 fn golden_paper_b_type2_v60_two_stage() {
     check(
         "paper_b_type2_v60_two_stage",
+        Contact::AsBuiltIn,
         "3.0",
         TRACK_SUMMARY,
         TRACK_SERIES,
@@ -398,35 +453,35 @@ const EN50318_SUMMARY: &[(&str, Pinned)] = &[
     ("pantographs[0].contact_force.loss_events.len", L(0)),
     (
         "pantographs[0].contact_force.max_n",
-        N(2.0571459609867105e2),
+        N(2.1417712710102228e2),
     ),
     (
         "pantographs[0].contact_force.mean_n",
-        N(1.1261035208792968e2),
+        N(1.1242902034273584e2),
     ),
-    (
-        "pantographs[0].contact_force.min_n",
-        N(4.1035235267825605e1),
-    ),
+    ("pantographs[0].contact_force.min_n", N(3.820168372332145e1)),
     (
         "pantographs[0].contact_force.stat_max_n",
-        N(2.211992689038329e2),
+        N(2.2065032283661265e2),
     ),
     (
         "pantographs[0].contact_force.stat_min_n",
-        N(4.021435272026437e0),
+        N(4.207717848859062e0),
     ),
-    ("pantographs[0].contact_force.std_n", N(3.619630560530108e1)),
+    (
+        "pantographs[0].contact_force.std_n",
+        N(3.6073767497958926e1),
+    ),
     ("pantographs[0].id", N(1e0)),
     ("pantographs[0].unit", N(1e0)),
     ("scenario", T("en50318_300kmh")),
     ("simulated_time_s", N(3.5e0)),
     ("steady_arms.len", L(3)),
-    ("steady_arms[0].max_uplift_mm", N(5.631457465021767e1)),
+    ("steady_arms[0].max_uplift_mm", N(5.6608310626189265e1)),
     ("steady_arms[0].x_m", N(2.4e2)),
-    ("steady_arms[1].max_uplift_mm", N(2.9557353332540306e1)),
+    ("steady_arms[1].max_uplift_mm", N(2.966090141233902e1)),
     ("steady_arms[1].x_m", N(3e2)),
-    ("steady_arms[2].max_uplift_mm", N(1.0384854222046064e1)),
+    ("steady_arms[2].max_uplift_mm", N(1.0409842481110749e1)),
     ("steady_arms[2].x_m", N(3.6e2)),
     ("steps", N(3.5e4)),
     ("stop_reason", T("completed")),
@@ -435,12 +490,12 @@ const EN50318_SERIES: &[(&str, usize, u64)] = &[
     (
         "plots/contact_force/pantograph_1",
         35001,
-        0x80f52143fcef7d88,
+        0x490e0a6a61675120,
     ),
     (
         "plots/contact_force/pantograph_1/loss",
         2,
-        0x49921b913615c6f1,
+        0xbb9220416da34012,
     ),
     (
         "plots/pantograph_base/pantograph_1/acceleration",
@@ -457,9 +512,9 @@ const EN50318_SERIES: &[(&str, usize, u64)] = &[
         35001,
         0x3143243ce22aa545,
     ),
-    ("plots/uplift/steady_arm_240m", 35001, 0xfb3cdba8fd1672a3),
-    ("plots/uplift/steady_arm_300m", 35001, 0xf767339f3df3cef1),
-    ("plots/uplift/steady_arm_360m", 35001, 0xc7c9c24cdb964c89),
+    ("plots/uplift/steady_arm_240m", 35001, 0x0d9b3e768492cf45),
+    ("plots/uplift/steady_arm_300m", 35001, 0x3b05d013d527d705),
+    ("plots/uplift/steady_arm_360m", 35001, 0x487938f0dde536a6),
 ];
 const TRACK_SUMMARY: &[(&str, Pinned)] = &[
     ("dt_s", N(1e-4)),
@@ -539,5 +594,128 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
         "plots/wheel_rail/unit_1_axle_4/rail_deflection",
         30001,
         0xe2cbda1c52882c95,
+    ),
+];
+
+/// `default`, 0.8 s, on the static profile.
+const PROFILE_SUMMARY: &[(&str, Pinned)] = &[
+    ("dropper_iteration.limit", N(5e1)),
+    ("dropper_iteration.max_iterations", N(2e0)),
+    ("dropper_iteration.unconverged_steps", N(0e0)),
+    ("dt_s", N(1e-4)),
+    ("pantographs.len", L(1)),
+    (
+        "pantographs[0].base.max_abs_acceleration_m_s2",
+        N(2.695458096057316e-1),
+    ),
+    (
+        "pantographs[0].base.max_abs_displacement_mm",
+        N(1.2667498238934511e0),
+    ),
+    (
+        "pantographs[0].base.max_abs_velocity_m_s",
+        N(1.0105932373583494e-2),
+    ),
+    ("pantographs[0].contact_force.contact_loss_percent", N(0e0)),
+    ("pantographs[0].contact_force.evaluation.filter_hz", N(2e1)),
+    ("pantographs[0].contact_force.evaluation.from_m", N(3e1)),
+    ("pantographs[0].contact_force.evaluation.to_m", N(2.7e2)),
+    ("pantographs[0].contact_force.loss_events.len", L(0)),
+    (
+        "pantographs[0].contact_force.max_n",
+        N(1.7324516216342784e2),
+    ),
+    (
+        "pantographs[0].contact_force.mean_n",
+        N(1.2033841384599836e2),
+    ),
+    ("pantographs[0].contact_force.min_n", N(6.832561962233896e1)),
+    (
+        "pantographs[0].contact_force.stat_max_n",
+        N(2.0616813851748947e2),
+    ),
+    (
+        "pantographs[0].contact_force.stat_min_n",
+        N(3.450868917450727e1),
+    ),
+    ("pantographs[0].contact_force.std_n", N(2.860990822383037e1)),
+    ("pantographs[0].id", N(1e0)),
+    ("pantographs[0].unit", N(1e0)),
+    ("scenario", T("default")),
+    ("simulated_time_s", N(8e-1)),
+    ("steady_arms.len", L(4)),
+    ("steady_arms[0].max_uplift_mm", N(8.851344975214849e1)),
+    ("steady_arms[0].x_m", N(6e1)),
+    ("steady_arms[1].max_uplift_mm", N(1.1514280304153544e-3)),
+    ("steady_arms[1].x_m", N(1.2e2)),
+    ("steady_arms[2].max_uplift_mm", N(6.060482156805129e-4)),
+    ("steady_arms[2].x_m", N(1.8e2)),
+    ("steady_arms[3].max_uplift_mm", N(2.7002917341267764e-4)),
+    ("steady_arms[3].x_m", N(2.4e2)),
+    ("steps", N(8e3)),
+    ("stop_reason", T("completed")),
+];
+
+/// `default`, 0.8 s, on the static profile: (series, rows, checksum).
+const PROFILE_SERIES: &[(&str, usize, u64)] = &[
+    ("plots/contact_force/pantograph_1", 8001, 0x2ec59c6969b9b5d7),
+    (
+        "plots/pantograph_base/pantograph_1/acceleration",
+        8001,
+        0xddcca907d968be17,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/displacement",
+        8001,
+        0x4a1c503347f8343d,
+    ),
+    (
+        "plots/pantograph_base/pantograph_1/velocity",
+        8001,
+        0xc2ab0712a5b01cb0,
+    ),
+    ("plots/uplift/steady_arm_120m", 8001, 0x29227928bbf8e7f7),
+    ("plots/uplift/steady_arm_180m", 8001, 0x825ca64f61600924),
+    ("plots/uplift/steady_arm_240m", 8001, 0x075c531aeb587469),
+    ("plots/uplift/steady_arm_60m", 8001, 0xbbddcc72b3eff1aa),
+    (
+        "plots/wheel_rail/unit_1_axle_1/contact_force",
+        8001,
+        0x643b5e76418545b8,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_1/rail_deflection",
+        8001,
+        0xdc5e1a1ec91872f8,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/contact_force",
+        8001,
+        0xb789aca4aef464fc,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_2/rail_deflection",
+        8001,
+        0xc93f3dc244e6ee11,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/contact_force",
+        8001,
+        0x4e5f1578258400d5,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_3/rail_deflection",
+        8001,
+        0xd20c802aeeaffac7,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/contact_force",
+        8001,
+        0x40a4a9d32a6f8e32,
+    ),
+    (
+        "plots/wheel_rail/unit_1_axle_4/rail_deflection",
+        8001,
+        0x0183ba2779313bb2,
     ),
 ];

@@ -21,8 +21,9 @@
 //!
 //! Two of the paper's findings do not hold in our runs (see the comments at the assertions):
 //! at 60 m/s the primary-only displacements are *larger* than the two-stage ones, and the
-//! contact force does not change visibly in any case (at 100 m/s the contact losses, 240–270 m
-//! included, are already in the reference run with an immovable base).
+//! contact force does not change visibly in any case (at 100 m/s the contact losses are already
+//! in the reference run with an immovable base, and with the contact against the wire's static
+//! profile there is none in 240–270 m).
 use std::sync::atomic::AtomicBool;
 
 use ctsim::catenary::{CatenaryParams, PantographParams};
@@ -223,10 +224,10 @@ fn paper_study_findings() {
     // (5) The paper: the contact force changes visibly in one case only, primary only at
     // 100 m/s, with an extra oscillation and a contact loss between 240 and 270 m. Does NOT
     // hold: in every coupled case the contact force equals its reference's within a few newtons
-    // (σ ratio 0.994–1.008, filtered minimum within ±5 N), neither type stands out, and at
-    // 100 m/s the contact losses (138–143, 176, 185–187, 236 and 245.9–246.5 m) are already in
-    // the reference run with an immovable base: they come from the catenary at 82 % of its wave
-    // speed, not from the vehicle. The reason is the pantograph's lower stage: the base drives
+    // (σ ratio 0.992–1.007, filtered minimum within ±2.1 N), neither type stands out, and at
+    // 100 m/s the contact losses (89, 142.6–143.7, 185.9–186.5 and 202.6–202.7 m; none in
+    // 240–270 m) are already in the reference run with an immovable base: they come from the
+    // catenary at 82 % of its wave speed, not from the vehicle. The reason is the pantograph's lower stage: the base drives
     // the frame only through the 50 N/m spring and the 90 N·s/m damper, i.e. with at most
     // k·max|W| + c·max|W'| < 10 N (≈ 6 N for primary only at 100 m/s, 9.5 N at most, type 2
     // primary only at 60 m/s) against a contact-force σ
@@ -259,12 +260,32 @@ fn paper_study_findings() {
             r.scenario
         );
     }
-    // The loss in 240–270 m at 100 m/s is the reference's own.
+    // With the contact against the wire's static profile (docs/model.md §3.4) there is no
+    // loss in 240–270 m at all, neither in the reference nor in any coupled case (on a level
+    // wire the reference had one at 245.9–246.5 m). The 100 m/s losses elsewhere (89, 142.6–
+    // 143.7, 185.9–186.5, 202.6–202.7 m) are the reference's own: every loss of a coupled case
+    // overlaps one of the reference run's, within 0.5 m.
     let reference = row("paper_reference_v100");
-    assert!(reference
-        .zone_loss_events
+    assert!(reference.zone_loss_events.is_empty());
+    assert!(!reference.cf_loss_events.is_empty());
+    for r in rows
         .iter()
-        .any(|e| e.from_m >= 240.0 && e.to_m <= 270.0));
+        .filter(|r| r.reference.as_deref() == Some("paper_reference_v100"))
+    {
+        assert!(r.zone_loss_events.is_empty(), "{}", r.scenario);
+        for e in &r.cf_loss_events {
+            assert!(
+                reference
+                    .cf_loss_events
+                    .iter()
+                    .any(|f| e.from_m <= f.to_m + 0.5 && e.to_m >= f.from_m - 0.5),
+                "{}: loss {}–{} m is not the reference's",
+                r.scenario,
+                e.from_m,
+                e.to_m
+            );
+        }
+    }
     assert!(row("paper_reference_v60").zone_loss_events.is_empty());
     assert!(row("paper_reference_v60").cf_loss_events.is_empty());
 }

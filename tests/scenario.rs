@@ -203,7 +203,17 @@ fn en50318_scenarios_are_the_reference_model_with_an_immovable_base() {
         let p = scenario::load(&format!("en50318_{kmh}kmh")).unwrap().params;
         assert!(!p.track_dynamics);
         let c = p.catenary.unwrap();
-        assert_eq!(c.params, CatenaryParams::default());
+        // The EN 50318 catenary with 120 Ritz terms per span (converged on the static profile,
+        // tests/ritz_convergence.rs).
+        assert_eq!(
+            c.params,
+            CatenaryParams {
+                terms_per_span: 120,
+                messenger_terms_per_span: 120,
+                ..CatenaryParams::default()
+            }
+        );
+        assert!(c.params.static_profile);
         assert_eq!(c.pantograph, PantographParams::default());
         assert_eq!(c.evaluation, en50318::evaluation_window(&c.params));
         assert_eq!(c.evaluation, (240.0, 360.0));

@@ -10,11 +10,14 @@
 //! scenarios `en50318_250kmh` and `en50318_300kmh` ([`crate::validation`]): the contact point
 //! starts at x = −1.25 m and the run ends when it leaves the section.
 //!
-//! With the default parameters (`tests/en50318.rs` prints the table): at 300 km/h every row
-//! lies in its range (Fm 116.3 N, σ 33.0 N, Fm+3σ 215.1 N, Fm−3σ 17.4 N, max 198.4 N, min
-//! 41.0 N, uplift 63.5 mm, no contact loss). At 250 km/h Fm 118.5 N, σ 30.8 N, Fm−3σ 26.0 N,
-//! max 188.8 N and the contact loss pass; Fm+3σ (211.1 N, range ≤ 210), the actual minimum
-//! (42.2 N, range ≥ 50) and the uplift (55.2 mm, range ≤ 55) do not.
+//! With the built-ins' parameters (`tests/en50318.rs` prints the table): 120 Ritz terms per
+//! span, the contact against the contact wire's static profile (`static_profile = true`).
+//! Every row of both speeds lies in its range. At 250 km/h: Fm 118.6 N, σ 26.9 N, Fm+3σ
+//! 199.2 N, Fm−3σ 38.0 N, max 183.5 N, min 65.0 N, uplift 54.2 mm, no contact loss. At
+//! 300 km/h: 116.3, 32.8, 214.7, 17.9, 193.4 and 47.4 N, 62.9 mm, none. With a level static
+//! wire (`static_profile = false`) four rows at 250 km/h do not pass: σ (31.3 N, range ≤ 31),
+//! Fm+3σ (212.4 N, ≤ 210), the actual minimum (41.8 N, ≥ 50) and the uplift (55.8 mm, ≤ 55)
+//! (docs/model.md §5.1).
 
 use super::params::CatenaryParams;
 

@@ -18,8 +18,12 @@
 //! step starts from the previous step's set of slack droppers, solves, re-judges every dropper
 //! on its total force and repeats until the set is unchanged.
 //!
-//! **Contact.** `F = F₀ + k_s(y_h − w_c)`; `F ≤ 0` is a loss of contact. With the unilateral
-//! option the spring lets go while `F < 0` (same iteration as the droppers).
+//! **Contact.** `F = F₀ + k_s(y_h − z_s(x_c) − w_c)`, with `z_s` the contact wire's static
+//! profile at the contact point (0 with `static_profile = false`); `F ≤ 0` is a loss of contact.
+//! The massless spring's potential depends on time only through the prescribed `x_c = x₀ + vt`,
+//! so the profile enters the equations as the known force pair `∓k_s z_s(x_c)` on the wire and
+//! the head, with no velocity terms (docs/model.md §3.4). With the unilateral option the spring
+//! lets go while `F < 0` (same iteration as the droppers).
 
 use std::sync::Arc;
 
@@ -337,6 +341,17 @@ impl CatenaryModel {
         )
     }
 
+    /// The contact wire's static height at x that the contact is measured against [m]: the
+    /// static profile ([`CatenaryStatics::contact_wire_height`]) with `static_profile`, else 0
+    /// (the level wire).
+    pub fn contact_reference_height(&self, x: f64) -> f64 {
+        if self.params.static_profile {
+            self.statics.contact_wire_height(x)
+        } else {
+            0.0
+        }
+    }
+
     /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
     pub(crate) fn interpolate(&self, x: f64, out: &mut [f64]) {
         let n = self.n;
@@ -560,10 +575,13 @@ impl CatenaryPantographs {
                 self.scratch.g[p] = g;
             }
         }
-        // Contact springs in series with the residual flexibility of the wire at the contact.
+        // Contact springs in series with the residual flexibility of the wire at the contact,
+        // and the static height of the wire there.
         let mut kc = [0.0; MAX_PANTOGRAPHS];
+        let mut zs = [0.0; MAX_PANTOGRAPHS];
         for p in 0..np {
             kc[p] = self.contact_stiffness_at(p, xs[p]);
+            zs[p] = self.model.contact_reference_height(xs[p]);
         }
         // History part of the right-hand side (computed by the previous update).
         let mut rhist = std::mem::take(&mut self.scratch.rw);
@@ -626,14 +644,14 @@ impl CatenaryPantographs {
             iterations += 1;
             slack_list.clear();
             slack_list.extend((0..nd).filter(|&d| self.state.slack[d]));
-            // Forces: static contact forces, slack-dropper corrections.
-            // z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
+            // Forces: static contact forces with the static profile's pair ∓k·z_s (wire, head),
+            // slack-dropper corrections. z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
             let zw = &mut self.scratch.zw;
             mul_into(&rhist, &self.model.dinv, zw);
             for p in 0..np {
                 if on[p] && !self.state.lost[p] {
                     axpy(
-                        self.pantographs[p].placement.params.static_force,
+                        self.pantographs[p].placement.params.static_force - kc[p] * zs[p],
                         &self.scratch.gd[p],
                         zw,
                     );
@@ -650,6 +668,8 @@ impl CatenaryPantographs {
             for p in 0..np {
                 if self.state.lost[p] {
                     rp[2 * p] += self.pantographs[p].placement.params.static_force;
+                } else {
+                    rp[2 * p] += kc[p] * zs[p];
                 }
                 let ai = &self.pantographs[p].ainv;
                 zp[2 * p] = ai[0][0] * rp[2 * p] + ai[0][1] * rp[2 * p + 1];
@@ -743,7 +763,7 @@ impl CatenaryPantographs {
                 } else {
                     0.0
                 };
-                let f = pp.static_force + kc[p] * (xp[2 * p] - wc[p]);
+                let f = pp.static_force + kc[p] * (xp[2 * p] - zs[p] - wc[p]);
                 fc[p] = f;
                 let l = pp.unilateral && f < 0.0;
                 if l != self.state.lost[p] {
@@ -842,8 +862,8 @@ impl CatenaryPantographs {
                 let pl = &self.pantographs[p].placement;
                 let x = pl.start + self.speed * self.state.time;
                 let wire = self.contact_wire_shape(&[x])[0];
-                let f = pl.params.static_force
-                    + pl.params.contact_stiffness * (self.state.y[2 * p] - wire);
+                let gap = self.state.y[2 * p] - self.model.contact_reference_height(x) - wire;
+                let f = pl.params.static_force + self.contact_stiffness_at(p, x) * gap;
                 PantographState {
                     position: x,
                     contact_force: if self.state.lost[p] { 0.0 } else { f },
@@ -1010,7 +1030,8 @@ impl CatenaryPantographs {
             }
             if !self.state.lost[p] {
                 let s = &self.state.last[p];
-                e += 0.5 * self.contact_stiffness_at(p, s.position) * (s.head - s.wire).powi(2);
+                let gap = s.head - self.model.contact_reference_height(s.position) - s.wire;
+                e += 0.5 * self.contact_stiffness_at(p, s.position) * gap.powi(2);
             }
         }
         e
@@ -1019,19 +1040,45 @@ impl CatenaryPantographs {
     /// Return to the initial state (t = 0, static equilibrium, pantographs at their starts).
     pub fn reset(&mut self) {
         self.state = initial_state(&self.model, self.pantographs.len());
+        self.settle_on_static_profile();
         self.apply_initial_acceleration();
         self.refresh_history();
         self.state.last = self.pantograph_states();
     }
 
+    /// A pantograph that starts on the wire where its static profile is not at the
+    /// registration height starts at rest against it: head and frame in the static
+    /// equilibrium of the three springs in series (contact, upper, lower) with the wire held
+    /// at `z_s(x₀)`, `y_h = k z_s/(k + k_ul)`, `y_f = k_u y_h/(k_u + k_l)`,
+    /// `k_ul = k_u k_l/(k_u + k_l)`.
+    fn settle_on_static_profile(&mut self) {
+        for p in 0..self.pantographs.len() {
+            let x = self.pantographs[p].placement.start;
+            let z = self.model.contact_reference_height(x);
+            if z != 0.0 && self.model.on_wire(x) {
+                let pp = &self.pantographs[p].placement.params;
+                let k = self.contact_stiffness_at(p, x);
+                let (ku, kl) = (pp.upper_stiffness, pp.lower_stiffness);
+                let kul = ku * kl / (ku + kl);
+                let yh = k * z / (k + kul);
+                self.state.y[2 * p] = yh;
+                self.state.y[2 * p + 1] = ku * yh / (ku + kl);
+            }
+        }
+    }
+
+    /// The wire's initial modal accelerations under the pantographs' contact forces at t = 0
+    /// (`F₀`, or `F₀ + k(y_h − z_s)` on a static profile).
     fn apply_initial_acceleration(&mut self) {
         for p in 0..self.pantographs.len() {
             let x = self.pantographs[p].placement.start;
             if self.model.on_wire(x) {
-                let f0 = self.pantographs[p].placement.params.static_force;
+                let f = self.pantographs[p].placement.params.static_force
+                    + self.contact_stiffness_at(p, x)
+                        * (self.state.y[2 * p] - self.model.contact_reference_height(x));
                 let mut g = vec![0.0; self.model.n];
                 self.model.interpolate(x, &mut g);
-                axpy(f0, &g, &mut self.state.etadd);
+                axpy(f, &g, &mut self.state.etadd);
             }
         }
     }
@@ -1307,6 +1354,61 @@ mod tests {
         let s = m.step(&[BaseMotion::default()]).unwrap();
         assert!(!s.pantographs[0].on_wire);
         assert!((s.pantographs[0].contact_force - 120.0).abs() < 1e-9);
+    }
+
+    /// A pantograph set at rest in a 6.5 m bay on the sagged wire: it starts in the static
+    /// equilibrium of its springs against the wire held at `z_s` (head `k z_s/(k + k_ul)`,
+    /// contact force `F₀ + ΔF`, `ΔF = −k k_ul z_s/(k + k_ul)` ≈ 0.17 N), and the profile's force
+    /// pair keeps it near there. Against the same run on a level wire (the same sudden `F₀` on
+    /// the wire, the same transient) the only difference is `ΔF`, applied suddenly to the
+    /// yielding wire: a linear system's response to a suddenly applied load stays within twice
+    /// its static value, so the difference of the contact forces stays within `ΔF ± ΔF`. A
+    /// wrong sign of either half of the pair would move it by up to `2 k z_s` ≈ 350 N within a
+    /// few periods of the head on its contact spring (13 Hz).
+    #[test]
+    fn a_pantograph_at_rest_on_the_sagged_wire_stays_in_its_static_equilibrium() {
+        let x0 = 20.25; // mid-bay between the droppers at 17.0 and 23.5 m
+        let runs: Vec<(Vec<f64>, f64, f64)> = [false, true]
+            .into_iter()
+            .map(|static_profile| {
+                let params = CatenaryParams {
+                    static_profile,
+                    ..small()
+                };
+                let pl = PantographPlacement {
+                    params: PantographParams::default(),
+                    start: x0,
+                };
+                let mut m = CatenaryPantographs::new(&params, &[pl], 1e-3, 1e-4).unwrap();
+                let head0 = m.state().y[0];
+                let k = m.contact_stiffness_at(0, x0);
+                let forces = (0..1000)
+                    .map(|_| m.step(&[BaseMotion::default()]).unwrap().pantographs[0].contact_force)
+                    .collect();
+                (forces, head0, k)
+            })
+            .collect();
+        let (level, profile) = (&runs[0], &runs[1]);
+        let p = PantographParams::default();
+        let q = small().contact_wire.mass_per_length * crate::constants::GRAVITY;
+        let zs = -q * 6.5 * 6.5 / (8.0 * small().contact_wire.tension);
+        let k = profile.2;
+        let kul = p.upper_stiffness * p.lower_stiffness / (p.upper_stiffness + p.lower_stiffness);
+        assert_eq!(level.1, 0.0);
+        assert!((profile.1 - k * zs / (k + kul)).abs() < 1e-15);
+        let expected = -k * kul * zs / (k + kul);
+        assert!(expected > 0.1 && expected < 0.2, "{expected}");
+        let worst = level
+            .0
+            .iter()
+            .zip(&profile.0)
+            .map(|(l, pr)| (pr - l - expected).abs())
+            .fold(0.0, f64::max);
+        println!("ΔF = {expected:.4} N; largest departure of the difference {worst:.4} N");
+        assert!(
+            worst < expected,
+            "the profile moved the contact force by {worst} N more"
+        );
     }
 
     #[test]

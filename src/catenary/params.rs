@@ -96,12 +96,13 @@ pub struct CatenaryParams {
     pub presag: f64,
     /// Ritz terms per span: the messenger has this many sine terms in each span, the contact wire
     /// `spans ×` this many over the whole section (both wires then resolve the same wavelength,
-    /// 2·l / terms). Default 60, chosen by the convergence study of
-    /// `tests/ritz_convergence.rs` (EN 50318, 300 km/h: doubling changes the statistics by
-    /// < 1 %). The need grows with speed as the Doppler effect sharpens the wave ahead of the
-    /// pantograph: for the paper's 100 m/s (82 % of the contact wire wave speed) 60 terms are not
-    /// enough (σ of the contact force 67 N with 60, 49 N with 120, 47 N with 240 terms on 5
-    /// spans); use at least 120 there and check.
+    /// 2·l / terms). Default 60. With the contact against the wire's static profile
+    /// ([`CatenaryParams::static_profile`]) the EN 50318 case needs 120 for < 1 % changes on
+    /// doubling (60 leave σ 1.4 % off at 250 and 3.1 % at 300 km/h; `tests/ritz_convergence.rs`),
+    /// so the EN 50318 built-ins use 120. The need grows with speed as the Doppler effect
+    /// sharpens the wave ahead of the pantograph: for the paper's 100 m/s (82 % of the contact
+    /// wire wave speed) 60 terms are not enough; use at least 120 there and check
+    /// (docs/model.md §3.7).
     pub terms_per_span: usize,
     /// Messenger sine terms per span (see [`CatenaryParams::terms_per_span`]); default equal.
     pub messenger_terms_per_span: usize,
@@ -116,6 +117,15 @@ pub struct CatenaryParams {
     /// force; with it the statistics converge much faster (`tests/ritz_convergence.rs`).
     /// Default true.
     pub residual_flexibility: bool,
+    /// The contact wire's static profile as the reference geometry of the contact: the head
+    /// meets the wire at its static height under its own weight, `z_s(x)` (level at the
+    /// droppers and supports, or at the pre-sag's design heights, and sagging `q a²/(8T)` in
+    /// each bay: [`super::CatenaryStatics::contact_wire_height`]), plus the dynamic
+    /// displacement: `F = F₀ + k_s(y_h − z_s(x_c) − w_c(x_c))`. `false` treats the static wire
+    /// as level at the registration height (`F = F₀ + k_s(y_h − w_c)`; the pre-sag then only
+    /// shapes the drawn droppers), the model of ctsim before this option. Default true
+    /// (docs/model.md §3.4).
+    pub static_profile: bool,
 }
 
 /// Which droppers the per-step iteration re-judges.
@@ -172,6 +182,7 @@ impl Default for CatenaryParams {
             messenger_terms_per_span: DEFAULT_TERMS_PER_SPAN,
             dropper_check: DropperCheck::default(),
             residual_flexibility: true,
+            static_profile: true,
         }
     }
 }

@@ -7,6 +7,13 @@
 //! `a_l`, `a_r` is `q(a_l + a_r)/2 + T(z − z_l)/a_l + T(z − z_r)/a_r`: for droppers this is the
 //! pre-tension. The messenger carries its own weight and the dropper forces; its unloaded route
 //! is the parabola of the same total load per span, sag `f = (ρ_m·g + ΣN_d/l)·l²/(8H)`.
+//!
+//! **The contact wire's static profile.** Between two neighbouring holding points (section end,
+//! steady arm, dropper) the tensioned wire under its own weight is a parabola: with the holding
+//! heights `z_i`, `z_{i+1}` at `x_i`, `x_{i+1}` (bay `a = x_{i+1} − x_i`), `T z'' = q` gives
+//! `z_s(x) = z_i + (z_{i+1} − z_i)(x − x_i)/a − q (x − x_i)(x_{i+1} − x)/(2T)`, a sag of
+//! `q a²/(8T)` at mid-bay (3.5 mm for 6.5 m at 20 kN). [`CatenaryStatics::contact_wire_height`]
+//! evaluates it exactly (no series), the reference geometry of the contact (docs/model.md §3.2).
 
 use super::params::CatenaryParams;
 use crate::constants::GRAVITY;
@@ -32,6 +39,11 @@ pub struct CatenaryStatics {
     pub system_height: f64,
     /// Span length [m].
     pub span_length: f64,
+    /// The contact wire's holding points in order, `(x, z)`: the section ends, the steady arms
+    /// and the droppers, heights from the registration height [m].
+    pub holding_points: Vec<(f64, f64)>,
+    /// Weight per length over twice the tension of the contact wire, `q/(2T)` [1/m].
+    pub sag_factor: f64,
 }
 
 impl CatenaryStatics {
@@ -80,6 +92,8 @@ impl CatenaryStatics {
             messenger_sag: 0.0,
             system_height: params.system_height,
             span_length: l,
+            holding_points: pts.iter().map(|&(x, z, _)| (x, z)).collect(),
+            sag_factor: q / (2.0 * t),
         };
         for (i, &(x, z, dropper)) in pts.iter().enumerate() {
             if dropper {
@@ -102,6 +116,23 @@ impl CatenaryStatics {
         let l = self.span_length;
         let xi = (x / l).fract();
         self.system_height - self.messenger_sag * 4.0 * xi * (1.0 - xi)
+    }
+
+    /// Static height of the contact wire at x relative to the registration height [m]: the
+    /// parabola of its bay between the two neighbouring holding points (module doc). Outside the
+    /// section (x < 0 or x > L) the level extension the pantograph runs on before and after the
+    /// wire: 0.
+    pub fn contact_wire_height(&self, x: f64) -> f64 {
+        let pts = &self.holding_points;
+        let (x_first, x_last) = (pts[0].0, pts[pts.len() - 1].0);
+        if !(x > x_first && x < x_last) {
+            return 0.0;
+        }
+        // The bay [x_i, x_{i+1}) holding x: pts[i].0 ≤ x < pts[i + 1].0.
+        let i = pts.partition_point(|&(xp, _)| xp <= x) - 1;
+        let ((xl, zl), (xr, zr)) = (pts[i], pts[i + 1]);
+        let a = xr - xl;
+        zl + (zr - zl) * (x - xl) / a - self.sag_factor * (x - xl) * (xr - x)
     }
 
     /// Dropper lengths in the static state [m].
@@ -133,6 +164,73 @@ mod tests {
             assert!((total - weight).abs() < 1e-9 * weight);
             assert!(st.dropper_tension.iter().all(|&t| t > 0.0));
         }
+    }
+
+    /// The profile against the closed-form parabola of a string under its own weight between
+    /// two point supports: zero at every holding point, `−q a²/(8T)` at mid-bay.
+    #[test]
+    fn static_profile_is_the_parabola_of_each_bay() {
+        let p = CatenaryParams::default();
+        let st = CatenaryStatics::new(&p);
+        let (q, t) = (
+            p.contact_wire.mass_per_length * GRAVITY,
+            p.contact_wire.tension,
+        );
+        let sag = |a: f64| q * a * a / (8.0 * t);
+        // 6.5 m between the inner droppers: 3.5 mm (the order the EN 50318 catenary shows).
+        assert!((sag(6.5) - 3.497e-3).abs() < 1e-6);
+        for &(x, _) in &st.holding_points {
+            assert_eq!(st.contact_wire_height(x), 0.0, "holding point at {x}");
+        }
+        // Span 3: support at 120 m, droppers at +5.0, +10.5, …, +55.0, the steady arm at 180 m:
+        // the 5 m bays at the supports and the 5.5 and 6.5 m bays between droppers.
+        let s0 = 120.0;
+        for (from, to) in [
+            (0.0, 5.0),
+            (5.0, 10.5),
+            (10.5, 17.0),
+            (17.0, 23.5),
+            (55.0, 60.0),
+        ] {
+            let a = to - from;
+            let mid = s0 + from + a / 2.0;
+            let z = st.contact_wire_height(mid);
+            assert!(
+                (z + sag(a)).abs() < 1e-12,
+                "mid-bay at {mid}: {z} vs −{}",
+                sag(a)
+            );
+            // A quarter of the way: q·(a/4)(3a/4)/(2T) = (3/4)·(qa²/8T).
+            let quarter = s0 + from + a / 4.0;
+            assert!((st.contact_wire_height(quarter) + 0.75 * sag(a)).abs() < 1e-12);
+        }
+        // Off the wire: level.
+        assert_eq!(st.contact_wire_height(-1.0), 0.0);
+        assert_eq!(st.contact_wire_height(p.length() + 1.0), 0.0);
+    }
+
+    /// With a pre-sag the profile passes through the design heights at the droppers and sags
+    /// by the same `q a²/(8T)` below the chord between them.
+    #[test]
+    fn static_profile_with_presag_passes_the_design_heights() {
+        let p = CatenaryParams {
+            presag: 0.05,
+            ..CatenaryParams::default()
+        };
+        let st = CatenaryStatics::new(&p);
+        for (&x, &z) in st.dropper_x.iter().zip(&st.dropper_contact_height) {
+            assert!((st.contact_wire_height(x) - z).abs() < 1e-15);
+        }
+        let (q, t) = (
+            p.contact_wire.mass_per_length * GRAVITY,
+            p.contact_wire.tension,
+        );
+        let (x1, x2) = (st.dropper_x[3], st.dropper_x[4]);
+        let (z1, z2) = (st.dropper_contact_height[3], st.dropper_contact_height[4]);
+        let a = x2 - x1;
+        let chord = (z1 + z2) / 2.0;
+        let mid = st.contact_wire_height((x1 + x2) / 2.0);
+        assert!((mid - (chord - q * a * a / (8.0 * t))).abs() < 1e-14);
     }
 
     #[test]

@@ -94,19 +94,35 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
 
 /// What `ctsim validate` compares, printed before the tables.
 pub fn format_validation_header() -> String {
-    let p = ctsim::catenary::CatenaryParams::default();
+    // The reference scenarios' own catenary (both speeds share it).
+    let p = validation::reference_scenario(validation::SPEEDS_KMH[0])
+        .ok()
+        .and_then(|s| s.params.catenary)
+        .map(|c| c.params)
+        .unwrap_or_default();
     let (from, to) = en50318::evaluation_window(&p);
     format!(
         "EN 50318:2002 reference model: {} spans of {} m, catenary and pantograph of Table 2, \
          immovable base, dt = {} s,\n{} Ritz terms per span; contact force low-pass filtered at \
          {} Hz and evaluated over {from}–{to} m;\nuplift: the largest at the steady arms of \
-         that window.\n\n",
+         that window.\ncontact kinematics: {}.\n\n",
         p.spans,
         p.span_length,
         en50318::DT,
         p.terms_per_span,
-        FILTER_HZ
+        FILTER_HZ,
+        contact_kinematics(&p)
     )
+}
+
+/// Which contact kinematics a catenary runs with, in words (`check` and `validate` say it).
+pub fn contact_kinematics(p: &ctsim::catenary::CatenaryParams) -> &'static str {
+    if p.static_profile {
+        "the head meets the contact wire at its static profile under its own weight \
+         (static_profile = true)"
+    } else {
+        "the head meets a level static contact wire (static_profile = false)"
+    }
 }
 
 /// The table of one reference case: a header, one [`ValidationRow`] per line, the count of
@@ -296,6 +312,7 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
         cp.system_height,
         cp.presag
     )?;
+    writeln!(o, "  contact: {}", contact_kinematics(cp))?;
     writeln!(
         o,
         "  droppers   {} ({} per span), {:.3}–{:.3} m long, pre-tension {:.1}–{:.1} N",

@@ -168,6 +168,9 @@ tables! {
         pub messenger_terms_per_span: Key<i64>,
         /// Residual-flexibility correction of the truncated sine series.
         pub residual_flexibility: Key<bool>,
+        /// The contact wire's static profile (sag under its own weight) as the contact's
+        /// reference geometry.
+        pub static_profile: Key<bool>,
         /// `"window"` or `"all"`: which droppers are re-judged in every step.
         pub dropper_check: Key<String>,
         /// Window behind each pantograph \[m\] (`dropper_check = "window"`).

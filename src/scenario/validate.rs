@@ -675,6 +675,7 @@ fn catenary(
         ));
     }
     let residual_flexibility = c.residual_flexibility.flag(base.residual_flexibility);
+    let static_profile = c.static_profile.flag(base.static_profile);
     let dropper_check = dropper_check(c)?;
 
     let params = CatenaryParams {
@@ -691,6 +692,7 @@ fn catenary(
         messenger_terms_per_span: messenger_terms as usize,
         dropper_check,
         residual_flexibility,
+        static_profile,
     };
 
     // Every dropper has a positive length in the static state.

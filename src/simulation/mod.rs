@@ -674,8 +674,20 @@ fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
     let messenger = sp.sample(&sp.messenger, eta);
     let top = sp.sample(&sp.dropper_top, eta);
     let bottom = sp.sample(&sp.dropper_bottom, eta);
+    let reference = c.model.model();
     CatenarySnapshot {
-        contact_wire: contact.clone(),
+        contact_wire: c
+            .sample_x
+            .iter()
+            .zip(&contact)
+            .map(
+                |(&x, &w)| match reference.contact_reference_height(x - c.start) {
+                    // The level wire keeps the dynamic value as it is (also its sign of zero).
+                    0.0 => w,
+                    z => z + w,
+                },
+            )
+            .collect(),
         messenger: c
             .sample_x
             .iter()
