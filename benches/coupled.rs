@@ -3,7 +3,8 @@
 //! dt = 1e-4 s. Measures, per step, subsystem (A) alone (driven by a prescribed base motion),
 //! the whole lockstep step (B then A, frame included), the whole loop of `simulation::run` over
 //! a fixed number of steps with (B) on a worker thread ahead of (A) and without (their ratio is
-//! the pipeline's gain), and the recorder's work per frame on frames of that run. Real time
+//! the pipeline's gain), and the recorder's amortised cost per step over a whole recorded run
+//! (wall and processor time, [`recorder_run`]). Real time
 //! needs ≤ 100 µs per step; the target of the coupled run is ≥ 3× (≤ 33 µs for the simulation
 //! thread, the recorder running on the other core).
 
@@ -158,47 +159,93 @@ fn coupled_loop(c: &mut Criterion) {
     group.finish();
 }
 
-fn recorder_per_frame(c: &mut Criterion) {
-    // 0.3 s of frames of the coupled run (three snapshots per 300 frames, like the default).
+/// Process CPU time (user + system, every thread, those that ended included).
+fn process_cpu_time() -> Duration {
+    // SAFETY: getrusage only writes the struct it is given.
+    let usage = unsafe {
+        let mut usage = std::mem::zeroed::<libc::rusage>();
+        assert_eq!(libc::getrusage(libc::RUSAGE_SELF, &mut usage), 0);
+        usage
+    };
+    let time = |t: libc::timeval| {
+        Duration::from_secs(t.tv_sec as u64) + Duration::from_micros(t.tv_usec as u64)
+    };
+    time(usage.ru_utime) + time(usage.ru_stime)
+}
+
+/// The amortised cost of recording a whole run: the frames of the complete default run
+/// (30 126 frames, 302 snapshots), made once, are recorded into a saved `.rrd` as `ctsim run`
+/// records them: a fresh stream per run (opened, blueprint sent, closed with its footer), the
+/// frames arriving in batches of [`recording::FRAME_BATCH`] through the bounded channel from
+/// another thread, the recorder on the calling thread. One iteration is one whole recording;
+/// criterion's throughput is in frames (steps).
+///
+/// `wall` is the time from opening the stream to the file being complete; `cpu` is the
+/// processor time of the whole process over the same span (the recorder, Rerun's batcher and
+/// file-writer threads, the feeder; the frames are cloned before the clock starts), returned
+/// to criterion as if it were a time. Divide either by the frames for the cost per step; the
+/// `cpu` one is what the recorder takes from a 2-core machine's simulation threads.
+fn recorder_run(c: &mut Criterion) {
     let mut sim = Simulation::new(&default_coupled()).unwrap();
     let mut frames: Vec<Frame> = Vec::new();
-    simulation::run(&mut sim, &AtomicBool::new(false), |f| {
+    let outcome = simulation::run(&mut sim, &AtomicBool::new(false), |f| {
         frames.push(f);
-        frames.len() < 3000
+        true
     });
+    assert_eq!(outcome, simulation::RunOutcome::Completed);
+    let summary = sim.summary(outcome.stop_reason(), 0.0);
     let scene = sim.scene();
-    let dir = std::env::temp_dir();
-    c.bench_function("coupled/recorder_per_frame", |b| {
-        b.iter_custom(|iters| {
-            let mut total = Duration::ZERO;
-            let mut left = iters;
-            while left > 0 {
-                let n = left.min(frames.len() as u64) as usize;
-                let path = dir.join("ctsim-bench-recorder.rrd");
-                let rec = recording::open_stream(&Sink::Save(path), &scene).unwrap();
-                let (tx, rx) = recording::recorder_channel();
-                let t0 = Instant::now();
-                let feeder = {
-                    let frames = frames[..n].to_vec();
-                    std::thread::spawn(move || {
-                        for f in frames {
-                            tx.send(RecorderMsg::Frame(f)).unwrap();
-                        }
-                    })
-                };
-                recording::record(rec, &scene, "", &RecorderConfig::default(), &rx).unwrap();
-                total += t0.elapsed();
-                feeder.join().unwrap();
-                left -= n as u64;
+    let steps = frames.len() as u64;
+    let path = std::env::temp_dir().join("ctsim-bench-recorder-run.rrd");
+    let record_once = |frames: &[Frame]| -> (Duration, Duration) {
+        let batches: Vec<Vec<Frame>> = frames
+            .chunks(recording::FRAME_BATCH)
+            .map(<[Frame]>::to_vec)
+            .collect();
+        let (cpu0, t0) = (process_cpu_time(), Instant::now());
+        let rec = recording::open_stream(&Sink::Save(path.clone()), &scene).unwrap();
+        let (tx, rx) = recording::recorder_channel();
+        let summary = summary.clone();
+        let feeder = std::thread::spawn(move || {
+            for batch in batches {
+                tx.send(RecorderMsg::Frames(batch)).unwrap();
             }
-            total
-        })
-    });
+            tx.send(RecorderMsg::Finish(summary)).unwrap();
+        });
+        let stats = recording::record(rec, &scene, "", &RecorderConfig::default(), &rx).unwrap();
+        feeder.join().unwrap();
+        let (wall, cpu) = (t0.elapsed(), process_cpu_time() - cpu0);
+        assert!(stats.finished && stats.frames == steps);
+        (wall, cpu)
+    };
+    let mut group = c.benchmark_group("coupled/recorder_run");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(20));
+    group.throughput(Throughput::Elements(steps));
+    for (name, cpu) in [("wall", false), ("cpu", true)] {
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let (wall, cpu_time) = record_once(&frames);
+                    total += if cpu { cpu_time } else { wall };
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+    let size = std::fs::metadata(&path).map_or(0, |m| m.len());
+    eprintln!(
+        "coupled/recorder_run: {steps} frames per run, {} snapshots; file {:.2} MB",
+        frames.iter().filter(|f| f.snapshot.is_some()).count(),
+        size as f64 / 1e6
+    );
 }
 
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(Duration::from_secs(5));
-    targets = catenary_step, lockstep_step, coupled_loop, recorder_per_frame
+    targets = catenary_step, lockstep_step, coupled_loop, recorder_run
 }
 criterion_main!(benches);

@@ -85,9 +85,10 @@ fn main() -> anyhow::Result<()> {
         Some(b) => b.parse()?,
         None => ctsim::recording::DEFAULT_SCALAR_BLOCK,
     };
-    let series_every: u64 = match args.next() {
-        Some(n) => n.parse()?,
-        None => 1,
+    // With SERIES_EVERY every series at that rate; without, the default rates.
+    let series_rates = match args.next() {
+        Some(n) => ctsim::recording::SeriesRates::every(n.parse()?),
+        None => ctsim::recording::SeriesRates::DEFAULT,
     };
     let size = common::Size {
         units: 8,
@@ -104,7 +105,7 @@ fn main() -> anyhow::Result<()> {
     let (tx, rx) = recorder_channel();
     let config = RecorderConfig {
         scalar_block: block,
-        series_every,
+        series_rates,
         ..RecorderConfig::default()
     };
     let recorder = spawn_recorder(

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use common::decode::decode;
 use ctsim::recording::{
     open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, RecordingError,
-    Sink,
+    SeriesRates, Sink,
 };
 use ctsim::simulation::Scene;
 use rerun::StoreKind;
@@ -100,6 +100,12 @@ fn all_scene_entities() -> Vec<String> {
     entities
 }
 
+/// The steps of a run of `steps` frames that `series` holds at the default rates.
+fn kept_steps(series: &str, steps: u64) -> Vec<i64> {
+    let every = SeriesRates::DEFAULT.of(series).expect("a contract series");
+    (0..steps as i64).step_by(every as usize).collect()
+}
+
 const SERIES: [&str; 4] = [
     "plots/pantograph_base/pantograph_1/displacement",
     "plots/pantograph_base/pantograph_2/acceleration",
@@ -109,7 +115,8 @@ const SERIES: [&str; 4] = [
 
 /// The full contract on a finished run of 400 steps with a snapshot every 20 steps: both
 /// stores, app id `ctsim`, an active blueprint, the footer, every contract entity, the three
-/// timelines (and no `log_time`), one row per frame and series, one per snapshot and body.
+/// timelines (and no `log_time`), one row per kept step of each series (its rate of
+/// `SeriesRates::DEFAULT`), one per snapshot and body.
 #[test]
 fn saved_recording_holds_the_contract() {
     let steps = 400;
@@ -118,7 +125,11 @@ fn saved_recording_holds_the_contract() {
     assert_eq!(stats.frames, steps);
     assert_eq!(stats.snapshots, steps / 20);
     assert_eq!(stats.series, 2 * 3 + 4 * 2);
-    assert_eq!(stats.rows_per_series, steps);
+    let most = all_series()
+        .iter()
+        .map(|s| kept_steps(s, steps).len() as u64)
+        .max();
+    assert_eq!(Some(stats.rows_per_series), most);
 
     let d = decode(&path);
     assert!(
@@ -182,10 +193,13 @@ fn saved_recording_holds_the_contract() {
             "SeriesLines of {series}"
         );
         let key = (series.clone(), "Scalars:scalars".to_owned());
-        assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
+        let kept = kept_steps(&series, steps);
+        assert_eq!(d.rows.get(&key), Some(&kept.len()), "{series}");
         let mut seen = d.steps[&key].clone();
         seen.sort_unstable();
-        assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>(), "{series}");
+        assert_eq!(seen, kept, "{series}");
+        let reported = stats.series_rows.iter().find(|(e, _)| *e == series);
+        assert_eq!(reported.map(|r| r.1), Some(kept.len() as u64), "{series}");
     }
     for entity in all_scene_entities() {
         assert!(d.entities.contains(&entity), "{entity} missing");
@@ -237,7 +251,10 @@ fn catenary_recording_holds_the_contract() {
     let (path, stats) = run_scene(scene.clone(), steps, true, RecorderConfig::default());
     assert!(stats.finished);
     assert_eq!(stats.series, 2 * 3 + 4 * 2 + 2 + 1);
-    assert_eq!(stats.rows_per_series, steps);
+    assert_eq!(
+        stats.rows_per_series, steps,
+        "the contact force at every step"
+    );
     let d = decode(&path);
     assert!(d.manifests >= 1);
 
@@ -259,10 +276,11 @@ fn catenary_recording_holds_the_contract() {
         let names = &d.texts[&(series.to_owned(), "SeriesLines:names".to_owned())];
         assert_eq!(names, &vec![name.to_owned()], "{series}");
         let key = (series.to_owned(), "Scalars:scalars".to_owned());
-        assert_eq!(d.rows.get(&key), Some(&(steps as usize)), "{series}");
+        let kept = kept_steps(series, steps);
+        assert_eq!(d.rows.get(&key), Some(&kept.len()), "{series}");
         let mut seen = d.steps[&key].clone();
         seen.sort_unstable();
-        assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>(), "{series}");
+        assert_eq!(seen, kept, "{series}");
     }
 
     for wire in [
@@ -377,32 +395,41 @@ fn early_end_still_gives_a_complete_file() {
     let steps = 137;
     let (path, stats) = run("early_end", steps, false);
     assert!(!stats.finished);
-    assert_eq!(stats.rows_per_series, steps);
 
     let d = decode(&path);
     assert!(d.manifests >= 1);
     assert!(d.static_entities.contains("summary"));
-    let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
-    assert_eq!(d.rows[&key], steps as usize);
+    for series in SERIES {
+        let key = (series.to_owned(), "Scalars:scalars".to_owned());
+        assert_eq!(d.rows[&key], kept_steps(series, steps).len(), "{series}");
+    }
 }
 
-/// With `series_every = 3` (and small blocks, so that a block boundary falls between kept
-/// steps) the time series hold exactly the steps 0, 3, 6, …; snapshots are unaffected.
+/// With every series at every 3rd step but the pantograph-base displacement at every step (and
+/// small blocks, so that a block boundary falls between kept steps) the series hold exactly
+/// the steps of their rates; snapshots are unaffected.
 #[test]
 fn decimated_series_keep_every_nth_step() {
     let steps = 100;
     let config = RecorderConfig {
-        series_every: 3,
+        series_rates: SeriesRates {
+            base_displacement: 1,
+            ..SeriesRates::every(3)
+        },
         scalar_block: 7,
         ..RecorderConfig::default()
     };
     let (path, stats) = run_with("decimated", steps, true, config);
-    assert_eq!(stats.rows_per_series, 34);
+    assert_eq!(stats.rows_per_series, 100);
     let d = decode(&path);
     let key = (SERIES[2].to_owned(), "Scalars:scalars".to_owned());
     let mut seen = d.steps[&key].clone();
     seen.sort_unstable();
     assert_eq!(seen, (0..steps as i64).step_by(3).collect::<Vec<_>>());
+    let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
+    let mut seen = d.steps[&key].clone();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..steps as i64).collect::<Vec<_>>());
     let rail = (
         "world/track/rail".to_owned(),
         "LineStrips3D:strips".to_owned(),
@@ -442,7 +469,7 @@ fn inconsistent_frame_is_an_error_and_keeps_the_file() {
     let d = decode(&path);
     assert!(d.manifests >= 1);
     let key = (SERIES[0].to_owned(), "Scalars:scalars".to_owned());
-    assert_eq!(d.rows[&key], 50);
+    assert_eq!(d.rows[&key], kept_steps(SERIES[0], 50).len());
 }
 
 /// A file that cannot be created gives an error that names the path.
@@ -530,7 +557,8 @@ fn coupled_run_records_the_catenary_end_to_end() {
         .chain(["plots/contact_force/pantograph_1"])
     {
         let key = (series.to_owned(), "Scalars:scalars".to_owned());
-        assert_eq!(d.rows.get(&key), Some(&frames), "{series}");
+        let kept = kept_steps(series, frames as u64).len();
+        assert_eq!(d.rows.get(&key), Some(&kept), "{series}");
     }
     let snapshots = report.recorder.snapshots as usize;
     for entity in [

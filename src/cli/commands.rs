@@ -195,7 +195,14 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 path.display(),
                 path.display()
             ),
-            Sink::Spawn | Sink::Connect(_) => println!("\nrecording    streamed to the viewer"),
+            Sink::Spawn | Sink::Connect(_) => match &report.recorder.sink_lost {
+                None => println!("\nrecording    streamed to the viewer"),
+                Some(lost) => println!(
+                    "\nrecording    INCOMPLETE: the viewer went away at t = {:.6} s; \
+                     what was sent after that is lost",
+                    lost.time_s
+                ),
+            },
             Sink::Stdout => {}
         }
     }
@@ -215,6 +222,19 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let t = summary.simulated_time_s;
+    if let Some(lost) = &report.recorder.sink_lost {
+        // The recorder stops taking frames, so the run stops too (unless it was already done).
+        let run = match &report.outcome {
+            RunOutcome::Completed => "the run itself completed".to_owned(),
+            _ => format!("the run was stopped at t = {t:.6} s"),
+        };
+        eprintln!(
+            "warning: the viewer went away at t = {:.6} s (step {}): {}; the stream is \
+             incomplete ({run})",
+            lost.time_s, lost.step, lost.reason
+        );
+        return Ok(ExitCode::from(1));
+    }
     match &report.outcome {
         RunOutcome::Completed => Ok(ExitCode::SUCCESS),
         RunOutcome::NumericalError(err) => {

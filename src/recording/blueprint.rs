@@ -1,18 +1,31 @@
 //! The default blueprint embedded in every recording: the 3D scene large on the left with the
 //! summary and the scenario in tabs below it, the time series on the right, `sim_time` selected
-//! and the time cursor following the newest data.
+//! and the time cursor following the newest data (a live viewer) or playing from the start (a
+//! saved file).
+//!
+//! The blueprint is written here from Rerun's blueprint archetypes rather than with the 0.36
+//! builder (`rerun::blueprint::Blueprint`), whose container and view ids are random UUIDs: every
+//! container and view gets an id derived from its role in the layout ([`stable_id`]), and the
+//! blueprint store an id derived from the whole layout, so two runs of the same scenario write
+//! the same blueprint. The 3D camera (`EyeControls3D`), which the builder cannot set, is one more
+//! archetype at the view's path (`view/<id>/EyeControls3D`), as the viewer and the Python SDK
+//! lay it out; the blueprint's storage layout is an experimental API of Rerun: re-check it when
+//! upgrading.
 //!
 //! Views of time series list their entities explicitly because entity-path filters of Rerun
 //! 0.36 only support a `/**` suffix, not a wildcard in the middle of a path; hence the blueprint
 //! is built from a [`PlotLayout`] that says which series exist.
 
-use rerun::blueprint::components::{PanelState, PlayState};
-use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
-    Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+use rerun::blueprint::components::{
+    AutoViews, ContainerKind, IncludedContent, PanelState, PlayState, QueryExpression,
+    RootContainer, TimelineName, ViewClass,
 };
-
-use rerun::external::re_sdk_types::blueprint::archetypes::EyeControls3D;
+use rerun::components::Name;
+use rerun::datatypes::Bool;
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, TimePanelBlueprint, ViewBlueprint,
+    ViewContents, ViewportBlueprint,
+};
 use rerun::log::LogMsg;
 use rerun::{EntityPath, RecordingStream, RecordingStreamBuilder, StoreKind};
 
@@ -63,132 +76,271 @@ impl PlotLayout {
     }
 }
 
-fn base_view(layout: &PlotLayout, quantity: BaseQuantity) -> TimeSeriesView {
+/// A 16-byte id derived from `name` (two FNV-1a hashes, 64 bit each, of the name with different
+/// seeds), marked as a version-8 (custom) UUID: the same name always gives the same id.
+pub fn stable_id(name: &str) -> [u8; 16] {
+    let hash = |seed: u64| {
+        let mut h = seed;
+        for &b in name.as_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        h
+    };
+    let mut bytes = [0u8; 16];
+    bytes[..8].copy_from_slice(&hash(0xcbf2_9ce4_8422_2325).to_be_bytes());
+    bytes[8..].copy_from_slice(&hash(0x6c62_272e_07bb_0142).to_be_bytes());
+    bytes[6] = (bytes[6] & 0x0f) | 0x80; // version 8
+    bytes[8] = (bytes[8] & 0x3f) | 0x80; // RFC 9562 variant
+    bytes
+}
+
+/// `bytes` in the canonical 8-4-4-4-12 hexadecimal form of a UUID.
+fn uuid_string(bytes: &[u8; 16]) -> String {
+    let hex: String = bytes.iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{}-{}-{}-{}-{}",
+        &hex[..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..]
+    )
+}
+
+/// A view of the layout.
+#[derive(Debug, Clone, PartialEq)]
+struct View {
+    /// Rerun's view class identifier (`3D`, `TimeSeries`, `TextDocument`).
+    class: &'static str,
+    /// The title; also what the id is derived from (the titles are unique in a layout).
+    name: String,
+    origin: String,
+    contents: Vec<String>,
+}
+
+/// A node of the layout: a container of nodes or a view.
+#[derive(Debug, Clone, PartialEq)]
+enum Node {
+    Container {
+        /// What the id is derived from: unique in a layout.
+        role: &'static str,
+        kind: ContainerKind,
+        children: Vec<Node>,
+        column_shares: Option<Vec<f32>>,
+        row_shares: Option<Vec<f32>>,
+    },
+    View(View),
+}
+
+impl Node {
+    fn container(role: &'static str, kind: ContainerKind, children: Vec<Node>) -> Self {
+        Self::Container {
+            role,
+            kind,
+            children,
+            column_shares: None,
+            row_shares: None,
+        }
+    }
+
+    fn view(
+        class: &'static str,
+        name: impl Into<String>,
+        origin: &str,
+        contents: impl IntoIterator<Item = String>,
+    ) -> Self {
+        Self::View(View {
+            class,
+            name: name.into(),
+            origin: origin.to_owned(),
+            contents: contents.into_iter().collect(),
+        })
+    }
+
+    fn id(&self) -> [u8; 16] {
+        match self {
+            Self::Container { role, .. } => stable_id(&format!("ctsim blueprint container {role}")),
+            Self::View(v) => stable_id(&format!("ctsim blueprint view {}", v.name)),
+        }
+    }
+
+    /// The blueprint entity path: `container/<id>` or `view/<id>`.
+    fn path(&self) -> String {
+        let kind = match self {
+            Self::Container { .. } => "container",
+            Self::View(_) => "view",
+        };
+        format!("{kind}/{}", uuid_string(&self.id()))
+    }
+
+    /// Logs this node and everything below it, children first.
+    fn log(&self, rec: &RecordingStream) -> Result<(), RecordingError> {
+        match self {
+            Self::Container {
+                kind,
+                children,
+                column_shares,
+                row_shares,
+                ..
+            } => {
+                for child in children {
+                    child.log(rec)?;
+                }
+                let mut arch = ContainerBlueprint::new(*kind).with_contents(
+                    children
+                        .iter()
+                        .map(|c| IncludedContent(c.path().into()))
+                        .collect::<Vec<_>>(),
+                );
+                if let Some(shares) = column_shares {
+                    arch = arch.with_col_shares(shares.clone());
+                }
+                if let Some(shares) = row_shares {
+                    arch = arch.with_row_shares(shares.clone());
+                }
+                rec.log(self.path(), &arch)?;
+            }
+            Self::View(v) => {
+                rec.log(
+                    format!("{}/ViewContents", self.path()),
+                    &ViewContents::new(
+                        v.contents.iter().map(|q| QueryExpression(q.clone().into())),
+                    ),
+                )?;
+                rec.log(
+                    self.path(),
+                    &ViewBlueprint::new(ViewClass(v.class.into()))
+                        .with_display_name(Name::from(v.name.as_str()))
+                        .with_space_origin(EntityPath::from(v.origin.as_str()).to_string()),
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn time_series(name: String, origin: &str, contents: impl IntoIterator<Item = String>) -> Node {
+    Node::view("TimeSeries", name, origin, contents)
+}
+
+fn base_view(layout: &PlotLayout, quantity: BaseQuantity) -> Node {
     let title = match quantity {
         BaseQuantity::Displacement => "Pantograph base displacement",
         BaseQuantity::Velocity => "Pantograph base velocity",
         BaseQuantity::Acceleration => "Pantograph base acceleration",
     };
-    TimeSeriesView::new(format!("{title} [{}]", quantity.unit()))
-        .with_origin(paths::PLOTS_PANTOGRAPH_BASE)
-        .with_contents((0..layout.pantographs).map(|p| paths::pantograph_base(p, quantity)))
+    time_series(
+        format!("{title} [{}]", quantity.unit()),
+        paths::PLOTS_PANTOGRAPH_BASE,
+        (0..layout.pantographs).map(|p| paths::pantograph_base(p, quantity)),
+    )
 }
 
-fn wheel_rail_view(layout: &PlotLayout, quantity: WheelRailQuantity) -> TimeSeriesView {
+fn wheel_rail_view(layout: &PlotLayout, quantity: WheelRailQuantity) -> Node {
     let title = match quantity {
         WheelRailQuantity::ContactForce => "Wheel–rail contact force",
         WheelRailQuantity::RailDeflection => "Rail deflection under the axles (down)",
     };
-    TimeSeriesView::new(format!("{title} [{}]", quantity.unit()))
-        .with_origin(paths::PLOTS_WHEEL_RAIL)
-        .with_contents(
-            layout
-                .wheel_rail
-                .iter()
-                .map(|&(u, a)| paths::wheel_rail(u, a, quantity)),
-        )
+    time_series(
+        format!("{title} [{}]", quantity.unit()),
+        paths::PLOTS_WHEEL_RAIL,
+        layout
+            .wheel_rail
+            .iter()
+            .map(|&(u, a)| paths::wheel_rail(u, a, quantity)),
+    )
 }
 
-/// The default blueprint for a recording with the given plot groups.
+/// The layout for the given plot groups; the second node is the 3D view.
 ///
 /// Left (60 %): the 3D view of `world` over tabs with the summary and the scenario. Right: the
 /// contact force and the uplift when they exist, then the base displacement, the base velocity
-/// and acceleration (tabs), and the wheel–rail force and rail deflection (tabs). The time panel
-/// shows `sim_time` and follows the newest data; the blueprint and selection panels start
-/// collapsed to leave room for the views.
-pub fn default_blueprint(layout: &PlotLayout) -> Blueprint {
-    build(layout, true).0
-}
-
-/// The default blueprint and the blueprint path of its 3D view; the time cursor follows the
-/// newest data if `live`, otherwise it plays the recording from its start (a saved file: the
-/// user sees the train move at once instead of the last frame).
-fn build(layout: &PlotLayout, live: bool) -> (Blueprint, EntityPath) {
+/// and acceleration (tabs), and the wheel–rail force and rail deflection (tabs).
+fn layout_tree(layout: &PlotLayout) -> (Node, Node) {
     let title = if layout.contact_force {
         "Train, track and catenary"
     } else {
         "Train and track"
     };
-    let scene: ContainerLike = Spatial3DView::new(title)
-        .with_origin(paths::WORLD)
-        .with_contents(["$origin/**"])
-        .into();
-    let scene_view_path = match &scene {
-        ContainerLike::View(view) => view.blueprint_path(),
-        _ => EntityPath::root(),
+    let scene = Node::view("3D", title, paths::WORLD, ["$origin/**".to_owned()]);
+    let texts = Node::container(
+        "texts",
+        ContainerKind::Tabs,
+        vec![
+            Node::view(
+                "TextDocument",
+                "Summary",
+                paths::SUMMARY,
+                ["$origin".to_owned()],
+            ),
+            Node::view(
+                "TextDocument",
+                "Scenario",
+                paths::SCENARIO,
+                ["$origin".to_owned()],
+            ),
+        ],
+    );
+    let left = Node::Container {
+        role: "left",
+        kind: ContainerKind::Vertical,
+        children: vec![scene.clone(), texts],
+        column_shares: None,
+        row_shares: Some(vec![3.0, 1.0]),
     };
-    let texts = Tabs::new([
-        TextDocumentView::new("Summary")
-            .with_origin(paths::SUMMARY)
-            .with_contents(["$origin"])
-            .into(),
-        TextDocumentView::new("Scenario")
-            .with_origin(paths::SCENARIO)
-            .with_contents(["$origin"])
-            .into(),
-    ]);
-    let left = Vertical::new([scene, texts.into()]).with_row_shares([3.0, 1.0]);
 
-    let mut right: Vec<ContainerLike> = Vec::new();
+    let mut right = Vec::new();
     if layout.contact_force {
-        right.push(
-            TimeSeriesView::new("Contact force [N]")
-                .with_origin(paths::PLOTS_CONTACT_FORCE)
-                .with_contents(["$origin/**"])
-                .into(),
-        );
+        right.push(time_series(
+            "Contact force [N]".to_owned(),
+            paths::PLOTS_CONTACT_FORCE,
+            ["$origin/**".to_owned()],
+        ));
     }
     if layout.uplift {
-        right.push(
-            TimeSeriesView::new("Uplift at the steady arms [mm]")
-                .with_origin(paths::PLOTS_UPLIFT)
-                .with_contents(["$origin/**"])
-                .into(),
-        );
+        right.push(time_series(
+            "Uplift at the steady arms [mm]".to_owned(),
+            paths::PLOTS_UPLIFT,
+            ["$origin/**".to_owned()],
+        ));
     }
     if layout.pantographs > 0 {
-        right.push(base_view(layout, BaseQuantity::Displacement).into());
-        right.push(
-            Tabs::new([
-                base_view(layout, BaseQuantity::Velocity).into(),
-                base_view(layout, BaseQuantity::Acceleration).into(),
-            ])
-            .into(),
-        );
+        right.push(base_view(layout, BaseQuantity::Displacement));
+        right.push(Node::container(
+            "base_tabs",
+            ContainerKind::Tabs,
+            vec![
+                base_view(layout, BaseQuantity::Velocity),
+                base_view(layout, BaseQuantity::Acceleration),
+            ],
+        ));
     }
     if !layout.wheel_rail.is_empty() {
-        right.push(
-            Tabs::new([
-                wheel_rail_view(layout, WheelRailQuantity::ContactForce).into(),
-                wheel_rail_view(layout, WheelRailQuantity::RailDeflection).into(),
-            ])
-            .into(),
-        );
+        right.push(Node::container(
+            "wheel_rail_tabs",
+            ContainerKind::Tabs,
+            vec![
+                wheel_rail_view(layout, WheelRailQuantity::ContactForce),
+                wheel_rail_view(layout, WheelRailQuantity::RailDeflection),
+            ],
+        ));
     }
-
-    let root: ContainerLike = if right.is_empty() {
-        left.into()
+    let root = if right.is_empty() {
+        left
     } else {
-        Horizontal::new([left.into(), Vertical::new(right).into()])
-            .with_column_shares([3.0, 2.0])
-            .into()
+        Node::Container {
+            role: "root",
+            kind: ContainerKind::Horizontal,
+            children: vec![
+                left,
+                Node::container("right", ContainerKind::Vertical, right),
+            ],
+            column_shares: Some(vec![3.0, 2.0]),
+            row_shares: None,
+        }
     };
-
-    let blueprint = Blueprint::new(root)
-        .with_auto_views(false)
-        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-        .with_time_panel(
-            TimePanel::new()
-                .with_timeline(paths::SIM_TIME)
-                .with_play_state(if live {
-                    PlayState::Following
-                } else {
-                    PlayState::Playing
-                })
-                .with_state(PanelState::Collapsed),
-        );
-    (blueprint, scene_view_path)
+    (root, scene)
 }
 
 /// Offset of the 3D camera from the entity it follows [m]: behind (−x) and to the right (−y)
@@ -204,79 +356,110 @@ pub const CAMERA_OFFSET: [f32; 3] = [-28.0, -36.0, 16.0];
 /// entity's origin; only the eye's offset from it matters.)
 pub const CATENARY_CAMERA_OFFSET: [f32; 3] = [-10.0, -17.0, 4.5];
 
-/// Sends the default blueprint for `layout` to `rec` and makes it active (and the default for
-/// `ctsim`), with the 3D camera following the entity `follow` (e.g. the leading car body); the
-/// time cursor follows the newest data if `live` (a viewer fed while the run goes on) and
-/// otherwise plays from the start (a saved file).
+/// The messages of the default blueprint for `layout` (a blueprint store with its store info,
+/// then its chunks) and the activation command that makes it active and the default for
+/// `ctsim`: the 3D camera following the entity `follow` (e.g. the leading car body), the time
+/// cursor following the newest data if `live`, otherwise playing from the start; the
+/// blueprint and selection panels collapsed, the time panel collapsed on `sim_time`.
 ///
-/// The camera is a view property (`EyeControls3D`) that the 0.36 Rust blueprint builder cannot
-/// set, so it is added here to the builder's blueprint messages, at the path the viewer and
-/// the Python SDK use (`view/<id>/EyeControls3D`). This relies on the blueprint's storage
-/// layout, an experimental API of Rerun: re-check it when upgrading.
+/// Every container and view id is a [`stable_id`] of its role or title, and the blueprint
+/// store's id one of the whole description, so the same layout always gives the same ids
+/// (and different layouts different stores, so a viewer holding two ctsim recordings does
+/// not mix their layouts).
+pub fn blueprint_messages(
+    layout: &PlotLayout,
+    follow: Option<&str>,
+    live: bool,
+) -> Result<
+    (
+        Vec<LogMsg>,
+        rerun::external::re_log_types::BlueprintActivationCommand,
+    ),
+    RecordingError,
+> {
+    let (root, scene) = layout_tree(layout);
+    let store_name = format!("{layout:?} follow={follow:?} live={live}");
+    let store_id = uuid_string(&stable_id(&format!("ctsim blueprint store {store_name}")));
+    let (rec, storage) = RecordingStreamBuilder::new(paths::APPLICATION_ID)
+        .recording_id(store_id)
+        .blueprint()
+        .send_properties(false)
+        .enabled(true)
+        .memory()?;
+    // No wall clock in the blueprint either: only the viewer's `blueprint` timeline.
+    rec.set_log_time_enabled(false);
+    rec.set_time_sequence("blueprint", 0);
+    root.log(&rec)?;
+    rec.log(
+        "viewport",
+        &ViewportBlueprint::new()
+            .with_root_container(RootContainer(rerun::datatypes::Uuid { bytes: root.id() }))
+            .with_auto_views(AutoViews(Bool(false))),
+    )?;
+    rec.log(
+        "blueprint_panel",
+        &PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
+    rec.log(
+        "selection_panel",
+        &PanelBlueprint::new().with_state(PanelState::Collapsed),
+    )?;
+    rec.log(
+        "time_panel",
+        &TimePanelBlueprint::new()
+            .with_state(PanelState::Collapsed)
+            .with_timeline(TimelineName(paths::SIM_TIME.into()))
+            .with_play_state(if live {
+                PlayState::Following
+            } else {
+                PlayState::Playing
+            }),
+    )?;
+    if let Some(follow) = follow {
+        rec.log(
+            format!("{}/EyeControls3D", scene.path()),
+            &EyeControls3D::new()
+                .with_tracking_entity(follow)
+                .with_position(if layout.contact_force {
+                    CATENARY_CAMERA_OFFSET
+                } else {
+                    CAMERA_OFFSET
+                })
+                .with_look_target([0.0; 3]),
+        )?;
+    }
+    let messages = storage.take();
+    // A memory stream and its storage hold each other; dropping the sink breaks the cycle so
+    // that the stream's threads end.
+    rec.disconnect();
+    let mut blueprint_id = None;
+    let messages: Vec<LogMsg> = messages
+        .into_iter()
+        .filter(|msg| msg.store_id().kind() == StoreKind::Blueprint)
+        .inspect(|msg| {
+            blueprint_id.get_or_insert_with(|| msg.store_id().clone());
+        })
+        .collect();
+    let blueprint_id = blueprint_id.ok_or(RecordingError::Blueprint)?;
+    Ok((
+        messages,
+        rerun::external::re_log_types::BlueprintActivationCommand {
+            blueprint_id,
+            make_active: true,
+            make_default: true,
+        },
+    ))
+}
+
+/// Sends the default blueprint for `layout` to `rec` ([`blueprint_messages`]) and makes it
+/// active (and the default for `ctsim`), so it replaces a layout the viewer remembers.
 pub fn send_default_blueprint(
     rec: &RecordingStream,
     layout: &PlotLayout,
     follow: Option<&str>,
     live: bool,
 ) -> Result<(), RecordingError> {
-    let (blueprint, scene_view_path) = build(layout, live);
-    let Some(follow) = follow else {
-        blueprint.send(rec, BlueprintActivation::default())?;
-        return Ok(());
-    };
-
-    // Render the builder's blueprint into memory, then append the camera.
-    let (memory, storage) = RecordingStreamBuilder::new(paths::APPLICATION_ID)
-        .send_properties(false)
-        .enabled(true)
-        .memory()?;
-    blueprint.send(
-        &memory,
-        BlueprintActivation {
-            make_active: true,
-            make_default: true,
-        },
-    )?;
-    let taken = storage.take();
-    // A memory stream and its storage hold each other; dropping the sink breaks the cycle so
-    // that the stream's threads end.
-    memory.disconnect();
-    let mut messages = Vec::new();
-    let mut activation = None;
-    for msg in taken {
-        match msg {
-            LogMsg::BlueprintActivationCommand(cmd) => activation = Some(cmd),
-            msg if msg.store_id().kind() == StoreKind::Blueprint => messages.push(msg),
-            _ => {}
-        }
-    }
-    let Some(activation) = activation else {
-        return Err(RecordingError::Blueprint);
-    };
-
-    let (camera, camera_storage) = RecordingStreamBuilder::from_store_id(&activation.blueprint_id)
-        .send_properties(false)
-        .enabled(true)
-        .memory()?;
-    camera.set_time_sequence("blueprint", 0);
-    camera.log(
-        scene_view_path.join(&EntityPath::from_single_string("EyeControls3D")),
-        &EyeControls3D::new()
-            .with_tracking_entity(follow)
-            .with_position(if layout.contact_force {
-                CATENARY_CAMERA_OFFSET
-            } else {
-                CAMERA_OFFSET
-            })
-            .with_look_target([0.0; 3]),
-    )?;
-    let taken = camera_storage.take();
-    camera.disconnect();
-    messages.extend(
-        taken
-            .into_iter()
-            .filter(|msg| matches!(msg, LogMsg::ArrowMsg(..))),
-    );
+    let (messages, activation) = blueprint_messages(layout, follow, live)?;
     rec.send_blueprint(messages, activation);
     Ok(())
 }
@@ -285,6 +468,47 @@ pub fn send_default_blueprint(
 mod tests {
     use super::*;
     use crate::simulation::ScenePantograph;
+
+    #[test]
+    fn stable_ids_are_uuids_that_depend_only_on_the_name() {
+        let a = uuid_string(&stable_id("ctsim blueprint view Contact force [N]"));
+        assert_eq!(
+            a,
+            uuid_string(&stable_id("ctsim blueprint view Contact force [N]"))
+        );
+        assert_ne!(a, uuid_string(&stable_id("ctsim blueprint view Uplift")));
+        let groups: Vec<usize> = a.split('-').map(str::len).collect();
+        assert_eq!(groups, [8, 4, 4, 4, 12], "{a}");
+        assert_eq!(&a[14..15], "8", "version 8: {a}");
+        assert!("89ab".contains(&a[19..20]), "RFC 9562 variant: {a}");
+    }
+
+    #[test]
+    fn every_node_of_the_layout_has_its_own_id() {
+        let layout = PlotLayout {
+            pantographs: 2,
+            wheel_rail: vec![(0, 0), (0, 1)],
+            contact_force: true,
+            uplift: true,
+        };
+        fn collect(node: &Node, out: &mut Vec<String>) {
+            out.push(node.path());
+            if let Node::Container { children, .. } = node {
+                for c in children {
+                    collect(c, out);
+                }
+            }
+        }
+        let (root, scene) = layout_tree(&layout);
+        let mut ids = Vec::new();
+        collect(&root, &mut ids);
+        assert!(ids.contains(&scene.path()));
+        let n = ids.len();
+        ids.sort();
+        ids.dedup();
+        assert_eq!(ids.len(), n, "duplicate ids: {ids:?}");
+        assert_eq!(layout_tree(&layout).0, root, "the same layout twice");
+    }
 
     #[test]
     fn layout_lists_the_axles_of_pantograph_units_once() {

@@ -1,7 +1,7 @@
 //! The recording: the only module that imports `rerun` (pinned 0.36.3).
 //!
 //! A run opens a [`rerun::RecordingStream`] for a [`Sink`] with [`open_stream`] (application id
-//! `ctsim`, recording name = scenario name, the [default blueprint](blueprint::default_blueprint)
+//! `ctsim`, recording name = scenario name, the [default blueprint](blueprint::blueprint_messages)
 //! embedded and active, no `log_time` timeline so that two runs give the same data), then hands
 //! it to the recorder thread with [`spawn_recorder`]. The simulation sends
 //! [`RecorderMsg::Frame`]s through the bounded channel of [`recorder_channel`] and a
@@ -52,6 +52,7 @@
 //!   property carry the contact-force statistics, the loss events and the steady-arm uplifts.
 
 pub mod blueprint;
+mod chunks;
 pub mod paths;
 pub mod recorder;
 pub mod scene3d;
@@ -65,13 +66,13 @@ use std::time::Duration;
 use rerun::log::ChunkBatcherConfig;
 use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamError};
 
-pub use blueprint::{default_blueprint, send_default_blueprint, PlotLayout};
+pub use blueprint::{blueprint_messages, send_default_blueprint, PlotLayout};
 pub use recorder::{
     record, recorder_channel, spawn_recorder, FrameBatcher, RecorderHandle, RecorderMsg,
-    RecorderStats, CHANNEL_CAPACITY, FRAME_BATCH,
+    RecorderStats, SinkLost, CHANNEL_CAPACITY, FRAME_BATCH,
 };
 pub use scene3d::TrainDrawing;
-pub use series::{position_mm, sim_time_nanos};
+pub use series::{position_mm, series_of, sim_time_nanos, SeriesRates};
 
 use crate::simulation::Scene;
 
@@ -100,13 +101,14 @@ pub struct RecorderConfig {
     /// uplift, dropper ends, frame and head motion) in the 3D scene;
     /// [`DEFAULT_CATENARY_EXAGGERATION`]. The static heights are drawn to scale.
     pub catenary_exaggeration: f64,
-    /// Rows of the time series buffered before they are sent as one chunk per series;
-    /// [`DEFAULT_SCALAR_BLOCK`].
+    /// Rows of a time series buffered before they are sent as one chunk of that series (file
+    /// sinks; a live sink gets everything at every snapshot); [`DEFAULT_SCALAR_BLOCK`].
     pub scalar_block: usize,
-    /// Record the time series at every `series_every`-th step only (1 = every step, the
-    /// contract's default). About 90 % of a train–track recording is time-series rows (~30 B per
-    /// row and series on disk); 2 halves that part of the file.
-    pub series_every: u64,
+    /// Snapshots buffered before their rows are sent as one chunk per entity (file sinks);
+    /// [`DEFAULT_SNAPSHOT_BLOCK`].
+    pub snapshot_block: usize,
+    /// Every how many steps each time series is recorded; [`SeriesRates::DEFAULT`].
+    pub series_rates: SeriesRates,
     /// Dimensions of the drawn train.
     pub drawing: TrainDrawing,
 }
@@ -115,9 +117,14 @@ pub struct RecorderConfig {
 /// deflection into 10 cm, visible at the scale of a 25 m car.
 pub const DEFAULT_EXAGGERATION: f64 = 100.0;
 
-/// Default block of buffered time-series rows: 1000 steps (0.1 s at dt = 1e-4 s), so a live
-/// viewer's plots lag by at most that much.
-pub const DEFAULT_SCALAR_BLOCK: usize = 1000;
+/// Default block of buffered time-series rows of a file sink: 4000 rows per chunk (0.4 s of a
+/// series at every step at dt = 1e-4 s). Fewer, larger chunks make a smaller file (each chunk
+/// carries its own schema of 1–2 kB) and a faster viewer.
+pub const DEFAULT_SCALAR_BLOCK: usize = 4000;
+
+/// Default block of buffered snapshots of a file sink: 128 (1.28 s of simulated time at the
+/// default display rate), one chunk per entity and block.
+pub const DEFAULT_SNAPSHOT_BLOCK: usize = 128;
 
 /// Default exaggeration of the catenary's dynamic displacements in the 3D scene: ×10 turns a
 /// 60 mm uplift into 0.6 m, half the 1.2 m system height.
@@ -129,7 +136,8 @@ impl Default for RecorderConfig {
             exaggeration: DEFAULT_EXAGGERATION,
             catenary_exaggeration: DEFAULT_CATENARY_EXAGGERATION,
             scalar_block: DEFAULT_SCALAR_BLOCK,
-            series_every: 1,
+            snapshot_block: DEFAULT_SNAPSHOT_BLOCK,
+            series_rates: SeriesRates::DEFAULT,
             drawing: TrainDrawing::default(),
         }
     }
@@ -177,6 +185,9 @@ pub enum RecordingError {
     /// Logging to the stream failed.
     #[error("logging to the recording failed: {0}")]
     Stream(#[from] RecordingStreamError),
+    /// A chunk could not be built from the recorder's rows.
+    #[error("cannot build a recording chunk: {0}")]
+    Chunk(#[from] rerun::log::ChunkError),
     /// An archetype could not be serialised.
     #[error("cannot serialise recording data: {0}")]
     Serialization(#[from] rerun::SerializationError),
@@ -246,12 +257,11 @@ pub fn open_stream_with_layout(
 /// client itself reports a failed connection after 5 s.
 pub const CONNECT_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// Micro-batching of the file sinks (save, stdout): an entity's rows are cut into a chunk every
-/// 128 rows (e.g. 128 rail snapshots, ~2 MB), never by Rerun's 200 ms wall-clock tick or its
-/// byte estimate, so the chunking of a file depends only on the data and two runs of the same
-/// scenario give files that `rerun rrd compare` finds equal. Live sinks (spawn, connect) keep
-/// Rerun's low-latency default so the viewer updates smoothly. Setting a config explicitly also
-/// makes the `RERUN_FLUSH_*` environment variables ineffective.
+/// Micro-batching of the file sinks (save, stdout). The recorder builds every chunk itself (see
+/// [`chunks`]), so Rerun's batcher only passes them on; this config makes sure that rows logged
+/// outside the recorder (by code using the stream directly) are also cut by their count only,
+/// never by Rerun's 200 ms wall-clock tick or its byte estimate. Setting a config explicitly
+/// also makes the `RERUN_FLUSH_*` environment variables ineffective.
 pub const FILE_BATCHER: ChunkBatcherConfig = ChunkBatcherConfig {
     flush_tick: Duration::from_secs(86_400),
     flush_num_bytes: u64::MAX,

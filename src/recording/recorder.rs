@@ -1,22 +1,32 @@
 //! The recorder thread: receives [`Frame`]s over a bounded channel and turns them into the
 //! recording. It alone touches the [`RecordingStream`]; the simulation only sends plain data.
 //!
-//! Rerun's time is per thread, so the recorder sets `step`, `sim_time` and `position` itself
-//! before each snapshot; the time series carry their own time columns (see [`super::series`]).
+//! The recorder builds every chunk itself, with explicit time points (`step`, `sim_time`,
+//! `position`) rather than the stream's per-thread time, so a file depends only on the frames
+//! (see [`super::chunks`]): the time series in columns per rate ([`super::series`]), the
+//! snapshot rows and events in blocks of [`RecorderConfig::snapshot_block`] snapshots (a live
+//! sink gets everything at every snapshot).
 //!
 //! Whatever ends the run (a [`RecorderMsg::Finish`], the channel closing on Ctrl-C or a
 //! numerical error, an error of the recorder itself, even a panic that unwinds), the stream is
 //! owned by [`record`] and dropped when it returns, which writes the `.rrd` footer. (The one
-//! exception: a live viewer that stops taking data, see [`RecordingError::Flush`].)
+//! exception: a live viewer that stops taking data, see [`RecordingError::Flush`].) A live
+//! viewer whose connection closes during the run ends the recording early: the recorder stops
+//! taking frames and says when in [`RecorderStats::sink_lost`].
 
+use std::any::Any;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender};
 use rerun::components::{Scalar, Text, TextLogLevel};
-use rerun::{AnyValues, RecordingStream, Scalars, SeriesPoints, TextDocument, TextLog, TimeCell};
+use rerun::sink::{GrpcSink, GrpcSinkConnectionState};
+use rerun::{AnyValues, RecordingStream, Scalars, SeriesPoints, TextDocument, TextLog};
 
-use super::series::{position_mm, sim_time_nanos, SeriesBuffer};
+use super::chunks::{send_property, send_static, time_point, RowBlock};
+use super::series::SeriesBuffer;
 use super::{paths, scene3d, text, RecorderConfig, RecordingError};
 use crate::report::Summary;
 use crate::simulation::{Frame, Scene};
@@ -99,13 +109,32 @@ pub struct RecorderStats {
     pub snapshots: u64,
     /// Number of time series.
     pub series: usize,
-    /// Rows written to each time series (equals `frames` when every step is recorded).
+    /// Rows written to the time series recorded at every step (equals `frames` then); the
+    /// largest row count of any series.
     pub rows_per_series: u64,
+    /// Rows written to each time series: (entity path, rows), in the recorder's order.
+    pub series_rows: Vec<(String, u64)>,
     /// Whether a [`RecorderMsg::Finish`] with the summary arrived (false: the channel closed
-    /// first, e.g. on Ctrl-C or a numerical error).
+    /// first, e.g. on Ctrl-C or a numerical error, or the viewer went away).
     pub finished: bool,
+    /// Set when a live viewer (spawn, connect) went away during the run: what was sent after
+    /// that is lost, and the recorder stopped taking frames (so the run stopped too).
+    pub sink_lost: Option<SinkLost>,
     /// Wall time from the start of recording to the stream being closed.
     pub wall_time: Duration,
+}
+
+/// A live viewer that went away during the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SinkLost {
+    /// Simulated time of the last frame the recorder handled before it found the connection
+    /// closed [s]. The viewer holds the recording up to about this time; data sent shortly
+    /// before may be lost too.
+    pub time_s: f64,
+    /// Step of that frame.
+    pub step: u64,
+    /// What the gRPC client said.
+    pub reason: String,
 }
 
 /// The running recorder thread.
@@ -147,8 +176,10 @@ pub fn spawn_recorder(
 /// The recorder's work, on the calling thread: logs the static content, then every message of
 /// `rx` until a [`RecorderMsg::Finish`] or until the channel closes, then closes the stream.
 ///
-/// On an error the buffered time series are still sent (best effort) before the stream is
-/// dropped, so the file holds everything up to the failing frame.
+/// On an error the buffered time series and snapshot rows are still sent (best effort) before
+/// the stream is dropped, so the file holds everything up to the failing frame. A live viewer
+/// that goes away ends the recording early with [`RecorderStats::sink_lost`] set (not an
+/// error: the run's results are still good, the stream is incomplete).
 pub fn record(
     rec: RecordingStream,
     scene: &Scene,
@@ -157,11 +188,18 @@ pub fn record(
     rx: &Receiver<RecorderMsg>,
 ) -> Result<RecorderStats, RecordingError> {
     let start = Instant::now();
+    let watch = SinkWatch::new(&rec);
     let mut recorder = Recorder {
         rec,
         scene,
         config,
         series: None,
+        block: RowBlock::default(),
+        block_snapshots: 0,
+        live: watch.is_some(),
+        watch,
+        last: None,
+        sink_lost: None,
         frames: 0,
         snapshots: 0,
         losses: Vec::new(),
@@ -171,9 +209,7 @@ pub fn record(
         Ok(finished) => recorder.close().map(|()| finished),
         Err(err) => {
             // Keep what was buffered; the first error is the one reported.
-            if let Some(series) = recorder.series.as_mut() {
-                series.flush(&recorder.rec).ok();
-            }
+            recorder.flush().ok();
             Err(err)
         }
     };
@@ -182,7 +218,12 @@ pub fn record(
         snapshots: recorder.snapshots,
         series: recorder.series.as_ref().map_or(0, SeriesBuffer::len),
         rows_per_series: recorder.series.as_ref().map_or(0, SeriesBuffer::rows_sent),
+        series_rows: recorder
+            .series
+            .as_ref()
+            .map_or_else(Vec::new, SeriesBuffer::rows_sent_per_series),
         finished: false,
+        sink_lost: recorder.sink_lost.clone(),
         wall_time: Duration::ZERO,
     };
     let Recorder { rec, .. } = recorder;
@@ -190,7 +231,9 @@ pub fn record(
         // Only a live sink fails to flush; dropping its stuck stream would block forever.
         std::mem::forget(rec);
     } else {
-        drop(rec); // closes the stream: the file sink writes its footer.
+        // Closes the stream: the file sink writes its footer. (A gRPC client that is already
+        // disconnected does not wait on its drop.)
+        drop(rec);
     }
     let finished = result?;
     Ok(RecorderStats {
@@ -200,11 +243,81 @@ pub fn record(
     })
 }
 
+/// The connection state of a gRPC sink (spawn, connect), asked from the stream's own thread
+/// (where the sink lives) without waiting: each [`SinkWatch::poll`] returns the last answer
+/// and asks again.
+struct SinkWatch {
+    state: Arc<Mutex<Option<GrpcSinkConnectionState>>>,
+    asked: Arc<AtomicBool>,
+}
+
+impl SinkWatch {
+    /// A watch if the sink of `rec` is a gRPC sink; `None` for the file sinks. Waits up to 1 s
+    /// for the stream's thread to answer.
+    fn new(rec: &RecordingStream) -> Option<Self> {
+        let (tx, answer) = crossbeam_channel::bounded(1);
+        rec.inspect_sink(move |sink| {
+            let any: &dyn Any = sink;
+            tx.send(any.downcast_ref::<GrpcSink>().map(GrpcSink::status))
+                .ok();
+        });
+        let state = answer.recv_timeout(Duration::from_secs(1)).ok().flatten()?;
+        Some(Self {
+            state: Arc::new(Mutex::new(Some(state))),
+            asked: Arc::new(AtomicBool::new(false)),
+        })
+    }
+
+    /// The reason, if the last known state is disconnected; asks for a fresh state.
+    fn poll(&self, rec: &RecordingStream) -> Option<String> {
+        let known = *self.state.lock().unwrap_or_else(PoisonError::into_inner);
+        if !self.asked.swap(true, Ordering::AcqRel) {
+            let state = self.state.clone();
+            let asked = self.asked.clone();
+            rec.inspect_sink(move |sink| {
+                let any: &dyn Any = sink;
+                if let Some(grpc) = any.downcast_ref::<GrpcSink>() {
+                    *state.lock().unwrap_or_else(PoisonError::into_inner) = Some(grpc.status());
+                }
+                asked.store(false, Ordering::Release);
+            });
+        }
+        match known {
+            Some(GrpcSinkConnectionState::Disconnected(Ok(()))) => {
+                Some("the viewer closed the connection".to_owned())
+            }
+            Some(GrpcSinkConnectionState::Disconnected(Err(err))) => Some(err.to_string()),
+            _ => None,
+        }
+    }
+
+    /// The current state, waiting up to `timeout` for the stream's thread.
+    fn now(&self, rec: &RecordingStream, timeout: Duration) -> Option<GrpcSinkConnectionState> {
+        let (tx, answer) = crossbeam_channel::bounded(1);
+        rec.inspect_sink(move |sink| {
+            let any: &dyn Any = sink;
+            tx.send(any.downcast_ref::<GrpcSink>().map(GrpcSink::status))
+                .ok();
+        });
+        answer.recv_timeout(timeout).ok().flatten()
+    }
+}
+
 struct Recorder<'a> {
     rec: RecordingStream,
     scene: &'a Scene,
     config: &'a RecorderConfig,
     series: Option<SeriesBuffer>,
+    /// Snapshot rows and events not yet sent.
+    block: RowBlock,
+    /// Snapshots in `block`.
+    block_snapshots: usize,
+    /// A live sink: everything is sent at every snapshot, so the viewer keeps up.
+    live: bool,
+    watch: Option<SinkWatch>,
+    /// (step, time) of the last frame handled.
+    last: Option<(u64, f64)>,
+    sink_lost: Option<SinkLost>,
     frames: u64,
     snapshots: u64,
     /// Per pantograph: where the current contact loss started (x [m]), if one is going on.
@@ -228,14 +341,18 @@ impl Recorder<'_> {
                     }
                 }
                 RecorderMsg::Finish(summary) => {
-                    self.flush_series()?;
+                    self.flush()?;
                     self.log_summary(&summary)?;
                     return Ok(true);
                 }
             }
+            if self.viewer_gone() {
+                return Ok(false);
+            }
         }
-        self.flush_series()?;
-        self.rec.log_static(
+        self.flush()?;
+        send_static(
+            &self.rec,
             paths::SUMMARY,
             &TextDocument::from_markdown(format!(
                 "# Results of `{}`\n\nThe run ended before it produced a summary \
@@ -246,9 +363,28 @@ impl Recorder<'_> {
         Ok(false)
     }
 
+    /// Whether a live viewer went away (then [`Self::sink_lost`] says when).
+    fn viewer_gone(&mut self) -> bool {
+        let Some(reason) = self.watch.as_ref().and_then(|w| w.poll(&self.rec)) else {
+            return false;
+        };
+        self.lose_sink(reason);
+        true
+    }
+
+    fn lose_sink(&mut self, reason: String) {
+        let (step, time_s) = self.last.unwrap_or((0, 0.0));
+        self.sink_lost.get_or_insert(SinkLost {
+            time_s,
+            step,
+            reason,
+        });
+    }
+
     fn log_static(&self, scenario_text: &str) -> Result<(), RecordingError> {
         let scene = self.scene;
-        self.rec.log_static(
+        send_static(
+            &self.rec,
             paths::SCENARIO,
             &TextDocument::from_markdown(text::scenario_markdown(
                 &scene.name,
@@ -260,7 +396,8 @@ impl Recorder<'_> {
                     .map(|_| self.config.catenary_exaggeration),
             )),
         )?;
-        self.rec.send_property(
+        send_property(
+            &self.rec,
             paths::PROPERTY_INPUTS,
             &AnyValues::default()
                 .with_component::<Text>("scenario", [scene.name.as_str()])
@@ -304,7 +441,8 @@ impl Recorder<'_> {
             0
         };
         for p in 0..marked {
-            self.rec.log_static(
+            send_static(
+                &self.rec,
                 paths::contact_loss_marks(p),
                 &SeriesPoints::new()
                     .with_names([format!("pantograph {}: contact loss", p + 1)])
@@ -322,37 +460,50 @@ impl Recorder<'_> {
                 .catenary
                 .as_ref()
                 .map_or(&[][..], |c| c.uplift_x.as_slice());
-            self.series = Some(SeriesBuffer::new(&self.rec, frame, uplift_x)?);
+            self.series = Some(SeriesBuffer::new(
+                &self.rec,
+                frame,
+                uplift_x,
+                &self.config.series_rates,
+                self.config.scalar_block,
+            )?);
         }
-        self.contact_losses(frame)?;
+        self.contact_losses(frame);
         if let Some(series) = self.series.as_mut() {
-            if frame.step.is_multiple_of(self.config.series_every.max(1)) {
-                series.push(frame)?;
-            }
+            series.push(&self.rec, frame)?;
         }
         self.frames += 1;
+        self.last = Some((frame.step, frame.time));
         if let Some(snapshot) = &frame.snapshot {
-            self.set_time(frame);
-            scene3d::log_snapshot(&self.rec, self.scene, self.config, frame, snapshot)?;
+            let time = time_point(frame.step, frame.time, frame.position);
+            scene3d::log_snapshot(
+                &mut self.block,
+                &time,
+                self.scene,
+                self.config,
+                frame,
+                snapshot,
+            )?;
             self.snapshots += 1;
-        }
-        if self
-            .series
-            .as_ref()
-            .is_some_and(|s| s.pending() >= self.config.scalar_block.max(1))
-        {
-            self.flush_series()?;
+            self.block_snapshots += 1;
+            if self.live {
+                // A viewer shows the run as it goes: the series and the scene at every snapshot.
+                self.flush()?;
+            } else if self.block_snapshots >= self.config.snapshot_block.max(1) {
+                self.block.flush(&self.rec)?;
+                self.block_snapshots = 0;
+            }
         }
         Ok(())
     }
 
     /// Logs a contact-loss event when a pantograph's contact force crosses to ≤ 0 under the
     /// wire (WARN) and when it comes back (INFO), with a point on the contact-force plot.
-    fn contact_losses(&mut self, frame: &Frame) -> Result<(), RecordingError> {
+    fn contact_losses(&mut self, frame: &Frame) {
         if self.losses.len() < frame.contact.len() {
             self.losses.resize(frame.contact.len(), None);
         }
-        let mut timed = false;
+        let mut time = None;
         let start = self.scene.catenary.as_ref().map_or(0.0, |c| c.start);
         for (p, c) in frame.contact.iter().enumerate() {
             let lost = c.on_wire && c.contact_force <= 0.0;
@@ -393,42 +544,34 @@ impl Recorder<'_> {
                 }
                 _ => continue,
             };
-            if !timed {
-                self.set_time(frame);
-                timed = true;
-            }
-            self.rec.log(
+            let time =
+                time.get_or_insert_with(|| time_point(frame.step, frame.time, frame.position));
+            self.block.push(
                 paths::EVENTS_CONTACT_LOSS,
+                time,
                 &TextLog::new(message.1).with_level(message.0),
-            )?;
-            self.rec.log(
-                paths::contact_loss_marks(p),
+            );
+            self.block.push(
+                &paths::contact_loss_marks(p),
+                time,
                 &Scalars::single(c.contact_force.min(0.0)),
-            )?;
+            );
         }
+    }
+
+    /// Sends every buffered series row, snapshot row and event.
+    fn flush(&mut self) -> Result<(), RecordingError> {
+        if let Some(series) = self.series.as_mut() {
+            series.flush(&self.rec)?;
+        }
+        self.block.flush(&self.rec)?;
+        self.block_snapshots = 0;
         Ok(())
     }
 
-    fn set_time(&self, frame: &Frame) {
-        self.rec
-            .set_time_sequence(paths::STEP, i64::try_from(frame.step).unwrap_or(i64::MAX));
-        self.rec.set_time(
-            paths::SIM_TIME,
-            TimeCell::from_duration_nanos(sim_time_nanos(frame.time)),
-        );
-        self.rec
-            .set_time_sequence(paths::POSITION, position_mm(frame.position));
-    }
-
-    fn flush_series(&mut self) -> Result<(), RecordingError> {
-        match self.series.as_mut() {
-            Some(series) => series.flush(&self.rec),
-            None => Ok(()),
-        }
-    }
-
     fn log_summary(&self, summary: &Summary) -> Result<(), RecordingError> {
-        self.rec.log_static(
+        send_static(
+            &self.rec,
             paths::SUMMARY,
             &TextDocument::from_markdown(text::summary_markdown(summary)),
         )?;
@@ -440,8 +583,6 @@ impl Recorder<'_> {
             .with_component::<Text>("stop_reason", [summary.stop_reason.text()])
             .with_component::<Scalar>("simulated_time_s", [summary.simulated_time_s])
             .with_component::<Scalar>("steps", [summary.steps as f64])
-            .with_component::<Scalar>("wall_time_s", [summary.wall_time_s])
-            .with_component::<Scalar>("real_time_factor", [summary.real_time_factor])
             .with_component::<Scalar>(
                 "pantograph_max_abs_displacement_mm",
                 peaks(|b| b.max_abs_displacement_mm),
@@ -460,13 +601,32 @@ impl Recorder<'_> {
                 .with_component::<Scalar>("dropper_unconverged_steps", [d.unconverged_steps as f64])
                 .with_component::<Scalar>("dropper_max_iterations", [d.max_iterations as f64]);
         }
-        self.rec.send_property(paths::PROPERTY_RESULTS, &results)?;
+        send_property(&self.rec, paths::PROPERTY_RESULTS, &results)?;
         Ok(())
     }
 
-    /// Pushes everything to the sink; an unreachable viewer shows up here as an error.
-    fn close(&self) -> Result<(), RecordingError> {
-        self.rec.flush_blocking().map_err(RecordingError::Flush)
+    /// Pushes everything to the sink. A viewer that went away shows up here as an error of the
+    /// flush: with the connection closed it is a lost sink, otherwise (a viewer that stopped
+    /// taking data) [`RecordingError::Flush`].
+    fn close(&mut self) -> Result<(), RecordingError> {
+        if self.sink_lost.is_some() {
+            return Ok(());
+        }
+        match self.rec.flush_blocking() {
+            Ok(()) => Ok(()),
+            Err(err) => {
+                let gone = self
+                    .watch
+                    .as_ref()
+                    .and_then(|w| w.now(&self.rec, Duration::from_secs(1)));
+                if matches!(gone, Some(GrpcSinkConnectionState::Disconnected(_))) {
+                    self.lose_sink(err.to_string());
+                    Ok(())
+                } else {
+                    Err(RecordingError::Flush(err))
+                }
+            }
+        }
     }
 }
 
@@ -501,35 +661,40 @@ fn with_catenary_results(results: AnyValues, summary: &Summary) -> AnyValues {
             event_to.push(e.to_m);
         }
     }
-    results
-        .with_component::<Scalar>("contact_force_mean_n", stat(|c| c.mean_n))
-        .with_component::<Scalar>("contact_force_std_n", stat(|c| c.std_n))
-        .with_component::<Scalar>("contact_force_stat_max_n", stat(|c| c.stat_max_n))
-        .with_component::<Scalar>("contact_force_stat_min_n", stat(|c| c.stat_min_n))
-        .with_component::<Scalar>("contact_force_max_n", stat(|c| c.max_n))
-        .with_component::<Scalar>("contact_force_min_n", stat(|c| c.min_n))
-        .with_component::<Scalar>("contact_loss_percent", stat(|c| c.contact_loss_percent))
-        .with_component::<Scalar>("contact_loss_events", stat(|c| c.loss_events.len() as f64))
-        .with_component::<Scalar>("evaluation_from_m", stat(|c| c.evaluation.from_m))
-        .with_component::<Scalar>("evaluation_to_m", stat(|c| c.evaluation.to_m))
-        .with_component::<Scalar>("filter_hz", stat(|c| c.evaluation.filter_hz))
-        .with_component::<Scalar>("loss_event_pantograph", event_id)
-        .with_component::<Scalar>("loss_event_from_m", event_from)
-        .with_component::<Scalar>("loss_event_to_m", event_to)
-        .with_component::<Scalar>(
+    let keys: [(&str, Vec<f64>); 16] = [
+        ("contact_force_mean_n", stat(|c| c.mean_n)),
+        ("contact_force_std_n", stat(|c| c.std_n)),
+        ("contact_force_stat_max_n", stat(|c| c.stat_max_n)),
+        ("contact_force_stat_min_n", stat(|c| c.stat_min_n)),
+        ("contact_force_max_n", stat(|c| c.max_n)),
+        ("contact_force_min_n", stat(|c| c.min_n)),
+        ("contact_loss_percent", stat(|c| c.contact_loss_percent)),
+        ("contact_loss_events", stat(|c| c.loss_events.len() as f64)),
+        ("evaluation_from_m", stat(|c| c.evaluation.from_m)),
+        ("evaluation_to_m", stat(|c| c.evaluation.to_m)),
+        ("filter_hz", stat(|c| c.evaluation.filter_hz)),
+        ("loss_event_pantograph", event_id),
+        ("loss_event_from_m", event_from),
+        ("loss_event_to_m", event_to),
+        (
             "steady_arm_x_m",
-            summary
-                .steady_arms
-                .iter()
-                .map(|a| a.x_m)
-                .collect::<Vec<_>>(),
-        )
-        .with_component::<Scalar>(
+            summary.steady_arms.iter().map(|a| a.x_m).collect(),
+        ),
+        (
             "steady_arm_max_uplift_mm",
             summary
                 .steady_arms
                 .iter()
                 .map(|a| a.max_uplift_mm)
-                .collect::<Vec<_>>(),
-        )
+                .collect(),
+        ),
+    ];
+    // A key whose every value is NaN (e.g. the statistics of a run that ended before the
+    // evaluation window) is left out: NaN is unequal to itself, so it would make two
+    // recordings of the same run compare different.
+    keys.into_iter()
+        .filter(|(_, values)| values.is_empty() || !values.iter().all(|v| v.is_nan()))
+        .fold(results, |results, (key, values)| {
+            results.with_component::<Scalar>(key, values)
+        })
 }

@@ -17,9 +17,10 @@
 
 use rerun::{
     Angle, Boxes3D, Cylinders3D, FillMode, LineStrips3D, RecordingStream, RotationAxisAngle,
-    Transform3D, ViewCoordinates,
+    TimePoint, Transform3D, ViewCoordinates,
 };
 
+use super::chunks::{send_static, RowBlock};
 use super::paths;
 use super::{RecorderConfig, RecordingError};
 use crate::simulation::{
@@ -143,7 +144,7 @@ pub(crate) fn log_static_scene(
     config: &RecorderConfig,
 ) -> Result<(), RecordingError> {
     let d = &config.drawing;
-    rec.log_static(paths::WORLD, &ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    send_static(rec, paths::WORLD, &ViewCoordinates::RIGHT_HAND_Z_UP())?;
 
     // Foundation: one slab per segment on each side of the rail (the rail itself stays visible
     // when its exaggerated deflection takes it below the ground), coloured by stiffness.
@@ -180,7 +181,8 @@ pub(crate) fn log_static_scene(
         }
     }
     if !centres.is_empty() {
-        rec.log_static(
+        send_static(
+            rec,
             paths::FOUNDATION,
             &Boxes3D::from_centers_and_half_sizes(centres, half_sizes)
                 .with_colors(colours)
@@ -189,9 +191,30 @@ pub(crate) fn log_static_scene(
         )?;
     }
 
+    // The rail's style (its shape comes with every snapshot), or with subsystem (B) off the
+    // rail itself, undeflected.
+    let rail_style = LineStrips3D::update_fields()
+        .with_radii([0.05])
+        .with_colors([RAIL_COLOUR])
+        .with_labels([format!(
+            "rail (deflection ×{})",
+            super::text::format_number(config.exaggeration)
+        )]);
+    if scene.track_dynamics {
+        send_static(rec, paths::RAIL, &rail_style)?;
+    } else {
+        let flat = vec![0.0; scene.rail_x.len()];
+        send_static(
+            rec,
+            paths::RAIL,
+            &rail_style.with_strips([rail_strip(scene, &flat, config.exaggeration)]),
+        )?;
+    }
+
     // Rigid ground before and after the section, long enough for the whole train.
     let approach = scene.units as f64 * scene.car_length + 20.0;
-    rec.log_static(
+    send_static(
+        rec,
         paths::RIGID_GROUND,
         &LineStrips3D::new([
             vec![p3(-approach, 0.0, 0.0), p3(0.0, 0.0, 0.0)],
@@ -230,7 +253,8 @@ pub(crate) fn log_static_scene(
     .with_colors([WHEEL_COLOUR])
     .with_fill_mode(FillMode::Solid);
     for u in 0..scene.units {
-        rec.log_static(
+        send_static(
+            rec,
             paths::body(u),
             &Boxes3D::from_half_sizes([body_half])
                 .with_colors([BODY_COLOUR])
@@ -238,7 +262,8 @@ pub(crate) fn log_static_scene(
                 .with_fill_mode(FillMode::Solid),
         )?;
         for b in 0..2 {
-            rec.log_static(
+            send_static(
+                rec,
                 paths::bogie(u, b),
                 &Boxes3D::from_half_sizes([bogie_half])
                     .with_colors([BOGIE_COLOUR])
@@ -246,7 +271,7 @@ pub(crate) fn log_static_scene(
             )?;
         }
         for w in 0..4 {
-            rec.log_static(paths::wheelset(u, w), &wheelset)?;
+            send_static(rec, paths::wheelset(u, w), &wheelset)?;
         }
     }
 
@@ -270,11 +295,21 @@ pub(crate) fn log_static_scene(
     .with_colors([PANTOGRAPH_COLOUR]);
     if scene.catenary.is_none() {
         for p in 0..scene.pantographs.len() {
-            rec.log_static(paths::pantograph_frame(p), &frame)?;
+            send_static(rec, paths::pantograph_frame(p), &frame)?;
         }
     }
     if let Some(c) = &scene.catenary {
-        log_static_catenary(rec, scene, c)?;
+        // The frames reach up to the heads, drawn at every snapshot; their style is static.
+        for p in 0..scene.pantographs.len() {
+            send_static(
+                rec,
+                paths::pantograph_frame(p),
+                &LineStrips3D::update_fields()
+                    .with_radii([0.03])
+                    .with_colors([PANTOGRAPH_COLOUR]),
+            )?;
+        }
+        log_static_catenary(rec, scene, c, config)?;
     }
     Ok(())
 }
@@ -285,7 +320,29 @@ fn log_static_catenary(
     rec: &RecordingStream,
     scene: &Scene,
     c: &SceneCatenary,
+    config: &RecorderConfig,
 ) -> Result<(), RecordingError> {
+    // The wires' style; their shapes come with every snapshot.
+    let exaggerated = format!(
+        "×{}",
+        super::text::format_number(config.catenary_exaggeration)
+    );
+    send_static(
+        rec,
+        paths::CONTACT_WIRE,
+        &LineStrips3D::update_fields()
+            .with_radii([0.025])
+            .with_colors([CONTACT_WIRE_COLOUR])
+            .with_labels([format!("contact wire (uplift {exaggerated})")]),
+    )?;
+    send_static(
+        rec,
+        paths::MESSENGER,
+        &LineStrips3D::update_fields()
+            .with_radii([0.02])
+            .with_colors([MESSENGER_COLOUR])
+            .with_labels([format!("messenger (motion {exaggerated})")]),
+    )?;
     let top = CONTACT_WIRE_HEIGHT + c.messenger_support_height;
     let wire = CONTACT_WIRE_HEIGHT;
     let mut strips = Vec::new();
@@ -299,7 +356,8 @@ fn log_static_catenary(
         let radii: Vec<f32> = (0..strips.len())
             .map(|i| if i % 3 == 0 { 0.12 } else { 0.04 })
             .collect();
-        rec.log_static(
+        send_static(
+            rec,
             paths::SUPPORTS,
             &LineStrips3D::new(strips)
                 .with_radii(radii)
@@ -314,7 +372,8 @@ fn log_static_catenary(
     .with_colors([HEAD_COLOUR])
     .with_fill_mode(FillMode::Solid);
     for p in 0..scene.pantographs.len() {
-        rec.log_static(
+        send_static(
+            rec,
             paths::pantograph_head(p),
             &head.clone().with_labels([format!("pantograph {}", p + 1)]),
         )?;
@@ -343,7 +402,8 @@ fn interpolate(xs: &[f64], values: &[f64], x: f64) -> f64 {
 /// The catenary at a snapshot: both wires with their dynamic part exaggerated, and the
 /// droppers between the drawn wires (slack ones red, thicker, class [`DROPPER_SLACK`]).
 fn log_catenary(
-    rec: &RecordingStream,
+    out: &mut RowBlock,
+    time: &TimePoint,
     c: &SceneCatenary,
     f: f64,
     step: u64,
@@ -391,21 +451,17 @@ fn log_catenary(
             .map(|(&x, &z)| p3(x, 0.0, z))
             .collect()
     };
-    let exaggerated = format!("×{}", super::text::format_number(f));
-    rec.log(
+    // Radius, colour and label are static (log_static_catenary).
+    out.push(
         paths::CONTACT_WIRE,
-        &LineStrips3D::new([strip(&contact)])
-            .with_radii([0.025])
-            .with_colors([CONTACT_WIRE_COLOUR])
-            .with_labels([format!("contact wire (uplift {exaggerated})")]),
-    )?;
-    rec.log(
+        time,
+        &LineStrips3D::new([strip(&contact)]),
+    );
+    out.push(
         paths::MESSENGER,
-        &LineStrips3D::new([strip(&messenger)])
-            .with_radii([0.02])
-            .with_colors([MESSENGER_COLOUR])
-            .with_labels([format!("messenger (motion {exaggerated})")]),
-    )?;
+        time,
+        &LineStrips3D::new([strip(&messenger)]),
+    );
     let mut strips = Vec::with_capacity(snap.droppers.len());
     let mut radii = Vec::with_capacity(snap.droppers.len());
     let mut colours = Vec::with_capacity(snap.droppers.len());
@@ -422,13 +478,14 @@ fn log_catenary(
         });
         classes.push(if slack { DROPPER_SLACK } else { DROPPER_TAUT });
     }
-    rec.log(
+    out.push(
         paths::DROPPERS,
+        time,
         &LineStrips3D::new(strips)
             .with_radii(radii)
             .with_colors(colours)
             .with_class_ids(classes),
-    )?;
+    );
     Ok(())
 }
 
@@ -436,7 +493,8 @@ fn log_catenary(
 /// poses of all bodies and pantograph frames, and with subsystem (A) the catenary and the
 /// pantograph heads.
 pub(crate) fn log_snapshot(
-    rec: &RecordingStream,
+    out: &mut RowBlock,
+    time: &TimePoint,
     scene: &Scene,
     config: &RecorderConfig,
     frame: &Frame,
@@ -466,25 +524,18 @@ pub(crate) fn log_snapshot(
         });
     }
 
-    let rail: Vec<[f32; 3]> = scene
-        .rail_x
-        .iter()
-        .zip(&snapshot.rail_deflection)
-        .map(|(&x, &w)| p3(x, 0.0, -w * f))
-        .collect();
-    rec.log(
-        paths::RAIL,
-        &LineStrips3D::new([rail])
-            .with_radii([0.05])
-            .with_colors([RAIL_COLOUR])
-            .with_labels([format!(
-                "rail (deflection ×{})",
-                super::text::format_number(f)
-            )]),
-    )?;
+    if scene.track_dynamics {
+        // Radius, colour and label are static (log_static_scene); without subsystem (B) the
+        // undeflected rail is static too.
+        out.push(
+            paths::RAIL,
+            time,
+            &LineStrips3D::new([rail_strip(scene, &snapshot.rail_deflection, f)]),
+        );
+    }
 
     for (u, pose) in snapshot.units.iter().enumerate() {
-        log_unit_pose(rec, scene, d, f, u, pose)?;
+        log_unit_pose(out, time, scene, d, f, u, pose);
     }
 
     for (p, pantograph) in scene.pantographs.iter().enumerate() {
@@ -498,40 +549,43 @@ pub(crate) fn log_snapshot(
         );
         let x = pose.x + dx * theta.cos() + dz * theta.sin();
         let z = d.body_centre_height() + pose.body_bounce * f - dx * theta.sin() + dz * theta.cos();
-        rec.log(
-            paths::pantograph_frame(p),
-            &Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta)),
-        )?;
+        let pose = Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta));
         if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
-            log_pantograph_a(rec, config, c, p, [x, z], theta, contact)?;
+            let arm = log_pantograph_a(out, time, config, c, p, [x, z], theta, contact);
+            // One row: the frame's pose and its arm up to the head.
+            out.push_all(&paths::pantograph_frame(p), time, &[&pose, &arm]);
+        } else {
+            out.push(&paths::pantograph_frame(p), time, &pose);
         }
     }
     if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
-        log_catenary(rec, c, config.catenary_exaggeration, step, snap)?;
+        log_catenary(out, time, c, config.catenary_exaggeration, step, snap)?;
     }
     Ok(())
 }
 
-/// A pantograph of subsystem (A): the head at the contact point, at the contact wire's rest
-/// height plus its displacement × the catenary exaggeration, and the frame (in the roof
-/// coordinates of `world/pantograph_<p>/frame`, placed at `base` with pitch `theta`) from the
-/// roof plate up to the head.
+/// A pantograph of subsystem (A): logs the head at the contact point, at the contact wire's
+/// rest height plus its displacement × the catenary exaggeration, and returns the frame (in
+/// the roof coordinates of `world/pantograph_<p>/frame`, placed at `base` with pitch `theta`)
+/// from the roof plate up to the head.
 fn log_pantograph_a(
-    rec: &RecordingStream,
+    out: &mut RowBlock,
+    time: &TimePoint,
     config: &RecorderConfig,
     c: &SceneCatenary,
     p: usize,
     base: [f64; 2],
     theta: f64,
     contact: &PantographState,
-) -> Result<(), RecordingError> {
+) -> LineStrips3D {
     let fc = config.catenary_exaggeration;
     let head_z = CONTACT_WIRE_HEIGHT + contact.head * fc;
     let x = c.start + contact.position;
-    rec.log(
-        paths::pantograph_head(p),
+    out.push(
+        &paths::pantograph_head(p),
+        time,
         &Transform3D::from_translation(p3(x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
-    )?;
+    );
     // The head in the frame's rotated coordinates (R(−θ) about y).
     let (dx, dz) = (x - base[0], head_z - HEAD_SIZE[2] - base[1]);
     let lx = dx * theta.cos() - dz * theta.sin();
@@ -550,55 +604,93 @@ fn log_pantograph_a(
         p3(lx + 0.7, 0.0, knee_z),
         p3(lx, 0.0, lz),
     ];
-    rec.log(
-        paths::pantograph_frame(p),
-        &LineStrips3D::new([plate, arm])
-            .with_radii([0.03])
-            .with_colors([PANTOGRAPH_COLOUR]),
-    )?;
-    Ok(())
+    // Radius and colour are static (log_static_scene).
+    LineStrips3D::new([plate, arm])
 }
 
 fn log_unit_pose(
-    rec: &RecordingStream,
+    out: &mut RowBlock,
+    time: &TimePoint,
     scene: &Scene,
     d: &TrainDrawing,
     f: f64,
     u: usize,
     pose: &UnitPose,
-) -> Result<(), RecordingError> {
-    rec.log(
-        paths::body(u),
+) {
+    out.push(
+        &paths::body(u),
+        time,
         &Transform3D::from_translation_rotation(
             p3(pose.x, 0.0, d.body_centre_height() + pose.body_bounce * f),
             pitch_rotation(pose.body_pitch * f),
         ),
-    )?;
+    );
     for b in 0..2 {
         let sign = if b == 0 { 1.0 } else { -1.0 };
         let x = pose.x + sign * scene.bogie_half_spacing;
-        rec.log(
-            paths::bogie(u, b),
+        out.push(
+            &paths::bogie(u, b),
+            time,
             &Transform3D::from_translation_rotation(
                 p3(x, 0.0, d.bogie_centre_height + pose.bogie_bounce[b] * f),
                 pitch_rotation(pose.bogie_pitch[b] * f),
             ),
-        )?;
+        );
         for k in 0..2 {
             let w = 2 * b + k;
             let wheel_sign = if k == 0 { 1.0 } else { -1.0 };
             let xw = x + wheel_sign * scene.half_wheelbase;
-            rec.log(
-                paths::wheelset(u, w),
+            out.push(
+                &paths::wheelset(u, w),
+                time,
                 &Transform3D::from_translation(p3(
                     xw,
                     0.0,
                     d.wheel_radius + pose.wheelset_bounce[w] * f,
                 )),
-            )?;
+            );
         }
     }
-    Ok(())
+}
+
+/// Height tolerance of the drawn rail [m, in the drawing]: nodes whose drawn heights stay
+/// within this of the first node of their run are drawn as one straight segment. 0.1 mm in
+/// the drawing is 1 µm of deflection at ×100 and 1/500 of the drawn rail's 50 mm radius:
+/// invisible, while the rail ahead of the train and behind it, flat to that tolerance, needs
+/// two points instead of hundreds.
+const RAIL_FLAT_TOLERANCE: f32 = 1e-4;
+
+/// The drawn rail: the beam nodes at their deflection (down) × `f`, each run of nodes flat to
+/// [`RAIL_FLAT_TOLERANCE`] drawn through its two ends only.
+fn rail_strip(scene: &Scene, deflection: &[f64], f: f64) -> Vec<[f32; 3]> {
+    let points: Vec<[f32; 3]> = scene
+        .rail_x
+        .iter()
+        .zip(deflection)
+        .map(|(&x, &w)| p3(x, 0.0, -w * f))
+        .collect();
+    flat_runs_to_ends(&points, RAIL_FLAT_TOLERANCE)
+}
+
+/// `points` (a line along x) with every maximal run of consecutive points whose heights (z)
+/// stay within `tolerance` of the run's first point reduced to the run's first and last
+/// point; the drawn line then deviates from every dropped point by at most 2 × `tolerance`.
+fn flat_runs_to_ends(points: &[[f32; 3]], tolerance: f32) -> Vec<[f32; 3]> {
+    let mut out = Vec::with_capacity(points.len());
+    let mut i = 0;
+    while i < points.len() {
+        let z0 = points[i][2];
+        let mut j = i;
+        while j + 1 < points.len() && (points[j + 1][2] - z0).abs() <= tolerance {
+            j += 1;
+        }
+        out.push(points[i]);
+        if j > i {
+            out.push(points[j]);
+        }
+        i = j + 1;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -624,6 +716,39 @@ mod tests {
         assert_eq!(interpolate(&xs, &v, -1.0), 0.0);
         assert_eq!(interpolate(&xs, &v, 9.0), 30.0);
         assert_eq!(interpolate(&[], &[], 1.0), 0.0);
+    }
+
+    #[test]
+    fn flat_runs_keep_their_ends_only() {
+        let line = |zs: &[f32]| -> Vec<[f32; 3]> {
+            zs.iter()
+                .enumerate()
+                .map(|(i, &z)| [i as f32, 0.0, z])
+                .collect()
+        };
+        let zs = [0.0, 0.0, 1e-5, -1.0, -2.0, -2.0, -2.0, -0.0, 0.0];
+        let kept = flat_runs_to_ends(&line(&zs), 1e-4);
+        let xs: Vec<f32> = kept.iter().map(|p| p[0]).collect();
+        assert_eq!(xs, [0.0, 2.0, 3.0, 4.0, 6.0, 7.0, 8.0]);
+        assert_eq!(flat_runs_to_ends(&line(&[1.0, 2.0]), 1e-4).len(), 2);
+        assert_eq!(flat_runs_to_ends(&line(&[5.0; 10]), 1e-4).len(), 2);
+        // A slow slope is not flattened: each run is measured from its first point.
+        let slope: Vec<f32> = (0..100).map(|i| i as f32 * 0.6e-4).collect();
+        let kept = flat_runs_to_ends(&line(&slope), 1e-4);
+        for (i, p) in line(&slope).iter().enumerate() {
+            let k = kept.partition_point(|q| q[0] <= p[0]).max(1) - 1;
+            let (a, b) = (kept[k], kept[(k + 1).min(kept.len() - 1)]);
+            let drawn = if b[0] > a[0] {
+                a[2] + (p[0] - a[0]) / (b[0] - a[0]) * (b[2] - a[2])
+            } else {
+                a[2]
+            };
+            assert!(
+                (drawn - p[2]).abs() <= 2e-4,
+                "point {i}: {drawn} vs {}",
+                p[2]
+            );
+        }
     }
 
     #[test]

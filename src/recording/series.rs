@@ -1,12 +1,13 @@
-//! The per-step time series, buffered in columns and sent in blocks with
-//! [`RecordingStream::send_columns`] (one chunk per series and block), each row carrying the
-//! three timelines `step`, `sim_time` and `position`.
+//! The time series, recorded at the steps their [`SeriesRates`] take, buffered in columns and
+//! sent in blocks with [`RecordingStream::send_columns`] (one chunk per series and block), each
+//! row carrying the three timelines `step`, `sim_time` and `position`.
 //!
-//! The content is the same as logging one `Scalars` per series and step with the time set, but
-//! costs one call per series and block instead of one per series and step.
+//! The content is the same as logging one `Scalars` per series and kept step with the time set,
+//! but costs one call per series and block instead of one per series and step.
 
 use rerun::{RecordingStream, Scalars, SeriesLines, TimeColumn};
 
+use super::chunks::send_static;
 use super::paths::{self, BaseQuantity, WheelRailQuantity};
 use super::RecordingError;
 use crate::simulation::Frame;
@@ -62,164 +63,153 @@ impl FrameLayout {
     }
 }
 
-/// Column buffers of every series, flushed in blocks.
-pub(crate) struct SeriesBuffer {
-    layout: FrameLayout,
-    entities: Vec<String>,
+/// Every how many steps each time series is recorded (1 = every step). The statistics of a run
+/// do not depend on these: they are computed by the simulation from every step.
+///
+/// The defaults keep at least ten samples per period of the highest significant frequency of
+/// each series (measured on the built-ins, see the README's recording section) and the
+/// contact force at every step, where an engineer zooms into the contact losses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SeriesRates {
+    /// `plots/contact_force/pantograph_<p>`; [`SeriesRates::DEFAULT`]: every step.
+    pub contact_force: u64,
+    /// `plots/uplift/steady_arm_<x>m`.
+    pub uplift: u64,
+    /// `plots/pantograph_base/pantograph_<p>/displacement`.
+    pub base_displacement: u64,
+    /// `plots/pantograph_base/pantograph_<p>/velocity`.
+    pub base_velocity: u64,
+    /// `plots/pantograph_base/pantograph_<p>/acceleration`.
+    pub base_acceleration: u64,
+    /// `plots/wheel_rail/unit_<u>_axle_<a>/contact_force`.
+    pub wheel_rail_force: u64,
+    /// `plots/wheel_rail/unit_<u>_axle_<a>/rail_deflection`.
+    pub rail_deflection: u64,
+}
+
+impl SeriesRates {
+    /// The rates of a default recording.
+    pub const DEFAULT: Self = Self {
+        contact_force: 1,
+        uplift: 20,
+        base_displacement: 50,
+        base_velocity: 20,
+        base_acceleration: 5,
+        wheel_rail_force: 1,
+        rail_deflection: 5,
+    };
+
+    /// Every series at every step.
+    pub const EVERY_STEP: Self = Self::every(1);
+
+    /// Every series at every `n`-th step.
+    pub const fn every(n: u64) -> Self {
+        Self {
+            contact_force: n,
+            uplift: n,
+            base_displacement: n,
+            base_velocity: n,
+            base_acceleration: n,
+            wheel_rail_force: n,
+            rail_deflection: n,
+        }
+    }
+}
+
+impl Default for SeriesRates {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+impl SeriesRates {
+    /// The rate of the series at the contract path `path` (`plots/...`); `None` for a path
+    /// that is not a time series of the contract.
+    pub fn of(&self, path: &str) -> Option<u64> {
+        let last = path.rsplit('/').next()?;
+        if path.starts_with(paths::PLOTS_CONTACT_FORCE) && last.starts_with("pantograph_") {
+            Some(self.contact_force)
+        } else if path.starts_with(paths::PLOTS_UPLIFT) {
+            Some(self.uplift)
+        } else if path.starts_with(paths::PLOTS_PANTOGRAPH_BASE) {
+            match last {
+                "displacement" => Some(self.base_displacement),
+                "velocity" => Some(self.base_velocity),
+                "acceleration" => Some(self.base_acceleration),
+                _ => None,
+            }
+        } else if path.starts_with(paths::PLOTS_WHEEL_RAIL) {
+            match last {
+                "contact_force" => Some(self.wheel_rail_force),
+                "rail_deflection" => Some(self.rail_deflection),
+                _ => None,
+            }
+        } else {
+            None
+        }
+    }
+}
+
+/// Calls `put` with every series value of `frame` in the plotted unit, in the recorder's order:
+/// the contact forces, the uplifts, per pantograph W, W', W'', per axle force and deflection.
+fn values(frame: &Frame, mut put: impl FnMut(f64)) {
+    for c in &frame.contact {
+        put(c.contact_force);
+    }
+    for u in &frame.uplift {
+        put(u * 1e3);
+    }
+    for base in &frame.pantographs {
+        put(base.displacement * 1e3);
+        put(base.velocity);
+        put(base.acceleration);
+    }
+    for wr in &frame.wheel_rail {
+        put(wr.contact_force * 1e-3);
+        put(wr.rail_deflection * 1e3);
+    }
+}
+
+/// The time series of `frame` as the recorder records them: (entity path, value in the plotted
+/// unit), in the recorder's order; the steady arms of `frame.uplift` are at `uplift_x` along
+/// the track. For measurements and tests (it allocates).
+pub fn series_of(frame: &Frame, uplift_x: &[f64]) -> Vec<(String, f64)> {
+    let mut names = Vec::new();
+    names.extend((0..frame.contact.len()).map(paths::contact_force));
+    names.extend(uplift_x.iter().map(|&x| paths::steady_arm_uplift(x)));
+    for p in 0..frame.pantographs.len() {
+        names.extend(BaseQuantity::ALL.map(|q| paths::pantograph_base(p, q)));
+    }
+    for w in &frame.wheel_rail {
+        names.extend(WheelRailQuantity::ALL.map(|q| paths::wheel_rail(w.unit, w.axle, q)));
+    }
+    let mut out = Vec::with_capacity(names.len());
+    let mut names = names.into_iter();
+    values(frame, |v| {
+        if let Some(name) = names.next() {
+            out.push((name, v));
+        }
+    });
+    out
+}
+
+/// The series recorded at the same steps, with their shared time columns.
+struct Group {
+    every: u64,
     steps: Vec<i64>,
     nanos: Vec<i64>,
     positions: Vec<i64>,
-    values: Vec<Vec<f64>>,
+    /// (entity, buffered values) of each series of the group.
+    series: Vec<(String, Vec<f64>)>,
     rows_sent: u64,
 }
 
-impl SeriesBuffer {
-    /// Creates the buffers for the series of `first` and logs their static styling; the
-    /// steady arms of `first.uplift` are named after `uplift_x` (their positions along the
-    /// track, [`crate::simulation::SceneCatenary::uplift_x`]).
-    pub(crate) fn new(
-        rec: &RecordingStream,
-        first: &Frame,
-        uplift_x: &[f64],
-    ) -> Result<Self, RecordingError> {
-        let layout = FrameLayout::of(first);
-        if layout.uplifts != uplift_x.len() {
-            return Err(RecordingError::FrameLayout {
-                step: first.step,
-                expected: format!("{} steady-arm uplifts (the scene's)", uplift_x.len()),
-                found: format!("{}", layout.uplifts),
-            });
-        }
-        let mut entities = Vec::new();
-        for p in 0..layout.contacts {
-            let path = paths::contact_force(p);
-            rec.log_static(
-                path.as_str(),
-                &SeriesLines::new()
-                    .with_names([format!("pantograph {}: contact force [N]", p + 1)])
-                    .with_colors([PALETTE[p % PALETTE.len()]]),
-            )?;
-            entities.push(path);
-        }
-        for (i, &x) in uplift_x.iter().enumerate() {
-            let path = paths::steady_arm_uplift(x);
-            rec.log_static(
-                path.as_str(),
-                &SeriesLines::new()
-                    .with_names([format!(
-                        "steady arm at {} m: uplift [mm]",
-                        super::text::format_number(x)
-                    )])
-                    .with_colors([PALETTE[i % PALETTE.len()]]),
-            )?;
-            entities.push(path);
-        }
-        for p in 0..layout.pantographs {
-            for q in BaseQuantity::ALL {
-                let path = paths::pantograph_base(p, q);
-                let symbol = match q {
-                    BaseQuantity::Displacement => "W",
-                    BaseQuantity::Velocity => "W'",
-                    BaseQuantity::Acceleration => "W''",
-                };
-                let name = format!("pantograph {}: {symbol} [{}]", p + 1, q.unit());
-                rec.log_static(
-                    path.as_str(),
-                    &SeriesLines::new()
-                        .with_names([name])
-                        .with_colors([PALETTE[p % PALETTE.len()]]),
-                )?;
-                entities.push(path);
-            }
-        }
-        for (i, &(u, a)) in layout.wheel_rail.iter().enumerate() {
-            for q in WheelRailQuantity::ALL {
-                let path = paths::wheel_rail(u, a, q);
-                let what = match q {
-                    WheelRailQuantity::ContactForce => "contact force",
-                    WheelRailQuantity::RailDeflection => "rail deflection (down)",
-                };
-                let name = format!("unit {} axle {}: {what} [{}]", u + 1, a + 1, q.unit());
-                rec.log_static(
-                    path.as_str(),
-                    &SeriesLines::new()
-                        .with_names([name])
-                        .with_colors([PALETTE[i % PALETTE.len()]]),
-                )?;
-                entities.push(path);
-            }
-        }
-        let values = vec![Vec::new(); entities.len()];
-        Ok(Self {
-            layout,
-            entities,
-            steps: Vec::new(),
-            nanos: Vec::new(),
-            positions: Vec::new(),
-            values,
-            rows_sent: 0,
-        })
-    }
-
-    /// Number of series.
-    pub(crate) fn len(&self) -> usize {
-        self.entities.len()
-    }
-
-    /// Rows buffered and not yet sent.
-    pub(crate) fn pending(&self) -> usize {
-        self.steps.len()
-    }
-
-    /// Rows sent so far, per series.
-    pub(crate) fn rows_sent(&self) -> u64 {
-        self.rows_sent
-    }
-
-    /// Appends the scalars of one frame (in the plotted units).
-    pub(crate) fn push(&mut self, frame: &Frame) -> Result<(), RecordingError> {
-        let layout = FrameLayout::of(frame);
-        if layout != self.layout {
-            return Err(RecordingError::FrameLayout {
-                step: frame.step,
-                expected: format!("{:?}", self.layout),
-                found: format!("{layout:?}"),
-            });
-        }
-        self.steps
-            .push(i64::try_from(frame.step).unwrap_or(i64::MAX));
-        self.nanos.push(sim_time_nanos(frame.time));
-        self.positions.push(position_mm(frame.position));
-        let mut series = self.values.iter_mut();
-        let mut put = |v: f64| {
-            if let Some(column) = series.next() {
-                column.push(v);
-            }
-        };
-        for c in &frame.contact {
-            put(c.contact_force);
-        }
-        for u in &frame.uplift {
-            put(u * 1e3);
-        }
-        for base in &frame.pantographs {
-            put(base.displacement * 1e3);
-            put(base.velocity);
-            put(base.acceleration);
-        }
-        for wr in &frame.wheel_rail {
-            put(wr.contact_force * 1e-3);
-            put(wr.rail_deflection * 1e3);
-        }
-        Ok(())
-    }
-
-    /// Sends the buffered rows of every series, one chunk each, and empties the buffers.
-    pub(crate) fn flush(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
+impl Group {
+    fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
         if self.steps.is_empty() {
             return Ok(());
         }
-        for (entity, values) in self.entities.iter().zip(&mut self.values) {
+        for (entity, values) in &mut self.series {
             let times = [
                 TimeColumn::new_sequence(paths::STEP, self.steps.iter().copied()),
                 TimeColumn::new_duration_nanos(paths::SIM_TIME, self.nanos.iter().copied()),
@@ -232,6 +222,216 @@ impl SeriesBuffer {
         self.steps.clear();
         self.nanos.clear();
         self.positions.clear();
+        Ok(())
+    }
+}
+
+/// Column buffers of every series, grouped by rate and sent in blocks.
+pub(crate) struct SeriesBuffer {
+    layout: FrameLayout,
+    groups: Vec<Group>,
+    /// (group, index in the group) of each value of a frame, in the order of [`Self::push`].
+    slots: Vec<(usize, usize)>,
+    block: usize,
+}
+
+impl SeriesBuffer {
+    /// Creates the buffers for the series of `first` and logs their static styling; the
+    /// steady arms of `first.uplift` are named after `uplift_x` (their positions along the
+    /// track, [`crate::simulation::SceneCatenary::uplift_x`]). Each series is recorded at the
+    /// steps that are multiples of its rate in `rates` and sent in chunks of `block` rows.
+    pub(crate) fn new(
+        rec: &RecordingStream,
+        first: &Frame,
+        uplift_x: &[f64],
+        rates: &SeriesRates,
+        block: usize,
+    ) -> Result<Self, RecordingError> {
+        let layout = FrameLayout::of(first);
+        if layout.uplifts != uplift_x.len() {
+            return Err(RecordingError::FrameLayout {
+                step: first.step,
+                expected: format!("{} steady-arm uplifts (the scene's)", uplift_x.len()),
+                found: format!("{}", layout.uplifts),
+            });
+        }
+        let mut buffer = Self {
+            layout: layout.clone(),
+            groups: Vec::new(),
+            slots: Vec::new(),
+            block: block.max(1),
+        };
+        for p in 0..layout.contacts {
+            buffer.add(
+                rec,
+                paths::contact_force(p),
+                format!("pantograph {}: contact force [N]", p + 1),
+                p,
+                rates.contact_force,
+            )?;
+        }
+        for (i, &x) in uplift_x.iter().enumerate() {
+            buffer.add(
+                rec,
+                paths::steady_arm_uplift(x),
+                format!(
+                    "steady arm at {} m: uplift [mm]",
+                    super::text::format_number(x)
+                ),
+                i,
+                rates.uplift,
+            )?;
+        }
+        for p in 0..layout.pantographs {
+            for q in BaseQuantity::ALL {
+                let (symbol, every) = match q {
+                    BaseQuantity::Displacement => ("W", rates.base_displacement),
+                    BaseQuantity::Velocity => ("W'", rates.base_velocity),
+                    BaseQuantity::Acceleration => ("W''", rates.base_acceleration),
+                };
+                buffer.add(
+                    rec,
+                    paths::pantograph_base(p, q),
+                    format!("pantograph {}: {symbol} [{}]", p + 1, q.unit()),
+                    p,
+                    every,
+                )?;
+            }
+        }
+        for (i, &(u, a)) in layout.wheel_rail.iter().enumerate() {
+            for q in WheelRailQuantity::ALL {
+                let (what, every) = match q {
+                    WheelRailQuantity::ContactForce => ("contact force", rates.wheel_rail_force),
+                    WheelRailQuantity::RailDeflection => {
+                        ("rail deflection (down)", rates.rail_deflection)
+                    }
+                };
+                buffer.add(
+                    rec,
+                    paths::wheel_rail(u, a, q),
+                    format!("unit {} axle {}: {what} [{}]", u + 1, a + 1, q.unit()),
+                    i,
+                    every,
+                )?;
+            }
+        }
+        Ok(buffer)
+    }
+
+    /// Adds a series: its static `SeriesLines` (name with unit, colour of index `colour`) and
+    /// its slot in the group of its rate.
+    fn add(
+        &mut self,
+        rec: &RecordingStream,
+        path: String,
+        name: String,
+        colour: usize,
+        every: u64,
+    ) -> Result<(), RecordingError> {
+        send_static(
+            rec,
+            path.as_str(),
+            &SeriesLines::new()
+                .with_names([name])
+                .with_colors([PALETTE[colour % PALETTE.len()]]),
+        )?;
+        let every = every.max(1);
+        let g = match self.groups.iter().position(|g| g.every == every) {
+            Some(g) => g,
+            None => {
+                self.groups.push(Group {
+                    every,
+                    steps: Vec::new(),
+                    nanos: Vec::new(),
+                    positions: Vec::new(),
+                    series: Vec::new(),
+                    rows_sent: 0,
+                });
+                self.groups.len() - 1
+            }
+        };
+        self.slots.push((g, self.groups[g].series.len()));
+        self.groups[g].series.push((path, Vec::new()));
+        Ok(())
+    }
+
+    /// Number of series.
+    pub(crate) fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Rows sent so far, per series at every step (the largest count of any series).
+    pub(crate) fn rows_sent(&self) -> u64 {
+        self.groups.iter().map(|g| g.rows_sent).max().unwrap_or(0)
+    }
+
+    /// (entity, rows sent) of every series.
+    pub(crate) fn rows_sent_per_series(&self) -> Vec<(String, u64)> {
+        self.slots
+            .iter()
+            .map(|&(g, i)| (self.groups[g].series[i].0.clone(), self.groups[g].rows_sent))
+            .collect()
+    }
+
+    /// Appends the scalars of one frame (in the plotted units) to the series whose rate takes
+    /// this step; a group that holds a full block is sent.
+    pub(crate) fn push(
+        &mut self,
+        rec: &RecordingStream,
+        frame: &Frame,
+    ) -> Result<(), RecordingError> {
+        if frame.pantographs.len() != self.layout.pantographs
+            || frame.contact.len() != self.layout.contacts
+            || frame.uplift.len() != self.layout.uplifts
+            || frame.wheel_rail.len() != self.layout.wheel_rail.len()
+            || frame
+                .wheel_rail
+                .iter()
+                .zip(&self.layout.wheel_rail)
+                .any(|(w, &(u, a))| (w.unit, w.axle) != (u, a))
+        {
+            return Err(RecordingError::FrameLayout {
+                step: frame.step,
+                expected: format!("{:?}", self.layout),
+                found: format!("{:?}", FrameLayout::of(frame)),
+            });
+        }
+        let step = frame.step;
+        let mut any = false;
+        for g in &mut self.groups {
+            if step.is_multiple_of(g.every) {
+                g.steps.push(i64::try_from(step).unwrap_or(i64::MAX));
+                g.nanos.push(sim_time_nanos(frame.time));
+                g.positions.push(position_mm(frame.position));
+                any = true;
+            }
+        }
+        if !any {
+            return Ok(());
+        }
+        let groups = &mut self.groups;
+        let mut slots = self.slots.iter();
+        values(frame, |v| {
+            if let Some(&(g, i)) = slots.next() {
+                let group = &mut groups[g];
+                if step.is_multiple_of(group.every) {
+                    group.series[i].1.push(v);
+                }
+            }
+        });
+        for g in &mut self.groups {
+            if g.steps.len() >= self.block {
+                g.send(rec)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sends the buffered rows of every series, one chunk each, and empties the buffers.
+    pub(crate) fn flush(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
+        for g in &mut self.groups {
+            g.send(rec)?;
+        }
         Ok(())
     }
 }

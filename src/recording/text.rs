@@ -46,7 +46,8 @@ pub fn scenario_markdown(
 
 /// The results of a run as markdown: a table of the run and one of the pantograph-base peaks;
 /// with subsystem (A) also the contact-force statistics, the contact-loss events and the
-/// largest uplift at each steady arm.
+/// largest uplift at each steady arm. No wall-clock value (wall time, real-time factor): two
+/// runs of the same scenario record the same document.
 pub fn summary_markdown(summary: &Summary) -> String {
     let mut md = format!("# Results of `{}`\n\n", summary.scenario);
     md.push_str("| quantity | value |\n|---|---|\n");
@@ -58,14 +59,6 @@ pub fn summary_markdown(summary: &Summary) -> String {
         ),
         ("steps", summary.steps.to_string()),
         ("time step", format!("{} s", format_number(summary.dt_s))),
-        (
-            "wall time",
-            format!("{} s", format_number(summary.wall_time_s)),
-        ),
-        (
-            "real-time factor",
-            format!("{} × real time", format_number(summary.real_time_factor)),
-        ),
     ];
     for (quantity, value) in rows {
         md.push_str(&format!("| {quantity} | {value} |\n"));
@@ -224,6 +217,7 @@ mod tests {
         let md = summary_markdown(&summary());
         assert!(md.contains("| steps | 30000 |"), "{md}");
         assert!(md.contains("| time step | 1.000e-4 s |"), "{md}");
+        assert!(!md.contains("wall") && !md.contains("real time"), "{md}");
         assert!(md.contains("| 1 | 1 | 1.235 | 0.0123 | 2.5 |"), "{md}");
         assert!(md.contains("| 2 | 1 | 0 | 0 | 0 |"), "{md}");
         // Every table line has the same number of cells as its header.

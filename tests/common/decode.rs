@@ -99,3 +99,21 @@ pub fn decode(path: &Path) -> Decoded {
     out.manifests = messages.rrd_manifests().expect("manifests decode").len();
     out
 }
+
+/// The chunks of the recording store and of the blueprint store of a saved `.rrd`, each in
+/// file order.
+pub fn chunks(path: &Path) -> (Vec<Chunk>, Vec<Chunk>) {
+    let file = std::fs::File::open(path).expect("the recording file exists");
+    let mut recording = Vec::new();
+    let mut blueprint = Vec::new();
+    for msg in DecoderApp::decode_lazy(BufReader::new(file)) {
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg.expect("every message decodes") {
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk decodes");
+            match store_id.kind() {
+                StoreKind::Blueprint => blueprint.push(chunk),
+                _ => recording.push(chunk),
+            }
+        }
+    }
+    (recording, blueprint)
+}
