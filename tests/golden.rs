@@ -324,23 +324,23 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     ("plots/contact_force/pantograph_1", 8001, 0x822cc819374346d9),
     (
         "plots/pantograph_base/pantograph_1/acceleration",
-        8001,
-        0xddcca907d968be17,
+        1601,
+        0xbf8313713dcc645f,
     ),
     (
         "plots/pantograph_base/pantograph_1/displacement",
-        8001,
-        0x4a1c503347f8343d,
+        161,
+        0x5e670493e90ff8c8,
     ),
     (
         "plots/pantograph_base/pantograph_1/velocity",
-        8001,
-        0xc2ab0712a5b01cb0,
+        401,
+        0xdbae99d0655af1f6,
     ),
-    ("plots/uplift/steady_arm_120m", 8001, 0x8d6e87165bb9cb66),
-    ("plots/uplift/steady_arm_180m", 8001, 0x1dac42207c7053bc),
-    ("plots/uplift/steady_arm_240m", 8001, 0xda0a2fd3ceafca96),
-    ("plots/uplift/steady_arm_60m", 8001, 0xd28f6f7a562846b3),
+    ("plots/uplift/steady_arm_120m", 401, 0x19ced820bbd2efde),
+    ("plots/uplift/steady_arm_180m", 401, 0xa98d2762750ad95f),
+    ("plots/uplift/steady_arm_240m", 401, 0x302f3bcd8a7014a1),
+    ("plots/uplift/steady_arm_60m", 401, 0x075183f4ad9c19bb),
     (
         "plots/wheel_rail/unit_1_axle_1/contact_force",
         8001,
@@ -348,8 +348,8 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/rail_deflection",
-        8001,
-        0xdc5e1a1ec91872f8,
+        1601,
+        0x4f98a99d9aa06ed6,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/contact_force",
@@ -358,8 +358,8 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/rail_deflection",
-        8001,
-        0xc93f3dc244e6ee11,
+        1601,
+        0xc5516c1470ba2a4f,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/contact_force",
@@ -368,8 +368,8 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/rail_deflection",
-        8001,
-        0xd20c802aeeaffac7,
+        1601,
+        0x396d49bfea28ceff,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/contact_force",
@@ -378,8 +378,8 @@ const DEFAULT_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/rail_deflection",
-        8001,
-        0x0183ba2779313bb2,
+        1601,
+        0xeeddc06b75d45036,
     ),
 ];
 const EN50318_SUMMARY: &[(&str, Pinned)] = &[
@@ -444,22 +444,22 @@ const EN50318_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/pantograph_base/pantograph_1/acceleration",
-        35001,
-        0x3143243ce22aa545,
+        7001,
+        0xde8a4501ab350d81,
     ),
     (
         "plots/pantograph_base/pantograph_1/displacement",
-        35001,
-        0x3143243ce22aa545,
+        701,
+        0xb0450761fe40dae1,
     ),
     (
         "plots/pantograph_base/pantograph_1/velocity",
-        35001,
-        0x3143243ce22aa545,
+        1751,
+        0xa43c80d00e2c89c0,
     ),
-    ("plots/uplift/steady_arm_240m", 35001, 0xfb3cdba8fd1672a3),
-    ("plots/uplift/steady_arm_300m", 35001, 0xf767339f3df3cef1),
-    ("plots/uplift/steady_arm_360m", 35001, 0xc7c9c24cdb964c89),
+    ("plots/uplift/steady_arm_240m", 1751, 0xce1b180e9d74348e),
+    ("plots/uplift/steady_arm_300m", 1751, 0xcaecff387eb5f589),
+    ("plots/uplift/steady_arm_360m", 1751, 0x1ab7e92c5dd16c88),
 ];
 const TRACK_SUMMARY: &[(&str, Pinned)] = &[
     ("dt_s", N(1e-4)),
@@ -487,18 +487,18 @@ const TRACK_SUMMARY: &[(&str, Pinned)] = &[
 const TRACK_SERIES: &[(&str, usize, u64)] = &[
     (
         "plots/pantograph_base/pantograph_1/acceleration",
-        30001,
-        0x39f658f70e145886,
+        6001,
+        0xc9cf52e1f8fd49e2,
     ),
     (
         "plots/pantograph_base/pantograph_1/displacement",
-        30001,
-        0x453bc4a0585111d1,
+        601,
+        0x88536b02ccd60c78,
     ),
     (
         "plots/pantograph_base/pantograph_1/velocity",
-        30001,
-        0x4d6d6086b5c91c24,
+        1501,
+        0x0788e5b1a8ae18dc,
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/contact_force",
@@ -507,8 +507,8 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_1/rail_deflection",
-        30001,
-        0x63b392a57282042a,
+        6001,
+        0x2b27470db5bd6a08,
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/contact_force",
@@ -517,8 +517,8 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_2/rail_deflection",
-        30001,
-        0x322069716d493efa,
+        6001,
+        0x946bd5e80c7fd6ff,
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/contact_force",
@@ -527,8 +527,8 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_3/rail_deflection",
-        30001,
-        0x4f5c108cbaea78c0,
+        6001,
+        0xc31e59d8a139b3d6,
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/contact_force",
@@ -537,7 +537,7 @@ const TRACK_SERIES: &[(&str, usize, u64)] = &[
     ),
     (
         "plots/wheel_rail/unit_1_axle_4/rail_deflection",
-        30001,
-        0xe2cbda1c52882c95,
+        6001,
+        0x2854bca65611583b,
     ),
 ];
