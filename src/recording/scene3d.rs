@@ -551,7 +551,7 @@ pub(crate) fn log_snapshot(
         let z = d.body_centre_height() + pose.body_bounce * f - dx * theta.sin() + dz * theta.cos();
         let pose = Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta));
         if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
-            let arm = log_pantograph_a(out, time, config, c, p, [x, z], theta, contact);
+            let arm = log_pantograph_a(out, time, config, c, p, ([x, z], theta), contact);
             // One row: the frame's pose and its arm up to the head.
             out.push_all(&paths::pantograph_frame(p), time, &[&pose, &arm]);
         } else {
@@ -574,8 +574,7 @@ fn log_pantograph_a(
     config: &RecorderConfig,
     c: &SceneCatenary,
     p: usize,
-    base: [f64; 2],
-    theta: f64,
+    (base, theta): ([f64; 2], f64),
     contact: &PantographState,
 ) -> LineStrips3D {
     let fc = config.catenary_exaggeration;
