@@ -5,7 +5,7 @@
 //!   `Chunk::ensure_similar`, which ignores row and chunk ids and the recording's start time),
 //!   and whose blueprints are equal (stable ids); a run of another length is found different;
 //! - compact: the sizes of the default recording (≤ 10 MB) and of the largest built-in
-//!   (≤ 25 MB, `paper_type1_v60_two_stage`: the 60 m/s coupled cases run longest with the
+//!   (≤ 25 MB, `paper_type2_v60_primary_only`: the 60 m/s coupled cases run longest with the
 //!   whole 3D scene; measured sizes of all built-ins are in the README);
 //! - no visible loss: every time series recorded below the step rate, drawn through its kept
 //!   steps with straight lines as the viewer draws it, stays within 1 % of its range of the
@@ -95,10 +95,13 @@ fn default_recording_is_at_most_10_mb() {
 
 #[test]
 fn largest_builtin_recording_is_at_most_25_mb() {
-    let path = tmp("paper_type1_v60_two_stage");
-    save("paper_type1_v60_two_stage", None, &path);
+    let path = tmp("paper_type2_v60_primary_only");
+    save("paper_type2_v60_primary_only", None, &path);
     let mb = size_mb(&path);
-    assert!(mb <= 25.0, "paper_type1_v60_two_stage recording {mb:.2} MB");
+    assert!(
+        mb <= 25.0,
+        "paper_type2_v60_primary_only recording {mb:.2} MB"
+    );
 }
 
 /// Largest deviation of `x` drawn through every `n`-th sample from `x`, relative to its range.
@@ -177,5 +180,5 @@ fn decimated_series_of_the_default_run_are_drawn_within_one_percent() {
 
 #[test]
 fn decimated_series_of_a_60_m_s_run_are_drawn_within_one_percent() {
-    decimated_series_stay_within_one_percent("paper_type1_v60_two_stage", Some(3.0));
+    decimated_series_stay_within_one_percent("paper_type2_v60_primary_only", Some(3.0));
 }

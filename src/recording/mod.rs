@@ -33,14 +33,15 @@
 //!   pantograph's position along the section in mm) on every temporal row.
 //! * Static: `world` (view coordinates, z up), `scenario` (the TOML text), `summary` (markdown
 //!   results, at the end), the recording properties `inputs` and `results`.
-//! * Every step: `plots/pantograph_base/pantograph_<p>/{displacement [mm], velocity [m/s],
+//! * Time series at the steps of their [`SeriesRates`] (every step or every n-th):
+//!   `plots/pantograph_base/pantograph_<p>/{displacement [mm], velocity [m/s],
 //!   acceleration [m/s²]}` and `plots/wheel_rail/unit_<u>_axle_<a>/{contact_force [kN],
 //!   rail_deflection [mm]}`, each with a static `SeriesLines` naming it with its unit.
 //! * Every snapshot: `world/track/rail` and the poses of `world/train/unit_<u>/{body,
 //!   bogie_<b>, wheelset_<w>}` and `world/pantograph_<p>/frame`; static
 //!   `world/track/foundation` coloured by stiffness. Dynamic motion is exaggerated by
 //!   [`RecorderConfig::exaggeration`].
-//! * With subsystem (A): every step `plots/contact_force/pantograph_<p>` [N] and
+//! * With subsystem (A): the series `plots/contact_force/pantograph_<p>` [N] and
 //!   `plots/uplift/steady_arm_<x>m` [mm] (x in whole metres along the track); every snapshot
 //!   `world/catenary/{messenger, contact_wire, droppers}` (slack droppers red, thick, class id
 //!   [`scene3d::DROPPER_SLACK`]), the head `world/pantograph_<p>/head` at the contact point
