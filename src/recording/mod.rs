@@ -103,7 +103,8 @@ pub struct RecorderConfig {
     /// [`DEFAULT_CATENARY_EXAGGERATION`]. The static heights are drawn to scale.
     pub catenary_exaggeration: f64,
     /// Rows of a time series buffered before they are sent as one chunk of that series (file
-    /// sinks; a live sink gets everything at every snapshot); [`DEFAULT_SCALAR_BLOCK`].
+    /// sinks, at the latest with each block of snapshots; a live sink gets everything at every
+    /// snapshot); [`DEFAULT_SCALAR_BLOCK`].
     pub scalar_block: usize,
     /// Snapshots buffered before their rows are sent as one chunk per entity (file sinks);
     /// [`DEFAULT_SNAPSHOT_BLOCK`].

@@ -490,8 +490,9 @@ impl Recorder<'_> {
                 // A viewer shows the run as it goes: the series and the scene at every snapshot.
                 self.flush()?;
             } else if self.block_snapshots >= self.config.snapshot_block.max(1) {
-                self.block.flush(&self.rec)?;
-                self.block_snapshots = 0;
+                // The series too, so a viewer reading the file as it grows (or loading it)
+                // gets every series up to the same time, not the decimated ones at the end.
+                self.flush()?;
             }
         }
         Ok(())
