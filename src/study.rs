@@ -22,7 +22,8 @@
 //!   [`TRANSIENT_WINDOW_S`] of the run (the train entering the section, far from the step at
 //!   150 m: 30 m at 60 m/s, 50 m at 100 m/s);
 //! * the contact-force statistics in the **zone** [`LOSS_ZONE_M`] (240–270 m, where the paper
-//!   sees its contact loss; outside the 60–240 m evaluation window of the summary);
+//!   sees its contact loss; the built-in paper scenarios evaluate 30–270 m, which holds it, so
+//!   its loss events are also the window's: the printed table lists each once);
 //! * the largest uplift at the steady arm nearest [`UPLIFT_ARM_M`] (from the summary).
 
 use std::path::PathBuf;
@@ -302,7 +303,9 @@ pub fn run_case(
         recording: None,
     };
     let sim = match Simulation::with_models(&params, models) {
-        Ok(sim) => sim.with_initial_window(options.config.transient_window_s),
+        Ok(sim) => sim
+            .with_initial_window(options.config.transient_window_s)
+            .with_statistics_window(options.config.zone_m.0, options.config.zone_m.1),
         Err(e) => {
             result.error = Some(format!("cannot build the model: {e}"));
             return result;
@@ -743,6 +746,24 @@ fn events_text(e: &[LossEvent]) -> String {
         .join(";")
 }
 
+/// The loss events of a row as `ctsim study` prints them: those of the evaluation window, then
+/// those of the zone that are not within one of them, in order along the track. The two
+/// windows may overlap — the paper's scenarios evaluate 30–270 m and the zone is 240–270 m —
+/// and an event in both is the same event, listed once (issue 9: the last event of each
+/// 100 m/s case was printed twice, "245.89-246.46, 245.89-246.46"). The CSV and the JSON keep
+/// the two lists apart, each complete for its window.
+fn printed_loss_events(row: &StudyRow) -> Vec<LossEvent> {
+    let within = |e: &LossEvent, c: &LossEvent| c.from_m <= e.from_m && e.to_m <= c.to_m;
+    let mut all = row.cf_loss_events.clone();
+    all.extend(
+        row.zone_loss_events
+            .iter()
+            .filter(|e| !row.cf_loss_events.iter().any(|c| within(e, c))),
+    );
+    all.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
+    all
+}
+
 /// The study as CSV: the header [`COLUMNS`], then one line per row; numbers in full
 /// precision, empty cells for missing values, loss events as `from-to;from-to` [m].
 pub fn to_csv(rows: &[StudyRow]) -> String {
@@ -879,13 +900,11 @@ pub fn format_table(rows: &[StudyRow], config: &StudyConfig) -> String {
     if !with_events.is_empty() {
         let _ = writeln!(o, "\ncontact-loss events [m]");
         for r in with_events {
-            let mut all = r.cf_loss_events.clone();
-            all.extend(r.zone_loss_events.iter().copied());
             let _ = writeln!(
                 o,
                 "{:w$}  {}",
                 r.scenario,
-                events_text(&all).replace(';', ", ")
+                events_text(&printed_loss_events(r)).replace(';', ", ")
             );
         }
     }
@@ -1155,6 +1174,45 @@ mod tests {
         );
         assert!(t.contains("138.10-138.40, 175.80-176.50"), "{t}");
         assert!(t.contains("bad.toml:4: no"), "{t}");
+    }
+
+    /// Issue 9: with the evaluation window (30–270 m) holding the zone (240–270 m), the event
+    /// at 245.89 m is in both lists; `ctsim study` printed it twice.
+    #[test]
+    fn an_event_in_both_the_window_and_the_zone_is_printed_once() {
+        let event = |from_m, to_m| LossEvent { from_m, to_m };
+        let mut coupled = result(params("coupled", Type1, 100.0, true), 50.0, 80.0);
+        let cf = coupled.summary.as_mut().unwrap().pantographs[0]
+            .contact_force
+            .as_mut()
+            .unwrap();
+        cf.evaluation = Evaluation {
+            from_m: 30.0,
+            to_m: 270.0,
+            filter_hz: 20.0,
+        };
+        cf.loss_events = vec![event(138.1, 138.4), event(245.89, 246.46)];
+        let mut zone = cf.clone();
+        zone.evaluation.from_m = 240.0;
+        // The zone's own list: the shared event and one the window does not hold (were the
+        // window to end at 245 m, it would hold only its first part).
+        zone.loss_events = vec![event(245.89, 246.46), event(271.0, 271.5)];
+        coupled.measures[0].zone = Some(zone);
+        let rows = table(&[coupled], &StudyConfig::default());
+        let t = format_table(&rows, &StudyConfig::default());
+        let line = t
+            .lines()
+            .skip_while(|l| !l.starts_with("contact-loss events"))
+            .nth(1)
+            .unwrap();
+        assert!(
+            line.ends_with("138.10-138.40, 245.89-246.46, 271.00-271.50"),
+            "{t}"
+        );
+        // The CSV keeps both lists, each complete.
+        let csv = to_csv(&rows);
+        assert!(csv.contains(",138.10-138.40;245.89-246.46,"), "{csv}");
+        assert!(csv.contains(",245.89-246.46;271.00-271.50,"), "{csv}");
     }
 
     #[test]

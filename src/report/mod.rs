@@ -4,7 +4,7 @@ pub mod statistics;
 pub mod summary;
 
 pub use statistics::{
-    contact_force_statistics, lowpass_zero_phase, ContactForceStatistics, SteadyArmUplift,
-    UpliftTracker,
+    contact_force_statistics, lowpass_zero_phase, ContactForceStatistics, ContactForceStream,
+    SteadyArmUplift, UpliftTracker,
 };
 pub use summary::{BaseSummary, DropperIteration, PantographSummary, StopReason, Summary};

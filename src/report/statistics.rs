@@ -17,21 +17,48 @@ struct Biquad {
 }
 
 impl Biquad {
+    /// The state `(z1, z2)` in the steady state of the constant input `x0` (unit DC gain).
+    fn steady(&self, x0: f64) -> [f64; 2] {
+        let dc = (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1]);
+        let y0 = dc * x0;
+        [y0 - self.b[0] * x0, self.b[2] * x0 - self.a[1] * y0]
+    }
+
+    /// One sample through the section in state `z`.
+    #[inline]
+    fn step(&self, z: &mut [f64; 2], x: f64) -> f64 {
+        let y = self.b[0] * x + z[0];
+        z[0] = self.b[1] * x - self.a[0] * y + z[1];
+        z[1] = self.b[2] * x - self.a[1] * y;
+        y
+    }
+
+    /// Filters `x` in place, starting in the steady state of its first sample.
     fn run(&self, x: &mut [f64]) {
-        let (mut z1, mut z2) = (0.0, 0.0);
-        // Start in the steady state of the first sample (unit DC gain).
-        if let Some(&x0) = x.first() {
-            let dc = (self.b[0] + self.b[1] + self.b[2]) / (1.0 + self.a[0] + self.a[1]);
-            let y0 = dc * x0;
-            z1 = y0 - self.b[0] * x0;
-            z2 = self.b[2] * x0 - self.a[1] * y0;
-        }
+        let Some(&x0) = x.first() else { return };
+        let mut z = self.steady(x0);
         for v in x.iter_mut() {
-            let xi = *v;
-            let yi = self.b[0] * xi + z1;
-            z1 = self.b[1] * xi - self.a[0] * yi + z2;
-            z2 = self.b[2] * xi - self.a[1] * yi;
-            *v = yi;
+            *v = self.step(&mut z, *v);
+        }
+    }
+}
+
+/// The two sections of [`butterworth4`] in series, sample by sample, each started in the steady
+/// state of its first input (as [`Biquad::run`] starts them): the same arithmetic as running
+/// the first section over a whole signal and then the second.
+fn cascade(sections: &[Biquad; 2], state: &mut Option<[[f64; 2]; 2]>, x: f64) -> f64 {
+    match state {
+        Some([z0, z1]) => {
+            let o = sections[0].step(z0, x);
+            sections[1].step(z1, o)
+        }
+        None => {
+            let mut z0 = sections[0].steady(x);
+            let o = sections[0].step(&mut z0, x);
+            let mut z1 = sections[1].steady(o);
+            let y = sections[1].step(&mut z1, o);
+            *state = Some([z0, z1]);
+            y
         }
     }
 }
@@ -60,13 +87,26 @@ fn butterworth4(cutoff_hz: f64, sample_rate_hz: f64) -> [Biquad; 2] {
     out
 }
 
+/// The sections of the low-pass at `cutoff_hz` for `sample_rate_hz`, `None` where it does not
+/// filter (a cut-off at or above the Nyquist frequency, or not positive).
+fn lowpass_sections(cutoff_hz: f64, sample_rate_hz: f64) -> Option<[Biquad; 2]> {
+    (cutoff_hz > 0.0 && cutoff_hz < sample_rate_hz / 2.0)
+        .then(|| butterworth4(cutoff_hz, sample_rate_hz))
+}
+
+/// Samples of the odd reflection at each end: three cut-off periods (fewer on a signal shorter
+/// than that: one less than its length).
+fn reflection_samples(cutoff_hz: f64, sample_rate_hz: f64) -> usize {
+    (3.0 * sample_rate_hz / cutoff_hz) as usize
+}
+
 /// Zero-phase 4th-order Butterworth low-pass of `signal` sampled at `sample_rate_hz`.
 pub fn lowpass_zero_phase(signal: &[f64], cutoff_hz: f64, sample_rate_hz: f64) -> Vec<f64> {
     let n = signal.len();
-    if n < 2 || cutoff_hz <= 0.0 || cutoff_hz >= sample_rate_hz / 2.0 {
+    let Some(sections) = lowpass_sections(cutoff_hz, sample_rate_hz).filter(|_| n >= 2) else {
         return signal.to_vec();
-    }
-    let pad = ((3.0 * sample_rate_hz / cutoff_hz) as usize).min(n - 1);
+    };
+    let pad = reflection_samples(cutoff_hz, sample_rate_hz).min(n - 1);
     let mut x = Vec::with_capacity(n + 2 * pad);
     for i in (1..=pad).rev() {
         x.push(2.0 * signal[0] - signal[i]);
@@ -75,7 +115,6 @@ pub fn lowpass_zero_phase(signal: &[f64], cutoff_hz: f64, sample_rate_hz: f64) -
     for i in 1..=pad {
         x.push(2.0 * signal[n - 1] - signal[n - 1 - i]);
     }
-    let sections = butterworth4(cutoff_hz, sample_rate_hz);
     for s in &sections {
         s.run(&mut x);
     }
@@ -177,9 +216,103 @@ impl UpliftTracker {
 /// The low-pass cut-off of the contact-force statistics [Hz] (EN 50317/50318: 20 Hz).
 pub const FILTER_HZ: f64 = 20.0;
 
+/// The statistics of one window, accumulated sample by sample in the order of the signal: the
+/// mean as the plain sum, σ by Welford's update, the extremes, the losses and their events. A
+/// sample counts when `from ≤ position ≤ to`; two losing samples of the window with no
+/// contact between them are one event (samples outside the window do not split it).
+#[derive(Debug, Clone, PartialEq)]
+struct WindowAccumulator {
+    from: f64,
+    to: f64,
+    n: u64,
+    sum: f64,
+    /// Welford's running mean and sum of squared deviations.
+    mean: f64,
+    m2: f64,
+    max: f64,
+    min: f64,
+    lost: u64,
+    events: Vec<LossEvent>,
+    /// The loss under way: where it started and the last position in it.
+    open: Option<(f64, f64)>,
+}
+
+impl WindowAccumulator {
+    fn new(from: f64, to: f64) -> Self {
+        Self {
+            from,
+            to,
+            n: 0,
+            sum: 0.0,
+            mean: 0.0,
+            m2: 0.0,
+            max: f64::MIN,
+            min: f64::MAX,
+            lost: 0,
+            events: Vec::new(),
+            open: None,
+        }
+    }
+
+    fn contains(&self, position: f64) -> bool {
+        position >= self.from && position <= self.to
+    }
+
+    /// One sample: its position, its raw force and its filtered force.
+    fn push(&mut self, position: f64, force: f64, filtered: f64) {
+        if !self.contains(position) {
+            return;
+        }
+        self.n += 1;
+        self.sum += filtered;
+        let delta = filtered - self.mean;
+        self.mean += delta / self.n as f64;
+        self.m2 += delta * (filtered - self.mean);
+        self.max = self.max.max(filtered);
+        self.min = self.min.min(filtered);
+        if force <= 0.0 {
+            self.lost += 1;
+            let from = self.open.map_or(position, |(from, _)| from);
+            self.open = Some((from, position));
+        } else if let Some((from_m, to_m)) = self.open.take() {
+            self.events.push(LossEvent { from_m, to_m });
+        }
+    }
+
+    /// The statistics of the samples so far; a loss still under way ends at its last sample.
+    fn result(&self, filter_hz: f64) -> Option<ContactForceStatistics> {
+        if self.n == 0 {
+            return None;
+        }
+        let n = self.n as f64;
+        let mean = self.sum / n;
+        let std = (self.m2 / n).sqrt();
+        let mut loss_events = self.events.clone();
+        if let Some((from_m, to_m)) = self.open {
+            loss_events.push(LossEvent { from_m, to_m });
+        }
+        Some(ContactForceStatistics {
+            mean_n: mean,
+            std_n: std,
+            stat_max_n: mean + 3.0 * std,
+            stat_min_n: mean - 3.0 * std,
+            max_n: self.max,
+            min_n: self.min,
+            contact_loss_percent: 100.0 * self.lost as f64 / n,
+            loss_events,
+            evaluation: Evaluation {
+                from_m: self.from,
+                to_m: self.to,
+                filter_hz,
+            },
+        })
+    }
+}
+
 /// Statistics of the contact force `force[i]` sampled at `position[i]` with the time step `dt`:
 /// the whole signal is low-pass filtered at `filter_hz`, then the samples with
-/// `from_m ≤ position ≤ to_m` are evaluated. `None` if the window holds no sample.
+/// `from_m ≤ position ≤ to_m` are evaluated. `None` if the window holds no sample. The whole
+/// series at once; [`ContactForceStream`] gives the same statistics from a bounded memory.
 pub fn contact_force_statistics(
     position: &[f64],
     force: &[f64],
@@ -189,53 +322,246 @@ pub fn contact_force_statistics(
     filter_hz: f64,
 ) -> Option<ContactForceStatistics> {
     let filtered = lowpass_zero_phase(force, filter_hz, 1.0 / dt);
-    let idx: Vec<usize> = (0..position.len().min(force.len()))
-        .filter(|&i| position[i] >= from_m && position[i] <= to_m)
-        .collect();
-    if idx.is_empty() {
-        return None;
+    let mut window = WindowAccumulator::new(from_m, to_m);
+    for ((&x, &f), &y) in position.iter().zip(force).zip(&filtered) {
+        window.push(x, f, y);
     }
-    let n = idx.len() as f64;
-    let mean = idx.iter().map(|&i| filtered[i]).sum::<f64>() / n;
-    let var = idx
-        .iter()
-        .map(|&i| (filtered[i] - mean).powi(2))
-        .sum::<f64>()
-        / n;
-    let std = var.sqrt();
-    let max = idx.iter().map(|&i| filtered[i]).fold(f64::MIN, f64::max);
-    let min = idx.iter().map(|&i| filtered[i]).fold(f64::MAX, f64::min);
-    let lost = idx.iter().filter(|&&i| force[i] <= 0.0).count();
-    let mut events = Vec::new();
-    let mut open: Option<f64> = None;
-    for (k, &i) in idx.iter().enumerate() {
-        if force[i] <= 0.0 {
-            if open.is_none() {
-                open = Some(position[i]);
-            }
-            if k + 1 == idx.len() || force[idx[k + 1]] > 0.0 {
-                events.push(LossEvent {
-                    from_m: open.take().unwrap_or(position[i]),
-                    to_m: position[i],
-                });
-            }
+    window.result(filter_hz)
+}
+
+/// Cut-off periods the backward pass of [`ContactForceStream`] starts ahead of the samples it
+/// gives out. The slowest poles of the 4th-order Butterworth decay as `exp(−cos(3π/8)·2π·f_c·t)`,
+/// so over 25 periods the state it starts from (the steady state of the sample there instead
+/// of the true one) fades by `exp(−60) ≈ 1e-26`: far below the rounding of the output.
+pub const STREAM_LOOKAHEAD_PERIODS: f64 = 25.0;
+
+/// One sample held by [`ContactForceStream`]: where, the raw force, the force after the
+/// forward pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct StreamSample {
+    position: f64,
+    force: f64,
+    forward: f64,
+}
+
+/// The statistics of [`contact_force_statistics`] over windows fixed in advance, computed as
+/// the samples arrive, holding at most `2 · lookahead` of them (25 cut-off periods each,
+/// [`STREAM_LOOKAHEAD_PERIODS`]: 25 000 samples at dt = 1e-4 s and 20 Hz, whatever the length
+/// of the run).
+///
+/// The zero-phase filter runs forwards then backwards over the whole signal. The forward pass
+/// is causal: it runs on each sample as it comes (after the first three cut-off periods, which
+/// the odd reflection at the start needs). The backward pass needs what comes after a
+/// sample, so the samples wait: every `lookahead` samples, the backward pass runs from the
+/// newest sample down over the `2 · lookahead` held and gives out the oldest `lookahead`,
+/// which go into the window statistics and are dropped. Started `lookahead` samples ahead, it
+/// gives the values of a pass from the end of the signal to rounding (see
+/// [`STREAM_LOOKAHEAD_PERIODS`]). At the end (on a copy, so a run can be asked at any time),
+/// the reflection at the end is added and the backward pass gives out the rest exactly as
+/// [`lowpass_zero_phase`] does. A run shorter than the reflection is filtered at once at the
+/// end, as [`lowpass_zero_phase`] would. Blocks with no sample in any window are dropped
+/// without the backward pass.
+#[derive(Debug, Clone)]
+pub struct ContactForceStream {
+    filter_hz: f64,
+    sample_rate_hz: f64,
+    /// `None`: the filter passes the signal unchanged (the cut-off at or above Nyquist).
+    sections: Option<[Biquad; 2]>,
+    /// Samples of the reflection at each end (the signal is longer once started).
+    reflection: usize,
+    /// How far ahead of what it gives out the backward pass starts, and how many it gives out
+    /// at a time [samples].
+    lookahead: usize,
+    /// The forward pass's state; `None` until the signal is longer than the reflection.
+    forward: Option<[[f64; 2]; 2]>,
+    /// The samples not yet given out, oldest first.
+    held: std::collections::VecDeque<StreamSample>,
+    /// Work buffer of the backward pass.
+    backward: Vec<f64>,
+    peak_held: usize,
+    /// Samples taken.
+    samples: u64,
+    windows: Vec<WindowAccumulator>,
+}
+
+impl ContactForceStream {
+    /// A stream of a force sampled every `dt` [s], low-pass filtered at `filter_hz`, with no
+    /// window yet ([`Self::add_window`]).
+    pub fn new(dt: f64, filter_hz: f64) -> Self {
+        let sample_rate_hz = 1.0 / dt;
+        let sections = lowpass_sections(filter_hz, sample_rate_hz);
+        let reflection = sections.map_or(0, |_| reflection_samples(filter_hz, sample_rate_hz));
+        let lookahead = sections.map_or(0, |_| {
+            ((STREAM_LOOKAHEAD_PERIODS * sample_rate_hz / filter_hz).ceil() as usize)
+                .max(reflection + 1)
+        });
+        Self {
+            filter_hz,
+            sample_rate_hz,
+            sections,
+            reflection,
+            lookahead,
+            forward: None,
+            held: std::collections::VecDeque::new(),
+            backward: Vec::new(),
+            peak_held: 0,
+            samples: 0,
+            windows: Vec::new(),
         }
     }
-    Some(ContactForceStatistics {
-        mean_n: mean,
-        std_n: std,
-        stat_max_n: mean + 3.0 * std,
-        stat_min_n: mean - 3.0 * std,
-        max_n: max,
-        min_n: min,
-        contact_loss_percent: 100.0 * lost as f64 / n,
-        loss_events: events,
-        evaluation: Evaluation {
-            from_m,
-            to_m,
-            filter_hz,
-        },
-    })
+
+    /// Adds the window `from..=to` (the positions' coordinates) and returns its index. Only
+    /// before the first sample: a window added later would miss the samples given out.
+    pub fn add_window(&mut self, from: f64, to: f64) -> usize {
+        assert_eq!(self.samples, 0, "a window is added before the first sample");
+        self.windows.push(WindowAccumulator::new(from, to));
+        self.windows.len() - 1
+    }
+
+    /// Takes the next sample: the contact point's position and the contact force.
+    pub fn push(&mut self, position: f64, force: f64) {
+        self.samples += 1;
+        let Some(sections) = self.sections else {
+            for w in &mut self.windows {
+                w.push(position, force, force);
+            }
+            return;
+        };
+        let forward = if self.forward.is_some() {
+            cascade(&sections, &mut self.forward, force)
+        } else {
+            f64::NAN
+        };
+        self.held.push_back(StreamSample {
+            position,
+            force,
+            forward,
+        });
+        self.peak_held = self.peak_held.max(self.held.len());
+        if self.forward.is_none() && self.held.len() > self.reflection {
+            self.start_forward(&sections);
+        }
+        if self.held.len() >= 2 * self.lookahead {
+            self.give_out(&sections);
+        }
+    }
+
+    /// The signal is now longer than the reflection: the forward pass runs over the reflection
+    /// at the start, then over the samples held so far.
+    fn start_forward(&mut self, sections: &[Biquad; 2]) {
+        let x0 = self.held[0].force;
+        for i in (1..=self.reflection).rev() {
+            cascade(sections, &mut self.forward, 2.0 * x0 - self.held[i].force);
+        }
+        for s in self.held.iter_mut() {
+            s.forward = cascade(sections, &mut self.forward, s.force);
+        }
+    }
+
+    /// The backward pass over the held samples, from `ahead` (its values, already forward
+    /// filtered, taken first) and then the held ones from the newest: their filtered values
+    /// in `self.backward`, oldest first.
+    fn backward_pass(&mut self, sections: &[Biquad; 2], ahead: &[f64]) {
+        let mut state = None;
+        for &v in ahead.iter().rev() {
+            cascade(sections, &mut state, v);
+        }
+        self.backward.clear();
+        self.backward.extend(
+            self.held
+                .iter()
+                .rev()
+                .map(|s| cascade(sections, &mut state, s.forward)),
+        );
+        self.backward.reverse();
+    }
+
+    /// Gives out the oldest `lookahead` held samples.
+    fn give_out(&mut self, sections: &[Biquad; 2]) {
+        let count = self.held.len() - self.lookahead;
+        let wanted = self
+            .held
+            .iter()
+            .take(count)
+            .any(|s| self.windows.iter().any(|w| w.contains(s.position)));
+        if wanted {
+            self.backward_pass(sections, &[]);
+            for (s, &y) in self.held.iter().zip(&self.backward).take(count) {
+                for w in &mut self.windows {
+                    w.push(s.position, s.force, y);
+                }
+            }
+        }
+        self.held.drain(..count);
+    }
+
+    /// Gives out every held sample as the end of the signal.
+    fn finish(&mut self) {
+        let Some(sections) = self.sections else {
+            return;
+        };
+        if self.forward.is_none() {
+            // Shorter than the reflection: all of it is still here.
+            let force: Vec<f64> = self.held.iter().map(|s| s.force).collect();
+            let filtered = lowpass_zero_phase(&force, self.filter_hz, self.sample_rate_hz);
+            for (s, y) in self.held.iter().zip(filtered) {
+                for w in &mut self.windows {
+                    w.push(s.position, s.force, y);
+                }
+            }
+        } else {
+            let n = self.held.len();
+            let last = self.held[n - 1].force;
+            let end: Vec<f64> = (1..=self.reflection)
+                .map(|i| {
+                    let x = 2.0 * last - self.held[n - 1 - i].force;
+                    cascade(&sections, &mut self.forward, x)
+                })
+                .collect();
+            self.backward_pass(&sections, &end);
+            for (s, &y) in self.held.iter().zip(&self.backward) {
+                for w in &mut self.windows {
+                    w.push(s.position, s.force, y);
+                }
+            }
+        }
+        self.held.clear();
+    }
+
+    /// The statistics of each window (in the order they were added) over the samples so far,
+    /// as if the signal ended here; `None` for a window that holds no sample.
+    pub fn statistics(&self) -> Vec<Option<ContactForceStatistics>> {
+        let mut end = self.clone();
+        end.finish();
+        end.windows
+            .iter()
+            .map(|w| w.result(self.filter_hz))
+            .collect()
+    }
+
+    /// Samples held now.
+    pub fn held_samples(&self) -> usize {
+        self.held.len()
+    }
+
+    /// The most samples held at any time.
+    pub fn peak_held_samples(&self) -> usize {
+        self.peak_held
+    }
+
+    /// The most memory the stream holds [bytes]: its samples at [`Self::capacity`], the
+    /// backward pass's buffer, and the copy that [`Self::statistics`] finishes.
+    pub fn memory_bytes(&self) -> u64 {
+        let samples = self.capacity() * std::mem::size_of::<StreamSample>();
+        let backward = self.capacity() * std::mem::size_of::<f64>();
+        2 * (samples + backward) as u64
+    }
+
+    /// The most samples the stream ever holds (`2 · lookahead`): bounded, whatever the length
+    /// of the signal.
+    pub fn capacity(&self) -> usize {
+        (2 * self.lookahead).max(self.reflection + 1)
+    }
 }
 
 #[cfg(test)]
@@ -300,5 +626,126 @@ mod tests {
         assert_eq!(s.loss_events.len(), 1);
         assert!((s.loss_events[0].from_m - 40.0).abs() < 1e-9);
         assert!((s.loss_events[0].to_m - 41.9).abs() < 1e-9);
+    }
+    /// The bug of issue 9 was not here (it was the study's merged list, `study.rs`), but the
+    /// extraction is where an event at the end of the window or of the run would be closed
+    /// twice or not at all: a series that ends inside a loss has that loss once, ending at its
+    /// last sample, in the batch statistics and in the stream.
+    #[test]
+    fn a_series_ending_inside_a_loss_closes_that_event_once() {
+        let pos: Vec<f64> = (0..500).map(|i| i as f64 * 0.1).collect();
+        let mut f = vec![100.0; 500];
+        for v in &mut f[100..110] {
+            *v = -2.0;
+        }
+        for v in &mut f[480..] {
+            *v = -1.0;
+        }
+        let expected = [(10.0, 10.9), (48.0, 49.9)];
+        let check = |s: &ContactForceStatistics| {
+            assert_eq!(s.loss_events.len(), 2, "{:?}", s.loss_events);
+            for (e, (from, to)) in s.loss_events.iter().zip(expected) {
+                assert!(
+                    (e.from_m - from).abs() < 1e-9 && (e.to_m - to).abs() < 1e-9,
+                    "{e:?}"
+                );
+            }
+        };
+        check(&contact_force_statistics(&pos, &f, 1e-3, 0.0, 100.0, 20.0).unwrap());
+        let mut stream = ContactForceStream::new(1e-3, 20.0);
+        stream.add_window(0.0, 100.0);
+        for (&x, &y) in pos.iter().zip(&f) {
+            stream.push(x, y);
+        }
+        check(stream.statistics()[0].as_ref().unwrap());
+        // Asked twice (each time as if the run ended there), the answer is the same.
+        assert_eq!(stream.statistics(), stream.statistics());
+    }
+
+    /// A force with content below and above the cut-off and two contact losses, through windows
+    /// before, across and after the blocks the stream gives out, and one at the very end.
+    fn long_signal(n: usize, dt: f64) -> (Vec<f64>, Vec<f64>) {
+        let pos: Vec<f64> = (0..n).map(|i| i as f64 * dt * 50.0).collect();
+        let f: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 * dt;
+                let v = 120.0
+                    + 60.0 * (2.0 * PI * 1.7 * t).sin()
+                    + 25.0 * (2.0 * PI * 55.0 * t).sin()
+                    + 10.0 * (2.0 * PI * 13.0 * t).cos();
+                if (0.4..0.43).contains(&(t % 2.0)) {
+                    -5.0
+                } else {
+                    v
+                }
+            })
+            .collect();
+        (pos, f)
+    }
+
+    #[test]
+    fn the_stream_gives_the_statistics_of_the_whole_series_to_rounding() {
+        let dt = 1e-3;
+        let (pos, f) = long_signal(40_000, dt);
+        let end = *pos.last().unwrap();
+        let windows = [
+            (0.0, 10.0),
+            (30.0, 1_500.0),
+            (700.0, 701.0),
+            (end - 40.0, end),
+            (-5.0, end + 1.0),
+        ];
+        let mut stream = ContactForceStream::new(dt, FILTER_HZ);
+        for &(a, b) in &windows {
+            stream.add_window(a, b);
+        }
+        for (&x, &y) in pos.iter().zip(&f) {
+            stream.push(x, y);
+        }
+        assert!(stream.peak_held_samples() <= stream.capacity());
+        assert!(stream.capacity() < 5_000, "{}", stream.capacity());
+        for (s, &(a, b)) in stream.statistics().iter().zip(&windows) {
+            let s = s.as_ref().unwrap();
+            let r = contact_force_statistics(&pos, &f, dt, a, b, FILTER_HZ).unwrap();
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs().max(1.0);
+            assert!(
+                close(s.mean_n, r.mean_n)
+                    && close(s.std_n, r.std_n)
+                    && close(s.max_n, r.max_n)
+                    && close(s.min_n, r.min_n),
+                "window {a}–{b}: {s:?} against {r:?}"
+            );
+            assert_eq!(
+                (s.contact_loss_percent, &s.loss_events, s.evaluation),
+                (r.contact_loss_percent, &r.loss_events, r.evaluation)
+            );
+        }
+    }
+
+    #[test]
+    fn a_series_shorter_than_the_reflection_is_filtered_as_a_whole() {
+        let dt = 1e-4;
+        let (pos, f) = long_signal(700, dt);
+        let mut stream = ContactForceStream::new(dt, FILTER_HZ);
+        stream.add_window(0.0, 100.0);
+        for (&x, &y) in pos.iter().zip(&f) {
+            stream.push(x, y);
+        }
+        let r = contact_force_statistics(&pos, &f, dt, 0.0, 100.0, FILTER_HZ);
+        assert_eq!(stream.statistics()[0], r);
+    }
+
+    /// Without a filter (cut-off above Nyquist) nothing is held.
+    #[test]
+    fn without_a_filter_the_stream_holds_nothing() {
+        let (pos, f) = long_signal(1000, 0.05);
+        let mut stream = ContactForceStream::new(0.05, FILTER_HZ);
+        stream.add_window(0.0, 1e9);
+        for (&x, &y) in pos.iter().zip(&f) {
+            stream.push(x, y);
+        }
+        assert_eq!(stream.peak_held_samples(), 0);
+        let r = contact_force_statistics(&pos, &f, 0.05, 0.0, 1e9, FILTER_HZ);
+        assert_eq!(stream.statistics()[0], r);
     }
 }

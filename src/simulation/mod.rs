@@ -430,6 +430,13 @@ impl Simulation {
         self
     }
 
+    /// Takes the contact-force statistics over `from..=to` along the track too
+    /// ([`Observer::with_window`]; before the first step).
+    pub fn with_statistics_window(mut self, from: f64, to: f64) -> Self {
+        self.observer = self.observer.with_window(from, to);
+        self
+    }
+
     /// The parameters.
     pub fn params(&self) -> &SimulationParams {
         &self.params

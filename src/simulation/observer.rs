@@ -1,14 +1,21 @@
 //! The one results path: everything a run reports is accumulated here from its frames — the
-//! peaks of the base motion (over the run and over an initial window), the contact force and
-//! position of every pantograph at every step (for the statistics over any window), the largest
-//! steady-arm uplift, and the steps whose dropper iteration did not converge. [`Simulation`]
-//! feeds it; `ctsim run`, `ctsim study` and `ctsim validate` read their numbers from it.
+//! peaks of the base motion (over the run and over an initial window), the contact-force
+//! statistics of every pantograph over the evaluation window and any other window asked for
+//! before the run, the largest steady-arm uplift, and the steps whose dropper iteration did not
+//! converge. [`Simulation`] feeds it; `ctsim run`, `ctsim study` and `ctsim validate` read
+//! their numbers from it.
+//!
+//! What it keeps does not grow with the length of the run: the contact force goes through a
+//! [`ContactForceStream`] per pantograph, which holds at most 50 cut-off periods of samples
+//! (2.5 s at 20 Hz: 25 000 samples at dt = 1e-4 s) and accumulates the statistics of the
+//! windows as the samples leave it. The windows are therefore fixed before the first frame
+//! ([`Observer::with_window`]).
 //!
 //! [`Simulation`]: super::Simulation
 
 use super::frame::Frame;
 use crate::report::statistics::{
-    contact_force_statistics, ContactForceStatistics, SteadyArmUplift, UpliftTracker, FILTER_HZ,
+    ContactForceStatistics, ContactForceStream, SteadyArmUplift, UpliftTracker, FILTER_HZ,
 };
 use crate::report::BaseSummary;
 
@@ -27,15 +34,16 @@ pub struct ObservedCatenary {
 /// Accumulates a run's results from its frames.
 #[derive(Debug, Clone)]
 pub struct Observer {
-    dt: f64,
     catenary: Option<ObservedCatenary>,
     base_peaks: Vec<BaseSummary>,
     /// Length of the initial window [s] and the base-motion peaks within it.
     initial_window: f64,
     initial_peaks: Vec<BaseSummary>,
-    /// Contact point (catenary coordinates) and contact force of each pantograph at every step.
-    positions: Vec<Vec<f64>>,
-    forces: Vec<Vec<f64>>,
+    /// The windows of the statistics along the track [m], the evaluation window first; each
+    /// pantograph's stream has them in this order.
+    windows: Vec<(f64, f64)>,
+    /// Each pantograph's contact force (position in catenary coordinates).
+    contact: Vec<ContactForceStream>,
     uplift: UpliftTracker,
     unconverged_steps: u64,
     max_dropper_iterations: usize,
@@ -57,18 +65,22 @@ impl Observer {
             .as_ref()
             .map_or_else(Vec::new, |c| c.steady_arm_x.clone());
         let series = if catenary.is_some() { pantographs } else { 0 };
-        Self {
-            dt,
+        let mut observer = Self {
             catenary,
             base_peaks: vec![BaseSummary::default(); pantographs],
             initial_window: f64::NEG_INFINITY,
             initial_peaks: vec![BaseSummary::default(); pantographs],
-            positions: vec![Vec::new(); series],
-            forces: vec![Vec::new(); series],
+            windows: Vec::new(),
+            contact: vec![ContactForceStream::new(dt, FILTER_HZ); series],
             uplift: UpliftTracker::new(arms),
             unconverged_steps: 0,
             max_dropper_iterations: 0,
+        };
+        if let Some(c) = &observer.catenary {
+            let (from, to) = (c.start + c.evaluation.0, c.start + c.evaluation.1);
+            observer = observer.with_window(from, to);
         }
+        observer
     }
 
     /// Also keep the base-motion peaks of the frames with `t ≤ seconds` (the initial
@@ -78,8 +90,20 @@ impl Observer {
         self
     }
 
+    /// Also take the contact-force statistics over `from..=to` along the track [m]
+    /// ([`Self::contact_force_statistics`]). Before the first frame (panics after it).
+    pub fn with_window(mut self, from: f64, to: f64) -> Self {
+        if let Some(c) = &self.catenary {
+            for s in &mut self.contact {
+                s.add_window(from - c.start, to - c.start);
+            }
+            self.windows.push((from, to));
+        }
+        self
+    }
+
     /// Takes one frame: the initial one (step 0) counts for the peaks only, every later one
-    /// also for the contact-force series and the uplift.
+    /// also for the contact-force statistics and the uplift.
     pub fn observe(&mut self, frame: &Frame) {
         if frame.time <= self.initial_window + 1e-12 {
             update_peaks(&mut self.initial_peaks, frame);
@@ -88,9 +112,8 @@ impl Observer {
             return;
         }
         update_peaks(&mut self.base_peaks, frame);
-        for (p, c) in frame.contact.iter().enumerate().take(self.positions.len()) {
-            self.positions[p].push(c.position);
-            self.forces[p].push(c.contact_force);
+        for (s, c) in self.contact.iter_mut().zip(&frame.contact) {
+            s.push(c.position, c.contact_force);
         }
         self.uplift.update(&frame.uplift);
     }
@@ -125,42 +148,53 @@ impl Observer {
     }
 
     /// Statistics of pantograph `p`'s contact force (20 Hz low-pass filtered) while its contact
-    /// point is within `from..=to` along the track [m], with positions along the track. `None`
-    /// without subsystem (A) or when no step falls in the window.
+    /// point is within `from..=to` along the track [m], with positions along the track: the
+    /// evaluation window or one asked for with [`Self::with_window`] (the same numbers). `None`
+    /// without subsystem (A), for a window not asked for, or when no step falls in it.
     pub fn contact_force_statistics(
         &self,
         p: usize,
         from: f64,
         to: f64,
     ) -> Option<ContactForceStatistics> {
-        let c = self.catenary.as_ref()?;
-        self.statistics_local(p, from - c.start, to - c.start)
+        let w = self.windows.iter().position(|&w| w == (from, to))?;
+        self.window_statistics(p, w)
     }
 
     /// The statistics of pantograph `p` over the evaluation window.
     pub fn evaluation_statistics(&self, p: usize) -> Option<ContactForceStatistics> {
-        let c = self.catenary.as_ref()?;
-        self.statistics_local(p, c.evaluation.0, c.evaluation.1)
+        self.window_statistics(p, 0)
     }
 
-    /// Statistics over a window in catenary coordinates, reported along the track.
-    fn statistics_local(&self, p: usize, from: f64, to: f64) -> Option<ContactForceStatistics> {
+    /// Statistics over window `w` of [`Self::windows`], reported along the track.
+    fn window_statistics(&self, p: usize, w: usize) -> Option<ContactForceStatistics> {
         let c = self.catenary.as_ref()?;
-        let mut s = contact_force_statistics(
-            self.positions.get(p)?,
-            self.forces.get(p)?,
-            self.dt,
-            from,
-            to,
-            FILTER_HZ,
-        )?;
-        s.evaluation.from_m += c.start;
-        s.evaluation.to_m += c.start;
+        let mut s = self.contact.get(p)?.statistics().into_iter().nth(w)??;
+        let (from, to) = self.windows[w];
+        s.evaluation.from_m = from;
+        s.evaluation.to_m = to;
         for e in &mut s.loss_events {
             e.from_m += c.start;
             e.to_m += c.start;
         }
         Some(s)
+    }
+
+    /// Contact-force samples held now, all pantographs together (bounded: see the module
+    /// documentation).
+    pub fn held_samples(&self) -> usize {
+        self.contact
+            .iter()
+            .map(ContactForceStream::held_samples)
+            .sum()
+    }
+
+    /// The most contact-force samples held at any time, all pantographs together.
+    pub fn peak_held_samples(&self) -> usize {
+        self.contact
+            .iter()
+            .map(ContactForceStream::peak_held_samples)
+            .sum()
     }
 
     /// The largest uplift at each observed steady arm (empty without subsystem (A)).
@@ -229,8 +263,10 @@ mod tests {
     }
 
     #[test]
-    fn statistics_are_reported_along_the_track_for_any_window() {
-        let mut o = observed(10.0);
+    fn statistics_are_reported_along_the_track_for_any_window_asked_for() {
+        let mut o = observed(10.0)
+            .with_window(11.5, 12.5)
+            .with_window(20.0, 30.0);
         o.observe(&frame(0, 0.01, 0.0, 120.0, 0.0));
         for s in 1..=400 {
             let x = s as f64 * 0.01;
@@ -238,13 +274,73 @@ mod tests {
         }
         let eval = o.evaluation_statistics(0).unwrap();
         assert_eq!((eval.evaluation.from_m, eval.evaluation.to_m), (11.0, 13.0));
-        // The same window asked for along the track gives the same statistics.
+        // The evaluation window asked for along the track gives the same statistics.
         let same = o.contact_force_statistics(0, 11.0, 13.0).unwrap();
         assert_eq!(eval, same);
-        // The loss at catenary x = 2 m is at 12 m along the track.
+        // The loss at catenary x = 2 m is at 12 m along the track, in both windows.
         assert_eq!(eval.loss_events.len(), 1);
         assert!((eval.loss_events[0].from_m - 12.0).abs() < 1e-12);
+        let inner = o.contact_force_statistics(0, 11.5, 12.5).unwrap();
+        assert_eq!(
+            (inner.evaluation.from_m, inner.evaluation.to_m),
+            (11.5, 12.5)
+        );
+        assert_eq!(inner.loss_events, eval.loss_events);
+        assert!(inner.contact_loss_percent > eval.contact_loss_percent);
+        // No step in 20–30 m; 14–15 m was not asked for.
         assert!(o.contact_force_statistics(0, 20.0, 30.0).is_none());
+        assert!(o.contact_force_statistics(0, 14.0, 15.0).is_none());
+    }
+
+    /// Issue 9: what the observer keeps for the statistics does not grow with the run. A
+    /// catenary run of one simulated hour holds no more contact-force samples at its peak than
+    /// one of a minute (both are bounded by the stream's capacity, 2.5 s of samples), and its
+    /// statistics still cover the whole window. dt = 1 ms keeps the 3.6 million frames quick.
+    #[test]
+    fn an_hour_long_run_holds_no_more_samples_than_a_minute_long_one() {
+        let dt = 1e-3;
+        let run = |seconds: f64| {
+            // A slow pantograph, 0.1 m/s, the window 10–300 m: in it for most of the hour.
+            let mut o = Observer::new(
+                1,
+                dt,
+                Some(ObservedCatenary {
+                    start: 0.0,
+                    evaluation: (10.0, 300.0),
+                    steady_arm_x: vec![],
+                }),
+            );
+            let mut f = frame(0, dt, 0.0, 120.0, 0.0);
+            o.observe(&f);
+            let steps = (seconds / dt).round() as u64;
+            for step in 1..=steps {
+                let t = step as f64 * dt;
+                f.step = step;
+                f.time = t;
+                f.contact[0].position = 0.1 * t;
+                f.contact[0].contact_force = 120.0 + 30.0 * (2.0 * std::f64::consts::PI * t).sin();
+                o.observe(&f);
+            }
+            o
+        };
+        let minute = run(60.0);
+        let hour = run(3600.0);
+        let capacity = ContactForceStream::new(dt, FILTER_HZ).capacity();
+        assert_eq!(capacity, 2500);
+        assert!(minute.peak_held_samples() <= capacity);
+        assert!(
+            hour.peak_held_samples() <= minute.peak_held_samples(),
+            "{} against {}",
+            hour.peak_held_samples(),
+            minute.peak_held_samples()
+        );
+        assert!(hour.held_samples() <= capacity);
+        // The hour's statistics cover its 2900 s in the window (t = 100 to 3000 s).
+        let s = hour.evaluation_statistics(0).unwrap();
+        assert!(
+            (s.mean_n - 120.0).abs() < 0.1 && (s.std_n - 30.0 / 2f64.sqrt()).abs() < 0.1,
+            "{s:?}"
+        );
     }
 
     #[test]
