@@ -129,6 +129,7 @@ impl Summary {
                 );
             }
         }
+        self.write_contact_force(&mut o);
         if let Some(d) = &self.dropper_iteration {
             let _ = writeln!(o);
             let _ = writeln!(
@@ -138,6 +139,99 @@ impl Summary {
             );
         }
         o
+    }
+}
+
+/// Loss events the results table lists per pantograph; the rest are counted (the summary JSON
+/// has them all).
+pub const TABLE_LOSS_EVENTS: usize = 8;
+
+/// Loss events per line of the results table.
+const EVENTS_PER_LINE: usize = 4;
+
+impl Summary {
+    /// The part of [`Self::table`] for subsystem (A): per pantograph the contact-force
+    /// statistics over the evaluation window, then its loss events (the first
+    /// [`TABLE_LOSS_EVENTS`] and the count), then the largest steady-arm uplift and where.
+    fn write_contact_force(&self, o: &mut String) {
+        use std::fmt::Write as _;
+        let with: Vec<(usize, &ContactForceStatistics)> = self
+            .pantographs
+            .iter()
+            .filter_map(|p| p.contact_force.as_ref().map(|c| (p.id, c)))
+            .collect();
+        let Some((_, first)) = with.first() else {
+            return;
+        };
+        let e = first.evaluation;
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "contact force over {}–{} m along the track ({} Hz low-pass; loss: unfiltered F ≤ 0)",
+            e.from_m, e.to_m, e.filter_hz
+        );
+        let _ = writeln!(
+            o,
+            "pantograph     Fm N     σ N  Fm+3σ N  Fm−3σ N    max N    min N  loss %"
+        );
+        for (id, c) in &with {
+            let _ = writeln!(
+                o,
+                "{id:>10}  {:>7.2}  {:>6.2}  {:>7.2}  {:>7.2}  {:>7.2}  {:>7.2}  {:>6.2}",
+                c.mean_n,
+                c.std_n,
+                c.stat_max_n,
+                c.stat_min_n,
+                c.max_n,
+                c.min_n,
+                c.contact_loss_percent
+            );
+        }
+        let _ = writeln!(o, "loss events (from–to along the track, m)");
+        for (id, c) in &with {
+            let n = c.loss_events.len();
+            let shown: Vec<String> = c
+                .loss_events
+                .iter()
+                .take(TABLE_LOSS_EVENTS)
+                .map(|e| format!("{:.2}–{:.2}", e.from_m, e.to_m))
+                .collect();
+            let head = format!("  pantograph {id}: ");
+            if shown.is_empty() {
+                let _ = writeln!(o, "{head}none");
+                continue;
+            }
+            let _ = writeln!(o, "{head}{n} event{}", if n == 1 { "" } else { "s" });
+            for line in shown.chunks(EVENTS_PER_LINE) {
+                let _ = writeln!(o, "    {}", line.join(", "));
+            }
+            if n > shown.len() {
+                let _ = writeln!(
+                    o,
+                    "    … and {} more (the summary JSON lists them all)",
+                    n - shown.len()
+                );
+            }
+        }
+        let max = self
+            .steady_arms
+            .iter()
+            .max_by(|a, b| a.max_uplift_mm.total_cmp(&b.max_uplift_mm));
+        match max {
+            Some(a) => {
+                let _ = writeln!(
+                    o,
+                    "steady-arm uplift  max {:.2} mm at {} m (of {} steady arm{} in the window)",
+                    a.max_uplift_mm,
+                    a.x_m,
+                    self.steady_arms.len(),
+                    if self.steady_arms.len() == 1 { "" } else { "s" }
+                );
+            }
+            None => {
+                let _ = writeln!(o, "steady-arm uplift  no steady arm in the window");
+            }
+        }
     }
 }
 
@@ -192,6 +286,57 @@ mod tests {
         }
         assert_eq!(v["pantographs"][0]["id"], 1);
         assert_eq!(v["pantographs"][0]["unit"], 1);
+    }
+
+    #[test]
+    fn table_shows_the_contact_force_the_first_loss_events_and_the_uplift() {
+        use crate::report::statistics::{Evaluation, LossEvent};
+        let mut s = summary();
+        s.pantographs[0].contact_force = Some(ContactForceStatistics {
+            mean_n: 119.164,
+            std_n: 34.919,
+            stat_max_n: 223.92,
+            stat_min_n: 14.406,
+            max_n: 196.98,
+            min_n: -23.5,
+            contact_loss_percent: 1.8249,
+            loss_events: (0..11)
+                .map(|i| LossEvent {
+                    from_m: 100.0 + 10.0 * i as f64,
+                    to_m: 100.5 + 10.0 * i as f64,
+                })
+                .collect(),
+            evaluation: Evaluation {
+                from_m: 30.0,
+                to_m: 270.0,
+                filter_hz: 20.0,
+            },
+        });
+        s.steady_arms = vec![
+            SteadyArmUplift {
+                x_m: 120.0,
+                max_uplift_mm: 50.0,
+            },
+            SteadyArmUplift {
+                x_m: 180.0,
+                max_uplift_mm: 61.234,
+            },
+        ];
+        let t = s.table();
+        for needle in [
+            "contact force over 30–270 m along the track (20 Hz low-pass",
+            "         1   119.16   34.92   223.92    14.41   196.98   -23.50    1.82",
+            "  pantograph 1: 11 events",
+            "    100.00–100.50, 110.00–110.50, 120.00–120.50, 130.00–130.50",
+            "    140.00–140.50, 150.00–150.50, 160.00–160.50, 170.00–170.50\n",
+            "    … and 3 more (the summary JSON lists them all)",
+            "steady-arm uplift  max 61.23 mm at 180 m (of 2 steady arms in the window)",
+        ] {
+            assert!(t.contains(needle), "missing {needle:?} in\n{t}");
+        }
+        assert!(!t.contains("180.00–180.50"), "{t}");
+        // Without subsystem (A) there is no such part.
+        assert!(!summary().table().contains("contact force"));
     }
 
     #[test]
