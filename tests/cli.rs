@@ -346,3 +346,256 @@ fn validate_and_run_of_the_reference_scenario_give_the_same_statistics() {
         );
     }
 }
+
+/// Issue 9, "results on screen": `ctsim run` of the coupled default prints, besides the base
+/// peaks, the contact-force statistics over the evaluation window, the loss events (the first
+/// ones and their count) and the steady-arm uplift with its place — the numbers of the summary
+/// JSON, rounded as printed. `--quiet` prints none of it.
+#[test]
+fn run_prints_the_contact_force_statistics_loss_events_and_uplift() {
+    let dir = tmpdir("run-table");
+    let out = ctsim(
+        &[
+            "run",
+            "default",
+            "--no-progress",
+            "--save",
+            "d.rrd",
+            "--summary-json",
+            "d.json",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let table = text(&out.stdout);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("d.json")).unwrap()).unwrap();
+    let cf = &json["pantographs"][0]["contact_force"];
+    let n = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert!(
+        table.contains("contact force over 30–270 m along the track (20 Hz low-pass"),
+        "{table}"
+    );
+    let row = table
+        .lines()
+        .skip_while(|l| !l.starts_with("pantograph     Fm N"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no statistics row in\n{table}"));
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    let expected: Vec<String> = [
+        "mean_n",
+        "std_n",
+        "stat_max_n",
+        "stat_min_n",
+        "max_n",
+        "min_n",
+        "contact_loss_percent",
+    ]
+    .iter()
+    .map(|k| format!("{:.2}", n(&cf[*k])))
+    .collect();
+    assert_eq!(cells[0], "1", "{row}");
+    assert_eq!(cells[1..], expected[..], "{row}");
+    // The default loses contact: its events, the first ones printed, the count in full.
+    let events = cf["loss_events"].as_array().unwrap();
+    assert!(!events.is_empty(), "{json}");
+    let count = format!(
+        "pantograph 1: {} event{}",
+        events.len(),
+        if events.len() == 1 { "" } else { "s" }
+    );
+    assert!(table.contains(&count), "{count} in\n{table}");
+    for e in events.iter().take(8) {
+        let shown = format!("{:.2}–{:.2}", n(&e["from_m"]), n(&e["to_m"]));
+        assert!(table.contains(&shown), "{shown} in\n{table}");
+    }
+    if events.len() > 8 {
+        assert!(table.contains(&format!("… and {} more", events.len() - 8)));
+    }
+    let arm = json["steady_arms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .max_by(|a, b| n(&a["max_uplift_mm"]).total_cmp(&n(&b["max_uplift_mm"])))
+        .unwrap();
+    let uplift = format!(
+        "steady-arm uplift  max {:.2} mm at {} m",
+        n(&arm["max_uplift_mm"]),
+        n(&arm["x_m"])
+    );
+    assert!(table.contains(&uplift), "{uplift} in\n{table}");
+
+    let out = ctsim(
+        &[
+            "run",
+            "default",
+            "--quiet",
+            "--duration-s",
+            "0.01",
+            "--save",
+            "q.rrd",
+        ],
+        &dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
+}
+
+/// A scenario of 100 km of 1 mm elements: 2e8 beam DOFs.
+const HUGE: &str = "name = \"huge\"\n[track]\nlength_m = 100000\nelement_length_m = 0.001\n";
+
+/// Issue 9, "honest limits": `check` prints the estimated peak memory, the steps and a time
+/// labelled as an estimate, and says that `run` refuses a scenario over the limit (exit 2).
+#[test]
+fn check_prints_the_memory_steps_and_time_estimates() {
+    let out = ctsim(&["check", "default"], &tmpdir("check-res"));
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let s = text(&out.stdout);
+    for needle in [
+        "resources    estimated before anything is built",
+        "  memory     peak ≈ ",
+        "catenary (A) ",
+        "1200 Ritz coordinates",
+        "  limit      ",
+        "half of the ",
+        ": fits",
+        "  time       ≈ ",
+        "(an estimate: ",
+        "30125 steps",
+        "README",
+    ] {
+        assert!(s.contains(needle), "missing {needle} in\n{s}");
+    }
+    let dir = tmpdir("check-huge");
+    std::fs::write(dir.join("huge.toml"), HUGE).unwrap();
+    let out = ctsim(&["check", "huge.toml"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let s = text(&out.stdout);
+    assert!(
+        s.contains("EXCEEDED: `ctsim run` refuses this scenario"),
+        "{s}"
+    );
+    assert!(s.contains("199999998"), "{s}");
+    let e = text(&out.stderr);
+    assert!(e.contains("refused before building anything"), "{e}");
+    // The limit is the flag's when given.
+    let out = ctsim(&["check", "default", "--memory-limit-gb", "0.05"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stdout).contains("50.0 MB (--memory-limit-gb): EXCEEDED"));
+}
+
+/// Issue 9: the 2e8-DOF scenario is refused by `run` with exit code 2 and a message naming the
+/// estimate and the limit, before anything is allocated: under a 1 GB address-space limit
+/// (`ulimit -v`) the refusal comes out the same, while the same run let through
+/// (`--memory-limit-gb 1e9`) dies on its first large allocation there. Nothing is written.
+#[cfg(unix)]
+#[test]
+fn run_refuses_a_scenario_over_the_memory_limit_before_allocating() {
+    let dir = tmpdir("huge");
+    std::fs::write(dir.join("huge.toml"), HUGE).unwrap();
+    let under_limit = |extra: &str| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -v 1000000 && exec \"$0\" run huge.toml --save huge.rrd{extra}"
+            ))
+            .arg(env!("CARGO_BIN_EXE_ctsim"))
+            .current_dir(&dir)
+            .output()
+            .expect("runs")
+    };
+    let t0 = std::time::Instant::now();
+    let out = under_limit("");
+    let e = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(t0.elapsed().as_secs() < 5, "{:?}", t0.elapsed());
+    assert!(
+        e.contains("scenario `huge` needs an estimated ")
+            && e.contains("199999998 beam DOFs")
+            && e.contains("more than the limit of ")
+            && e.contains("refused before building anything")
+            && e.contains("--memory-limit-gb"),
+        "{e}"
+    );
+    assert!(!e.contains("memory allocation"), "{e}");
+    assert!(!dir.join("huge.rrd").exists());
+    // The same run with the limit lifted does try: the 1 GB address space stops it at an
+    // allocation (Rust aborts: "memory allocation of N bytes failed"), which shows both that
+    // the limit is real and that the refusal came before any such allocation.
+    let out = under_limit(" --memory-limit-gb 1e9");
+    let e = text(&out.stderr);
+    assert_ne!(out.status.code(), Some(0), "{e}");
+    assert_ne!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("memory allocation of"), "{e}");
+}
+
+/// Issue 9, "fail fast on outputs": a `--save` or `--summary-json` in a missing folder, or a
+/// file that cannot be written, is an error within a second naming the flag and the path,
+/// before the model is built; nothing is left behind.
+#[test]
+fn run_refuses_unwritable_output_paths_before_building() {
+    let dir = tmpdir("outputs");
+    for (args, flag, path) in [
+        (
+            vec!["run", "default", "--save", "no/such/dir/x.rrd"],
+            "--save",
+            "no/such/dir/x.rrd",
+        ),
+        (
+            vec![
+                "run",
+                "default",
+                "--save",
+                "ok.rrd",
+                "--summary-json",
+                "missing/s.json",
+            ],
+            "--summary-json",
+            "missing/s.json",
+        ),
+        (
+            vec!["study", "default", "--out", "a_file/sub"],
+            "--out",
+            "a_file/sub",
+        ),
+    ] {
+        std::fs::write(dir.join("a_file"), "").unwrap();
+        let t0 = std::time::Instant::now();
+        let out = ctsim(&args, &dir);
+        let e = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            t0.elapsed().as_millis() < 1000,
+            "{args:?}: {:?}",
+            t0.elapsed()
+        );
+        assert!(
+            e.contains(&format!("error: {flag} {path}")),
+            "{args:?}: {e}"
+        );
+        assert!(!dir.join("ok.rrd").exists(), "{args:?}");
+    }
+    // A file that exists but cannot be written (read-only; root may write anyway).
+    let ro = dir.join("ro.json");
+    std::fs::write(&ro, "old").unwrap();
+    let mut perm = std::fs::metadata(&ro).unwrap().permissions();
+    perm.set_readonly(true);
+    std::fs::set_permissions(&ro, perm).unwrap();
+    if std::fs::OpenOptions::new().write(true).open(&ro).is_err() {
+        let out = ctsim(
+            &[
+                "run",
+                "default",
+                "--save",
+                "ok.rrd",
+                "--summary-json",
+                "ro.json",
+            ],
+            &dir,
+        );
+        assert_eq!(out.status.code(), Some(2));
+        assert!(text(&out.stderr).contains("--summary-json ro.json: cannot be written"));
+        assert!(!dir.join("ok.rrd").exists());
+    }
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "old");
+}

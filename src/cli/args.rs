@@ -60,6 +60,19 @@ pub struct StudyArgs {
     /// Print nothing but the errors (no progress lines, no table).
     #[arg(long, short)]
     pub quiet: bool,
+    /// The memory limit.
+    #[command(flatten)]
+    pub limit: LimitArgs,
+}
+
+/// The memory limit of the commands that build models.
+#[derive(Debug, Clone, Default, Args)]
+pub struct LimitArgs {
+    /// Refuse a scenario whose estimated peak memory exceeds this many gigabytes (10⁹ bytes;
+    /// default: half of the machine's physical memory). With several runs side by side
+    /// (`study`, `validate`), their peaks together.
+    #[arg(long, value_name = "GB", value_parser = super::limits::parse_gigabytes)]
+    pub memory_limit_gb: Option<f64>,
 }
 
 /// `ctsim validate`
@@ -68,6 +81,9 @@ pub struct ValidateArgs {
     /// Run only this reference case: 250 or 300 [km/h].
     #[arg(long, value_name = "KMH")]
     pub speed_kmh: Option<f64>,
+    /// The memory limit.
+    #[command(flatten)]
+    pub limit: LimitArgs,
 }
 
 /// `ctsim run`
@@ -91,6 +107,9 @@ pub struct RunArgs {
     /// Stop after this many seconds of simulated time instead of the scenario's end condition.
     #[arg(long, value_name = "SECONDS")]
     pub duration_s: Option<f64>,
+    /// The memory limit.
+    #[command(flatten)]
+    pub limit: LimitArgs,
 }
 
 /// The recording sink flags; at most one of them.
@@ -137,6 +156,9 @@ pub struct CheckArgs {
     /// Scenario file or built-in name.
     #[arg(value_name = "SCENARIO")]
     pub scenario: String,
+    /// The limit the estimated peak memory is compared with (as `run` would).
+    #[command(flatten)]
+    pub limit: LimitArgs,
 }
 
 #[cfg(test)]
@@ -235,13 +257,30 @@ mod tests {
         let cli = Cli::try_parse_from(["ctsim", "validate", "--speed-kmh", "300"]).unwrap();
         assert!(matches!(
             cli.command,
-            Command::Validate(ValidateArgs { speed_kmh: Some(s) }) if s == 300.0
+            Command::Validate(ValidateArgs { speed_kmh: Some(s), .. }) if s == 300.0
         ));
         let cli = Cli::try_parse_from(["ctsim", "validate"]).unwrap();
         assert!(matches!(
             cli.command,
-            Command::Validate(ValidateArgs { speed_kmh: None })
+            Command::Validate(ValidateArgs {
+                speed_kmh: None,
+                ..
+            })
         ));
+    }
+
+    #[test]
+    fn every_command_that_builds_takes_a_memory_limit() {
+        let r = run_args(&["run", "--memory-limit-gb", "2.5"]).unwrap();
+        assert_eq!(r.limit.memory_limit_gb, Some(2.5));
+        assert_eq!(run_args(&["run"]).unwrap().limit.memory_limit_gb, None);
+        assert!(run_args(&["run", "--memory-limit-gb", "-1"]).is_err());
+        assert!(run_args(&["run", "--memory-limit-gb", "lots"]).is_err());
+        for cmd in ["check x", "study", "validate"] {
+            let mut args: Vec<&str> = std::iter::once("ctsim").chain(cmd.split(' ')).collect();
+            args.extend(["--memory-limit-gb", "1"]);
+            assert!(Cli::try_parse_from(&args).is_ok(), "{cmd}");
+        }
     }
 
     #[test]

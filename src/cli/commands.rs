@@ -12,11 +12,13 @@ use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs};
+use super::limits::{self, MemoryLimit};
+use super::outputs;
 use ctsim::catenary::en50318::{self, ValidationRow};
 use ctsim::recording::RecorderConfig;
 use ctsim::report::statistics::FILTER_HZ;
 use ctsim::runner::{self, RunOptions};
-use ctsim::scenario::{self, Derived, Scenario, BUILTINS};
+use ctsim::scenario::{self, Derived, ResourceEstimate, Scenario, BUILTINS};
 use ctsim::simulation::{EndCondition, RunOutcome, SimulationParams};
 use ctsim::train_track::params::Suspension;
 use ctsim::validation::{self, ValidationError};
@@ -39,11 +41,47 @@ pub fn format_list() -> anyhow::Result<String> {
 }
 
 /// `ctsim check SCENARIO`: validates the scenario and prints the derived quantities.
+/// Also estimates what `ctsim run` would take (memory, steps, time) and compares the memory
+/// with the limit: exit code 2, after the report, when `run` would refuse it.
 pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
     let s = scenario::load(&args.scenario)?;
     let d = scenario::derive(&s.params);
-    print!("{}", format_check(&s, &d));
-    Ok(ExitCode::SUCCESS)
+    // As `ctsim run` runs it: with a recording (the default sink saves a file).
+    let e = scenario::estimate(&s.params, true, cores());
+    let limit = MemoryLimit::resolve(args.limit.memory_limit_gb);
+    print!("{}", format_check(&s, &d, &e, &limit));
+    match limit.check(&run_of(&s), e.peak_bytes(), &limits::memory_parts(&e)) {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(message) => refuse(message),
+    }
+}
+
+/// Prints `error: {message}` and gives exit code 2 (bad input: a scenario too large for the
+/// limit, an output path that cannot be written).
+fn refuse(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
+    eprintln!("error: {message}");
+    Ok(ExitCode::from(2))
+}
+
+/// The cores the threads of a run share.
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Refuses (exit code 2) the run of `s` when its estimated peak memory exceeds the limit.
+fn check_memory(
+    s: &Scenario,
+    recording: bool,
+    limit: &MemoryLimit,
+) -> Result<ResourceEstimate, String> {
+    let e = scenario::estimate(&s.params, recording, cores());
+    limit.check(&run_of(s), e.peak_bytes(), &limits::memory_parts(&e))?;
+    Ok(e)
+}
+
+/// "scenario `name`", as a refusal names it.
+fn run_of(s: &Scenario) -> String {
+    format!("scenario `{}`", s.params.name)
 }
 
 /// `ctsim validate [--speed-kmh S]`: runs the EN 50318 reference cases (both, on one thread
@@ -64,6 +102,22 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
             .into())
         }
     };
+    // Both cases run side by side (one catenary model between them: counted twice, an upper
+    // estimate).
+    let limit = MemoryLimit::resolve(args.limit.memory_limit_gb);
+    let mut estimates = Vec::new();
+    for &v in &speeds {
+        let s = validation::reference_scenario(v)?;
+        match check_memory(&s, false, &limit) {
+            Ok(e) => estimates.push(e),
+            Err(message) => return refuse(message),
+        }
+    }
+    let both = limits::side_by_side_peak(&estimates);
+    let what = "running both EN 50318 cases side by side";
+    if let Err(message) = limit.check(what, both, "the two runs' estimates together") {
+        return refuse(message);
+    }
     print!("{}", format_validation_header());
     // One catenary model serves both speeds (built by the first thread, awaited by the other).
     let models = ctsim::catenary::ModelCache::new();
@@ -154,6 +208,14 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     }
     print_warnings(&s);
     let sink = args.sink.sink(&s.params.name);
+    // Before anything is built: the output paths, then the memory.
+    if let Err(e) = check_run_outputs(args, &sink) {
+        return refuse(e);
+    }
+    let limit = MemoryLimit::resolve(args.limit.memory_limit_gb);
+    if let Err(message) = check_memory(&s, true, &limit) {
+        return refuse(message);
+    }
     // Installed before the model is built, so a Ctrl-C at any time ends the run cleanly: the
     // handler only asks the simulation to stop after its current step.
     let stop = Arc::new(AtomicBool::new(false));
@@ -230,6 +292,23 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::from(1))
         }
     }
+}
+
+/// The files `ctsim run` will write: the recording (a file sink: `--save` or the default
+/// `<scenario>.rrd`) and `--summary-json`.
+fn check_run_outputs(args: &RunArgs, sink: &Sink) -> Result<(), outputs::OutputPathError> {
+    if let Sink::Save(path) = sink {
+        let flag = if args.sink.save.is_some() {
+            "--save"
+        } else {
+            "the recording (no sink flag: saved in the current folder)"
+        };
+        outputs::check_file(flag, path)?;
+    }
+    if let Some(path) = &args.summary_json {
+        outputs::check_file("--summary-json", path)?;
+    }
+    Ok(())
 }
 
 /// The progress bar of a run of `total` steps.
@@ -333,8 +412,60 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
     writeln!(o)
 }
 
+/// The estimates of `ctsim check`: the peak memory and its parts against the limit, the time.
+fn write_resources(o: &mut String, e: &ResourceEstimate, limit: &MemoryLimit) -> std::fmt::Result {
+    writeln!(
+        o,
+        "resources    estimated before anything is built, as `ctsim run` would run it"
+    )?;
+    writeln!(
+        o,
+        "  memory     peak ≈ {} ({})",
+        limits::bytes(e.peak_bytes()),
+        limits::memory_parts(e)
+    )?;
+    let verdict = if e.peak_bytes() <= limit.bytes {
+        "fits".to_string()
+    } else {
+        "EXCEEDED: `ctsim run` refuses this scenario".to_string()
+    };
+    writeln!(o, "  limit      {}: {verdict}", limit.describe())?;
+    writeln!(
+        o,
+        "  time       ≈ {} wall (an estimate: the build ≈ {}, then {} steps of ≈ {} on {} \
+         core(s), from the costs measured on the 2-core development machine, README \
+         \"Performance\")",
+        seconds(e.wall_s()),
+        seconds(e.build_s),
+        e.steps,
+        seconds(e.step_s),
+        cores()
+    )?;
+    writeln!(o)
+}
+
+/// A duration for people: µs, ms, s, min, h.
+fn seconds(t: f64) -> String {
+    if t < 1e-3 {
+        format!("{:.1} µs", t * 1e6)
+    } else if t < 1.0 {
+        format!("{:.0} ms", t * 1e3)
+    } else if t < 120.0 {
+        format!("{t:.1} s")
+    } else if t < 7200.0 {
+        format!("{:.0} min", t / 60.0)
+    } else {
+        format!("{:.1} h", t / 3600.0)
+    }
+}
+
 /// The text of `ctsim check`.
-pub fn format_check(s: &Scenario, d: &Derived) -> String {
+pub fn format_check(
+    s: &Scenario,
+    d: &Derived,
+    e: &ResourceEstimate,
+    limit: &MemoryLimit,
+) -> String {
     let p = &s.params;
     let tt = &p.train_track;
     let tr = &tt.train;
@@ -423,6 +554,7 @@ pub fn format_check(s: &Scenario, d: &Derived) -> String {
             d.display_frames, d.display_every_steps, d.display_rate
         )?;
         writeln!(o)?;
+        write_resources(&mut o, e, limit)?;
         writeln!(o, "foundation segments (λ⁻¹ = (4EI/k)^¼, v_cr = (4kEI/m²)^¼, w₀ = Pλ/2k, w_v = w₀/√(1−α²))")?;
         writeln!(
             o,
@@ -490,30 +622,64 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     if names.is_empty() {
         anyhow::bail!("no built-in paper_* scenario with a catenary: give the scenarios to run");
     }
+    // A case whose estimated memory exceeds the limit is refused like an invalid one (a row
+    // with its error, exit code 2); the others run.
+    let limit = MemoryLimit::resolve(args.limit.memory_limit_gb);
+    let mut estimates = Vec::new();
     let cases: Vec<CaseInput> = names
         .iter()
-        .map(|n| match scenario::load(n) {
-            Ok(s) => {
-                if !args.quiet {
-                    print_warnings(&s);
+        .map(|n| {
+            let s = match scenario::load(n) {
+                Ok(s) => s,
+                Err(e) => {
+                    return CaseInput::Invalid {
+                        name: n.clone(),
+                        error: format!("{e:#}"),
+                    }
                 }
-                CaseInput::Ready {
-                    params: Box::new(s.params),
-                    scenario_text: s.text,
+            };
+            if !args.quiet {
+                print_warnings(&s);
+            }
+            match check_memory(&s, !args.no_recording, &limit) {
+                Ok(e) => estimates.push(e),
+                Err(error) => {
+                    return CaseInput::Invalid {
+                        name: s.params.name,
+                        error,
+                    }
                 }
             }
-            Err(e) => CaseInput::Invalid {
-                name: n.clone(),
-                error: format!("{e:#}"),
-            },
+            CaseInput::Ready {
+                params: Box::new(s.params),
+                scenario_text: s.text,
+            }
         })
         .collect();
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create the folder {}", args.out.display()))?;
+    // Before anything is built: the folder and every file the study writes into it.
+    let mut files = vec!["study.csv".to_string(), "study.json".to_string()];
+    if !args.no_recording {
+        files.extend(cases.iter().filter_map(|c| match c {
+            CaseInput::Ready { params, .. } => Some(format!("{}.rrd", params.name)),
+            CaseInput::Invalid { .. } => None,
+        }));
+    }
+    if let Err(e) = outputs::check_folder("--out", &args.out, files.iter().map(String::as_str)) {
+        return refuse(e);
+    }
+    let asked = args
+        .jobs
+        .map_or_else(|| study::default_jobs(cases.len()), |j| j as usize);
+    let jobs = jobs_within(asked, &mut estimates, &limit);
+    if jobs < asked {
+        eprintln!(
+            "warning: {jobs} worker thread(s) instead of {asked}: the largest {asked} cases side \
+             by side would exceed the memory limit of {}",
+            limit.describe()
+        );
+    }
     let options = StudyOptions {
-        jobs: args
-            .jobs
-            .map_or_else(|| study::default_jobs(cases.len()), |j| j as usize),
+        jobs,
         out_dir: (!args.no_recording).then(|| args.out.clone()),
         ..StudyOptions::default()
     };
@@ -578,6 +744,16 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The most workers, up to `asked`, whose largest cases side by side fit the limit (at least
+/// one: each case alone was checked).
+fn jobs_within(asked: usize, estimates: &mut [ResourceEstimate], limit: &MemoryLimit) -> usize {
+    estimates.sort_by_key(|e| std::cmp::Reverse(e.peak_bytes()));
+    (1..=asked.max(1))
+        .rev()
+        .find(|&j| limits::side_by_side_peak(estimates.iter().take(j)) <= limit.bytes)
+        .unwrap_or(1)
 }
 
 /// The scenarios of the paper's study: every built-in whose name starts with `paper_` and that

@@ -1,5 +1,8 @@
-//! The command line of the `ctsim` binary: [`args`] (clap definitions) and [`commands`] (what
-//! each command does and prints). The library knows nothing of either.
+//! The command line of the `ctsim` binary: [`args`] (clap definitions), [`commands`] (what
+//! each command does and prints), [`limits`] (the memory limit of a run) and [`outputs`] (the
+//! output paths, checked before anything is built). The library knows nothing of them.
 
 pub mod args;
 pub mod commands;
+pub mod limits;
+pub mod outputs;

@@ -269,11 +269,11 @@ pub fn derive(p: &SimulationParams) -> Derived {
     let ei = track.rail.bending_stiffness;
     let m = track.rail.mass_per_length;
 
-    let mesh = TrackMesh::new(track.length, track.element_length, track.ends);
-    let elements = mesh.elements();
-    let h = mesh.element_length();
-    let beam_nodes = mesh.nodes();
-    let beam_dofs = mesh.dofs();
+    // The mesh's sizes without building it (a scenario too large to build is still checked).
+    let elements = TrackMesh::element_count(track.length, track.element_length);
+    let h = track.length / elements as f64;
+    let beam_nodes = elements + 1;
+    let beam_dofs = TrackMesh::dof_count(elements, track.ends);
     let vehicle_dofs = VEHICLE_DOFS * train.units;
     let independent_vehicle_dofs = SPRUNG_DOFS * train.units;
 

@@ -5,6 +5,7 @@
 //! TOML text --toml + serde (deny_unknown_fields, spans), keys located--> schema::ScenarioFile
 //!           --validate (defaults, ranges, cross-checks)--> SimulationParams (valid by construction)
 //!           --derived::derive--> Derived (DOFs, steps, characteristic lengths, ...) + warnings
+//!           --resources::estimate--> ResourceEstimate (peak memory, time; before any build)
 //! ```
 //!
 //! Every error names the origin (a file path, `builtin:<name>`, or a command-line flag), the
@@ -14,6 +15,7 @@
 pub mod builtin;
 pub mod derived;
 mod key;
+pub mod resources;
 pub mod schema;
 mod validate;
 
@@ -21,6 +23,7 @@ use std::path::{Path, PathBuf};
 
 pub use builtin::{Builtin, BUILTINS};
 pub use derived::{derive, CatenaryInfo, Derived, SegmentInfo, Warning, MAX_WAVE_SPEED_RATIO};
+pub use resources::{estimate, ResourceEstimate};
 pub use validate::{
     DEFAULT_DISPLAY_RATE, DEFAULT_DT, DEFAULT_SPEED, DEFAULT_UNITS, MAX_DROPPERS_PER_SPAN, MAX_DT,
     MAX_DURATION, MAX_PANTOGRAPHS, MAX_PRESAG, MAX_RITZ_COORDINATES, MAX_SPANS, MAX_SPAN_LENGTH,

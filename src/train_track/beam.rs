@@ -145,7 +145,7 @@ pub struct BeamPoint {
 impl TrackMesh {
     /// Equal elements no longer than `element_length`, ends supported as `ends`.
     pub fn new(length: f64, element_length: f64, ends: BeamEnds) -> Self {
-        let elements = ((length / element_length) - 1e-9).ceil().max(2.0) as usize;
+        let elements = Self::element_count(length, element_length);
         let mut next = 0;
         let mut number = |free: bool| {
             free.then(|| {
@@ -167,6 +167,22 @@ impl TrackMesh {
             element_length: length / elements as f64,
             dof_of,
         }
+    }
+
+    /// The number of elements of [`Self::new`], without building the mesh.
+    pub fn element_count(length: f64, element_length: f64) -> usize {
+        ((length / element_length) - 1e-9).ceil().max(2.0) as usize
+    }
+
+    /// The number of free DOFs of a mesh of `elements` elements ([`Self::dofs`]), without
+    /// building it: two per node, less the four (clamped) or two (simply supported) fixed at
+    /// the ends.
+    pub fn dof_count(elements: usize, ends: BeamEnds) -> usize {
+        let fixed = match ends {
+            BeamEnds::Clamped => 4,
+            BeamEnds::SimplySupported => 2,
+        };
+        2 * (elements + 1) - fixed
     }
 
     /// Section length [m].
