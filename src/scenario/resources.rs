@@ -32,8 +32,8 @@
 //! "Performance", the constants below): the catenary build O(N³), the track build O(n) times
 //! the solve window of the inverse's columns ([`solve_window`]), the steps of (B), of (A) and
 //! of the recorder, which run on their own threads and share the cores. It is as good as the
-//! machine is like that one: there, 2.6 s for the default against 2.72 s measured, 2.2 s for
-//! `en50318_300kmh` against 2.95 s.
+//! machine is like that one: there, 1.6 s for the default against 1.41 s measured, 8.7 s for
+//! `en50318_300kmh` (2400 coordinates) against 4.96 s.
 
 use std::mem::size_of;
 
@@ -71,14 +71,15 @@ pub const TRACK_BUILD_S_PER_DOF: f64 = 0.54 / 79_998.0;
 /// [`WINDOW_GUARD`] at both ends).
 pub const TRACK_BUILD_WINDOW: usize = 128;
 
-/// The track step: 61 µs with 8 units at 100 m/s on the paper's track, the same on 300 m and on
-/// 1, 3 and 10 km (only the active region around the train is solved), growing with the beam
-/// DOFs under the train: 8 units of 25 m on 0.25 m elements are 1600 (README, "Performance")
-/// [s per DOF under the train].
-pub const TRACK_STEP_S_PER_DOF: f64 = 61e-6 / 1600.0;
+/// The track step: 30 µs with 8 units at 100 m/s on the paper's 300 m track (34 µs on 1, 3 and
+/// 10 km: only the active region around the train is solved), growing with the beam DOFs under
+/// the train: 8 units of 25 m on 0.25 m elements are 1600 (README, "Performance",
+/// `cargo bench --bench scaling -- track_step`) [s per DOF under the train].
+pub const TRACK_STEP_S_PER_DOF: f64 = 30e-6 / 1600.0;
 
-/// The recorder's processor time per step on the default scenario (README, "Performance") [s].
-pub const RECORDER_STEP_S: f64 = 18e-6;
+/// The recorder's processor time per step on the default scenario, all its threads (README,
+/// "Performance", `cargo bench --bench coupled -- recorder_run`) [s].
+pub const RECORDER_STEP_S: f64 = 5.5e-6;
 
 /// The estimate of one run. Memory in bytes: what stays for the run, and what the builds need
 /// besides (freed before the run's queues fill).
@@ -409,8 +410,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (123 MB peak resident set;
-    /// 2.72 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (111 MB peak resident set;
+    /// 1.41 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -420,8 +421,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((123e6..1.5 * 123e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((2.72 / 1.5..2.72 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((111e6..1.5 * 111e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((1.41 / 1.5..1.41 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));
