@@ -1,5 +1,7 @@
 //! Golden numbers: the results of three built-ins at a reduced but fixed duration, pinned so that
-//! a change of structure cannot change a number unnoticed.
+//! a change of structure cannot change a number unnoticed. The catenary cases run a copy of
+//! their built-in on a level contact wire (`static_profile = false`, the kinematics they were
+//! first pinned with); the default also runs as built in, on the static profile.
 //!
 //! Reference: the program itself at the commit that introduced this test (no physics reference;
 //! the physics is verified by the other test files). What is checked, through the command line
