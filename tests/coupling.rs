@@ -80,6 +80,10 @@ fn catenary_snapshot_equals_the_models_shape_synthesis() {
         sagged += usize::from(zs < -1e-3);
     }
     assert!(sagged > 0, "the samples see the sag between droppers");
+    // The contact is measured against the same profile at the contact point.
+    for c in &frame.contact {
+        assert_eq!(c.wire_static, statics.contact_wire_height(c.position));
+    }
     for (a, b) in snap.droppers.iter().zip(model.dropper_endpoints()) {
         assert!((a.0 - b.0).abs() < 1e-12);
         assert!((a.1 - b.1).abs() < 1e-12, "top {a:?} vs {b:?}");

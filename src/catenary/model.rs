@@ -805,6 +805,7 @@ impl CatenaryPantographs {
                 head: self.state.y[2 * p],
                 frame: self.state.y[2 * p + 1],
                 wire: wc[p],
+                wire_static: zs[p],
                 on_wire: on[p],
             });
         }
@@ -862,7 +863,8 @@ impl CatenaryPantographs {
                 let pl = &self.pantographs[p].placement;
                 let x = pl.start + self.speed * self.state.time;
                 let wire = self.contact_wire_shape(&[x])[0];
-                let gap = self.state.y[2 * p] - self.model.contact_reference_height(x) - wire;
+                let wire_static = self.model.contact_reference_height(x);
+                let gap = self.state.y[2 * p] - wire_static - wire;
                 let f = pl.params.static_force + self.contact_stiffness_at(p, x) * gap;
                 PantographState {
                     position: x,
@@ -870,6 +872,7 @@ impl CatenaryPantographs {
                     head: self.state.y[2 * p],
                     frame: self.state.y[2 * p + 1],
                     wire,
+                    wire_static,
                     on_wire: self.model.on_wire(x),
                 }
             })
@@ -1030,7 +1033,7 @@ impl CatenaryPantographs {
             }
             if !self.state.lost[p] {
                 let s = &self.state.last[p];
-                let gap = s.head - self.model.contact_reference_height(s.position) - s.wire;
+                let gap = s.head - s.wire_static - s.wire;
                 e += 0.5 * self.contact_stiffness_at(p, s.position) * gap.powi(2);
             }
         }

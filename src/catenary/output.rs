@@ -20,6 +20,10 @@ pub struct PantographState {
     pub frame: f64,
     /// Contact wire displacement at the contact point, upward [m].
     pub wire: f64,
+    /// The contact wire's static height at the contact point that the contact is measured
+    /// against, from the registration height [m]: its static profile with `static_profile`,
+    /// 0 on a level wire and off the wire. The gap is `head − wire_static − wire`.
+    pub wire_static: f64,
     /// The head is under the wire (0 ≤ x ≤ L); elsewhere it runs on a rigid level extension.
     pub on_wire: bool,
 }

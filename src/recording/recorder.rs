@@ -255,13 +255,7 @@ impl SinkWatch {
     /// A watch if the sink of `rec` is a gRPC sink; `None` for the file sinks. Waits up to 1 s
     /// for the stream's thread to answer.
     fn new(rec: &RecordingStream) -> Option<Self> {
-        let (tx, answer) = crossbeam_channel::bounded(1);
-        rec.inspect_sink(move |sink| {
-            let any: &dyn Any = sink;
-            tx.send(any.downcast_ref::<GrpcSink>().map(GrpcSink::status))
-                .ok();
-        });
-        let state = answer.recv_timeout(Duration::from_secs(1)).ok().flatten()?;
+        let state = Self::ask(rec, Duration::from_secs(1))?;
         Some(Self {
             state: Arc::new(Mutex::new(Some(state))),
             asked: Arc::new(AtomicBool::new(false)),
@@ -291,8 +285,9 @@ impl SinkWatch {
         }
     }
 
-    /// The current state, waiting up to `timeout` for the stream's thread.
-    fn now(&self, rec: &RecordingStream, timeout: Duration) -> Option<GrpcSinkConnectionState> {
+    /// The state of the sink of `rec` if it is a gRPC sink, waiting up to `timeout` for the
+    /// stream's thread to answer.
+    fn ask(rec: &RecordingStream, timeout: Duration) -> Option<GrpcSinkConnectionState> {
         let (tx, answer) = crossbeam_channel::bounded(1);
         rec.inspect_sink(move |sink| {
             let any: &dyn Any = sink;
@@ -619,7 +614,7 @@ impl Recorder<'_> {
                 let gone = self
                     .watch
                     .as_ref()
-                    .and_then(|w| w.now(&self.rec, Duration::from_secs(1)));
+                    .and_then(|_| SinkWatch::ask(&self.rec, Duration::from_secs(1)));
                 if matches!(gone, Some(GrpcSinkConnectionState::Disconnected(_))) {
                     self.lose_sink(err.to_string());
                     Ok(())

@@ -565,7 +565,8 @@ pub(crate) fn log_snapshot(
 }
 
 /// A pantograph of subsystem (A): logs the head at the contact point, at the contact wire's
-/// rest height plus its displacement × the catenary exaggeration, and returns the frame (in
+/// static height there (to scale, as the wire is drawn) plus the head's motion from it × the
+/// catenary exaggeration, and returns the frame (in
 /// the roof coordinates of `world/pantograph_<p>/frame`, placed at `base` with pitch `theta`)
 /// from the roof plate up to the head.
 fn log_pantograph_a(
@@ -577,8 +578,10 @@ fn log_pantograph_a(
     (base, theta): ([f64; 2], f64),
     contact: &PantographState,
 ) -> LineStrips3D {
+    // As the wire is drawn: its static height to scale, the motion from it exaggerated.
     let fc = config.catenary_exaggeration;
-    let head_z = CONTACT_WIRE_HEIGHT + contact.head * fc;
+    let head_z =
+        CONTACT_WIRE_HEIGHT + contact.wire_static + (contact.head - contact.wire_static) * fc;
     let x = c.start + contact.position;
     out.push(
         &paths::pantograph_head(p),

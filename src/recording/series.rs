@@ -61,6 +61,20 @@ impl FrameLayout {
             uplifts: frame.uplift.len(),
         }
     }
+
+    /// Whether `frame` has this layout (`FrameLayout::of(frame) == *self` without allocating:
+    /// it is asked at every step).
+    fn matches(&self, frame: &Frame) -> bool {
+        frame.pantographs.len() == self.pantographs
+            && frame.contact.len() == self.contacts
+            && frame.uplift.len() == self.uplifts
+            && frame.wheel_rail.len() == self.wheel_rail.len()
+            && frame
+                .wheel_rail
+                .iter()
+                .zip(&self.wheel_rail)
+                .all(|(w, &(u, a))| (w.unit, w.axle) == (u, a))
+    }
 }
 
 /// Every how many steps each time series is recorded (1 = every step). The statistics of a run
@@ -380,16 +394,7 @@ impl SeriesBuffer {
         rec: &RecordingStream,
         frame: &Frame,
     ) -> Result<(), RecordingError> {
-        if frame.pantographs.len() != self.layout.pantographs
-            || frame.contact.len() != self.layout.contacts
-            || frame.uplift.len() != self.layout.uplifts
-            || frame.wheel_rail.len() != self.layout.wheel_rail.len()
-            || frame
-                .wheel_rail
-                .iter()
-                .zip(&self.layout.wheel_rail)
-                .any(|(w, &(u, a))| (w.unit, w.axle) != (u, a))
-        {
+        if !self.layout.matches(frame) {
             return Err(RecordingError::FrameLayout {
                 step: frame.step,
                 expected: format!("{:?}", self.layout),

@@ -687,13 +687,7 @@ fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
             .sample_x
             .iter()
             .zip(&contact)
-            .map(
-                |(&x, &w)| match reference.contact_reference_height(x - c.start) {
-                    // The level wire keeps the dynamic value as it is (also its sign of zero).
-                    0.0 => w,
-                    z => z + w,
-                },
-            )
+            .map(|(&x, &w)| reference.contact_reference_height(x - c.start) + w)
             .collect(),
         messenger: c
             .sample_x

@@ -226,6 +226,7 @@ mod tests {
                 head: 0.0,
                 frame: 0.0,
                 wire: 0.0,
+                wire_static: 0.0,
                 on_wire: true,
             }],
             uplift: vec![1e-3 * base],

@@ -233,6 +233,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                     head: 0.02 * s(3.0, p as f64),
                     frame: 0.01 * s(3.0, p as f64),
                     wire: 0.02 * s(3.0, p as f64),
+                    wire_static: 0.0,
                     on_wire: true,
                 })
                 .collect(),
