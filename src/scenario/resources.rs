@@ -79,7 +79,7 @@ pub const TRACK_STEP_S_PER_DOF: f64 = 30e-6 / 1600.0;
 
 /// The recorder's processor time per step on the default scenario, all its threads (README,
 /// "Performance", `cargo bench --bench coupled -- recorder_run`) [s].
-pub const RECORDER_STEP_S: f64 = 5.5e-6;
+pub const RECORDER_STEP_S: f64 = 6.0e-6;
 
 /// The estimate of one run. Memory in bytes: what stays for the run, and what the builds need
 /// besides (freed before the run's queues fill).
