@@ -16,58 +16,24 @@
 
 use std::sync::atomic::AtomicBool;
 
-use ctsim::recording::{series_of, SeriesRates};
+use ctsim::recording::{drawn_error, series_of, SeriesRates};
 use ctsim::simulation::{self, Simulation};
-
-/// In-place radix-2 FFT of (re, im); the length must be a power of two.
-fn fft(re: &mut [f64], im: &mut [f64]) {
-    let n = re.len();
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let mut len = 2;
-    while len <= n {
-        let angle = -2.0 * std::f64::consts::PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (angle * k as f64).sin_cos();
-                let (a, b) = (start + k, start + k + len / 2);
-                let (tr, ti) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
-                re[b] = re[a] - tr;
-                im[b] = im[a] - ti;
-                re[a] += tr;
-                im[a] += ti;
-            }
-        }
-        len <<= 1;
-    }
-}
+use rustfft::{num_complex::Complex, FftPlanner};
 
 /// The frequency below which `fraction` of the variance of `x` (sampled every `dt`) lies.
 fn frequency_of(x: &[f64], dt: f64, fraction: f64) -> f64 {
     let n = x.len();
     let mean = x.iter().sum::<f64>() / n as f64;
     let size = n.next_power_of_two() * 2;
-    let mut re = vec![0.0; size];
-    let mut im = vec![0.0; size];
+    let mut buffer = vec![Complex::new(0.0, 0.0); size];
     for (i, &v) in x.iter().enumerate() {
         let w = 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / (n - 1) as f64).cos();
-        re[i] = (v - mean) * w;
+        buffer[i].re = (v - mean) * w;
     }
-    fft(&mut re, &mut im);
-    let power: Vec<f64> = (0..=size / 2)
-        .map(|k| re[k] * re[k] + im[k] * im[k])
-        .collect();
+    FftPlanner::new()
+        .plan_fft_forward(size)
+        .process(&mut buffer);
+    let power: Vec<f64> = buffer[..=size / 2].iter().map(|c| c.norm_sqr()).collect();
     let total: f64 = power.iter().sum();
     if total == 0.0 {
         return 0.0;
@@ -80,33 +46,6 @@ fn frequency_of(x: &[f64], dt: f64, fraction: f64) -> f64 {
         }
     }
     0.5 / dt
-}
-
-/// Largest deviation of `x` drawn through every `n`-th sample from `x`, relative to its range.
-fn interpolation_error(x: &[f64], n: usize) -> f64 {
-    let (lo, hi) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let range = hi - lo;
-    if range == 0.0 {
-        return 0.0;
-    }
-    let last = (x.len() - 1) / n * n;
-    let mut worst = 0.0_f64;
-    for i in 0..=last {
-        let a = i / n * n;
-        let b = (a + n).min(last);
-        let v = if b == a {
-            x[a]
-        } else {
-            let t = (i - a) as f64 / (b - a) as f64;
-            x[a] + t * (x[b] - x[a])
-        };
-        worst = worst.max((v - x[i]).abs());
-    }
-    worst / range
 }
 
 fn main() -> anyhow::Result<()> {
@@ -151,7 +90,7 @@ fn main() -> anyhow::Result<()> {
         let f = frequency_of(x, dt, 0.999);
         print!("{name:<52} {f:>9.1}");
         for n in ns {
-            print!(" {:>6.2}%", 100.0 * interpolation_error(x, n));
+            print!(" {:>6.2}%", 100.0 * drawn_error(x, n));
         }
         let every = SeriesRates::DEFAULT.of(name).unwrap_or(1);
         let fs = 1.0 / (every as f64 * dt);

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
-use ctsim::recording::{series_of, SeriesRates};
+use ctsim::recording::{drawn_error, series_of, SeriesRates};
 use ctsim::simulation::{self, Simulation};
 use rerun::log::Chunk;
 
@@ -102,33 +102,6 @@ fn largest_builtin_recording_is_at_most_25_mb() {
         mb <= 25.0,
         "paper_type2_v60_primary_only recording {mb:.2} MB"
     );
-}
-
-/// Largest deviation of `x` drawn through every `n`-th sample from `x`, relative to its range.
-fn drawn_error(x: &[f64], n: usize) -> f64 {
-    let (lo, hi) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-            (l.min(v), h.max(v))
-        });
-    let range = hi - lo;
-    let last = (x.len() - 1) / n * n;
-    let mut worst = 0.0_f64;
-    for (i, &xi) in x.iter().enumerate().take(last + 1) {
-        let a = i / n * n;
-        let b = (a + n).min(last);
-        let drawn = if b == a {
-            x[a]
-        } else {
-            x[a] + (i - a) as f64 / (b - a) as f64 * (x[b] - x[a])
-        };
-        worst = worst.max((drawn - xi).abs());
-    }
-    if range > 0.0 {
-        worst / range
-    } else {
-        0.0
-    }
 }
 
 /// Runs `scenario` without a recording and checks every decimated series against its steps.

@@ -73,7 +73,7 @@ pub use recorder::{
     RecorderStats, SinkLost, CHANNEL_CAPACITY, FRAME_BATCH,
 };
 pub use scene3d::TrainDrawing;
-pub use series::{position_mm, series_of, sim_time_nanos, SeriesRates};
+pub use series::{drawn_error, position_mm, series_of, sim_time_nanos, SeriesRates};
 
 use crate::simulation::Scene;
 

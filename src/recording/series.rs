@@ -207,6 +207,38 @@ pub fn series_of(frame: &Frame, uplift_x: &[f64]) -> Vec<(String, f64)> {
     out
 }
 
+/// How far `values` (a series at every step) drawn through every `every`-th sample with
+/// straight lines, as the viewer draws a series recorded at that rate, departs from the series
+/// at some step, relative to the series' range (0 for a constant series). The measure behind
+/// [`SeriesRates::DEFAULT`]: at most 1 % of the range (about one pixel of a 100-pixel-high
+/// plot) is "no visible loss"; `examples/record_rates.rs` measures it, `tests/recording_files.rs`
+/// checks it.
+pub fn drawn_error(values: &[f64], every: usize) -> f64 {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+            (l.min(v), h.max(v))
+        });
+    let range = hi - lo;
+    if values.is_empty() || range <= 0.0 {
+        return 0.0;
+    }
+    let n = every.max(1);
+    let last = (values.len() - 1) / n * n;
+    let mut worst = 0.0_f64;
+    for (i, &v) in values.iter().enumerate().take(last + 1) {
+        let a = i / n * n;
+        let b = (a + n).min(last);
+        let drawn = if b == a {
+            values[a]
+        } else {
+            values[a] + (i - a) as f64 / (b - a) as f64 * (values[b] - values[a])
+        };
+        worst = worst.max((drawn - v).abs());
+    }
+    worst / range
+}
+
 /// The series recorded at the same steps, with their shared time columns.
 struct Group {
     every: u64,
@@ -444,6 +476,16 @@ impl SeriesBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// x = i² drawn through every 2nd sample: the chords put x(1) at 2 and x(3) at 10, one off
+    /// each, over a range of 16; every sample kept draws it exactly.
+    #[test]
+    fn drawn_error_is_the_largest_chord_departure_over_the_range() {
+        let x: Vec<f64> = (0..=4).map(|i| f64::from(i * i)).collect();
+        assert_eq!(drawn_error(&x, 2), 1.0 / 16.0);
+        assert_eq!(drawn_error(&x, 1), 0.0);
+        assert_eq!(drawn_error(&[3.0; 5], 2), 0.0);
+    }
 
     #[test]
     fn time_indices_round_to_nearest_and_avoid_the_static_sentinel() {
