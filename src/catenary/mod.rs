@@ -26,6 +26,7 @@ pub mod pantograph;
 pub mod params;
 pub mod ritz;
 pub mod statics;
+mod table;
 
 pub use cache::ModelCache;
 pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, MAX_PANTOGRAPHS};

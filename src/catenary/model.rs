@@ -48,16 +48,19 @@ pub const MAX_ITERATIONS: usize = 50;
 /// Grid refinement of the contact-point table: grid points per contact wire half-wavelength of
 /// the highest term (cubic interpolation error ≈ 5e-4 for the highest term, far less below).
 pub const TABLE_REFINEMENT: usize = 8;
-/// Grid points of the contact-point table computed per matrix product at the build.
-const TABLE_BLOCK: usize = 1024;
 
 /// Bytes a built model holds for `contact_terms` contact wire and `messenger_terms` messenger
 /// Ritz terms in all (N = their sum): the modal matrix Φ (N²) and the contact-point table
-/// (N × (8·contact_terms + 1)), the two that grow as N²; the build needs about as much again
-/// for a few N² work matrices.
-pub fn memory_estimate(contact_terms: usize, messenger_terms: usize) -> u64 {
+/// (N × (8·contact_terms + 1), half of it for a section symmetric about its centre,
+/// [`CatenaryParams::mirror_symmetric`]), the two that grow as N²; the build needs about as
+/// much again for a few N² work matrices.
+pub fn memory_estimate(
+    contact_terms: usize,
+    messenger_terms: usize,
+    mirror_symmetric: bool,
+) -> u64 {
     let n = (contact_terms + messenger_terms) as u64;
-    let rows = table_rows(contact_terms) as u64;
+    let rows = stored_table_rows(contact_terms, mirror_symmetric) as u64;
     8 * (n * n + n * rows)
 }
 
@@ -90,6 +93,10 @@ pub struct CatenaryModel {
     table_rows: usize,
     /// Residual contact wire flexibility on the table grid [m/N].
     residual_table: Vec<f64>,
+    mirror_symmetric: bool,
+    /// Each mode's parity under the mirror (+1 symmetric, −1 antisymmetric) when the section
+    /// is symmetric; empty otherwise.
+    parity: Vec<f64>,
     n0: Vec<f64>,
     kdrop: Vec<f64>,
 }
@@ -188,9 +195,21 @@ impl From<dense::DenseError> for CatenaryError {
     }
 }
 
-/// Rows of the contact-point table of `contact_terms` contact wire terms.
+/// Rows of the contact-point table's grid for `contact_terms` contact wire terms.
 fn table_rows(contact_terms: usize) -> usize {
     TABLE_REFINEMENT * contact_terms + 1
+}
+
+/// Rows of the grid the table stores: all, or for a section symmetric about its centre the
+/// first half and the three beyond the centre that the 4-point stencil of a point left of it
+/// reaches.
+fn stored_table_rows(contact_terms: usize, mirror_symmetric: bool) -> usize {
+    let rows = table_rows(contact_terms);
+    if mirror_symmetric {
+        (rows - 1) / 2 + 3
+    } else {
+        rows
+    }
 }
 
 impl CatenaryModel {
@@ -220,12 +239,29 @@ impl CatenaryModel {
         // Generalised eigenproblem K φ = ω² B φ, Φᵀ B Φ = I (faer: blocked and parallel), with
         // B = diag(wires) + the steady arms' rank-one masses.
         let arm_masses = vec![steady_arm_mass; steady_arm_vectors.ncols()];
-        let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
-            k,
-            &wire_mass,
-            &steady_arm_vectors,
-            &arm_masses,
-        )?;
+        // A catenary symmetric about its centre (droppers mirror-wise in the span) splits
+        // into its symmetric and antisymmetric modes: two problems of half the size, a
+        // quarter of the work (docs/model.md §3.5).
+        let mirror = basis.mirror();
+        let mirror_symmetric =
+            dense::commutes_with(&mirror, &k, &wire_mass, &steady_arm_vectors, &arm_masses);
+        let (lambda, phi, parity) = if mirror_symmetric {
+            dense::generalized_symmetric_eigen_split(
+                k,
+                &wire_mass,
+                &steady_arm_vectors,
+                &arm_masses,
+                &mirror,
+            )?
+        } else {
+            let (lambda, phi) = dense::generalized_symmetric_eigen_diagonal_mass(
+                k,
+                &wire_mass,
+                &steady_arm_vectors,
+                &arm_masses,
+            )?;
+            (lambda, phi, Vec::new())
+        };
         let omega: Vec<f64> = lambda.iter().map(|&w2| w2.max(0.0).sqrt()).collect();
         // Modal damping: kinetic-energy-weighted mean of the wires' ratios.
         let mut zeta = vec![0.0; n];
@@ -270,27 +306,11 @@ impl CatenaryModel {
         let len = basis.length();
         let table_rows = table_rows(nc);
         let table_dx = len / (table_rows - 1) as f64;
-        // Φ_cᵀΨ by blocks of grid points, so that the sine values of only one block exist at
-        // a time (the whole Ψ would be half the table's size).
-        let phi_c = dense::view(&phi).subrows(co, nc);
-        let mut table = vec![0.0; n * table_rows];
-        let block = TABLE_BLOCK.min(table_rows);
-        let mut psi = DMatrix::zeros(nc, block);
-        let mut tmp = vec![0.0; nc];
-        for b0 in (0..table_rows).step_by(block) {
-            let b1 = (b0 + block).min(table_rows);
-            for i in b0..b1 {
-                basis.contact_values(i as f64 * table_dx, &mut tmp);
-                psi.column_mut(i - b0).copy_from_slice(&tmp);
-            }
-            // Column i of the block (grid point b0 + i) is contiguous: row b0 + i of the table.
-            dense::tr_mul_into(
-                phi_c,
-                dense::view(&psi).subcols(0, b1 - b0),
-                &mut table[b0 * n..b1 * n],
-            );
-        }
-        drop(psi);
+        // A symmetric section keeps the table's first half (and the stencil's reach past the
+        // centre): the modal row at L − x is the one at x with the antisymmetric modes' signs
+        // flipped ([`Self::interpolate`]).
+        let stored_rows = stored_table_rows(nc, mirror_symmetric);
+        let table = super::table::contact_table(&phi, co, nc, table_rows, stored_rows);
         let residual_table: Vec<f64> = (0..table_rows)
             .map(|i| {
                 basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)
@@ -317,7 +337,15 @@ impl CatenaryModel {
             table_dx,
             table_rows,
             residual_table,
+            mirror_symmetric,
+            parity,
         })
+    }
+
+    /// Whether the catenary is symmetric about the section's centre, so that its modes were
+    /// computed as symmetric and antisymmetric ones separately (docs/model.md §3.5).
+    pub fn mirror_symmetric(&self) -> bool {
+        self.mirror_symmetric
     }
 
     /// Whether x lies on the section, 0 ≤ x ≤ L.
@@ -353,9 +381,14 @@ impl CatenaryModel {
     }
 
     /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
+    /// On a symmetric section the table holds the first half: `ψ(L − x) = Pψ(x)`, and each
+    /// mode is its own mirror image up to its parity, so the row at `x > L/2` is the row at
+    /// `L − x` times the parities.
     pub(crate) fn interpolate(&self, x: f64, out: &mut [f64]) {
         let n = self.n;
-        let (i, w) = self.table_weights(x);
+        let len = self.basis.length();
+        let mirrored = !self.parity.is_empty() && x > 0.5 * len;
+        let (i, w) = self.table_weights(if mirrored { len - x } else { x });
         let rows = [
             &self.table[(i - 1) * n..i * n],
             &self.table[i * n..(i + 1) * n],
@@ -363,6 +396,11 @@ impl CatenaryModel {
             &self.table[(i + 2) * n..(i + 3) * n],
         ];
         combine4(w, rows, &mut out[..n]);
+        if mirrored {
+            for (o, p) in out[..n].iter_mut().zip(&self.parity) {
+                *o *= p;
+            }
+        }
     }
 
     pub(crate) fn newmark_constants(&self) -> Newmark {

@@ -211,6 +211,22 @@ impl CatenaryParams {
             .collect()
     }
 
+    /// Whether the section is its own mirror image about its centre: every dropper at x in the
+    /// span has a partner at `span_length − x` (to 1e-9 of the span). Then the model's modes
+    /// split into symmetric and antisymmetric ones and its contact-point table keeps half of
+    /// the section (docs/model.md §3.5); the model decides on its assembled matrices
+    /// ([`crate::catenary::CatenaryModel::mirror_symmetric`]), this predicts it from the
+    /// parameters (for the memory estimate).
+    pub fn mirror_symmetric(&self) -> bool {
+        let l = self.span_length;
+        self.droppers.positions.iter().all(|&x| {
+            self.droppers
+                .positions
+                .iter()
+                .any(|&y| (x + y - l).abs() <= 1e-9 * l)
+        })
+    }
+
     /// Positions of all droppers along the section [m], span by span.
     pub fn dropper_positions(&self) -> Vec<f64> {
         (0..self.spans)

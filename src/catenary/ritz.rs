@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
 use super::params::CatenaryParams;
-use crate::solver::dense;
+use crate::solver::dense::{self, SignedPermutation};
 
 /// The sine bases of both wires.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +61,30 @@ impl RitzBasis {
     /// Index of the first contact wire coordinate.
     pub fn contact_offset(&self) -> usize {
         self.spans * self.messenger_terms
+    }
+
+    /// The mirror image of the section about its centre, `x → L − x`, as a signed permutation
+    /// of the coordinates: the messenger's term j of span s becomes term j of span S−1−s with
+    /// the sign `(−1)^(j+1)` (`sin(jπ(1−ξ)) = (−1)^(j+1) sin(jπξ)`), the contact wire's term k
+    /// keeps its place with the sign `(−1)^(k+1)`. A catenary whose droppers sit mirror-wise in
+    /// the span has matrices that commute with it (docs/model.md §3.5).
+    pub fn mirror(&self) -> SignedPermutation {
+        let n = self.dofs();
+        let (mut perm, mut sign) = (vec![0; n], vec![1.0; n]);
+        let parity = |j: usize| if j % 2 == 1 { 1.0 } else { -1.0 };
+        for s in 0..self.spans {
+            for j in 1..=self.messenger_terms {
+                let i = s * self.messenger_terms + j - 1;
+                perm[i] = (self.spans - 1 - s) * self.messenger_terms + j - 1;
+                sign[i] = parity(j);
+            }
+        }
+        let co = self.contact_offset();
+        for k in 1..=self.contact_terms {
+            perm[co + k - 1] = co + k - 1;
+            sign[co + k - 1] = parity(k);
+        }
+        SignedPermutation::new(perm, sign)
     }
 
     /// The span containing x (interior supports belong to the span on their right; x = L to

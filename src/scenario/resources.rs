@@ -279,7 +279,11 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
             let n = coordinates as f64;
             (
                 coordinates,
-                crate::catenary::model::memory_estimate(contact_terms, messenger_terms),
+                crate::catenary::model::memory_estimate(
+                    contact_terms,
+                    messenger_terms,
+                    cp.mirror_symmetric(),
+                ),
                 CATENARY_STEP_S * n * (droppers + pantographs) as f64,
                 CATENARY_BUILD_S_PER_N3 * n * n * n,
             )

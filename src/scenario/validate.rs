@@ -668,7 +668,8 @@ fn catenary(
                  in time; it would hold {:.1} GB)",
                 crate::catenary::model::memory_estimate(
                     spans * terms as usize,
-                    spans * messenger_terms as usize
+                    spans * messenger_terms as usize,
+                    false
                 ) as f64
                     / 1e9
             ),

@@ -256,6 +256,194 @@ pub fn generalized_symmetric_eigen_diagonal_mass(
     Ok((lambda, phi))
 }
 
+/// An orthogonal involution given as a signed permutation, `P e_i = sign[i]·e_{perm[i]}`
+/// (`perm[perm[i]] = i`, `sign[perm[i]] = sign[i] = ±1`): a symmetry of the coordinates, such
+/// as the catenary's mirror image about the section's centre (docs/model.md §3.5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignedPermutation {
+    /// Where each coordinate goes.
+    pub perm: Vec<usize>,
+    /// With which sign.
+    pub sign: Vec<f64>,
+}
+
+impl SignedPermutation {
+    /// Checks that `perm` and `sign` describe an involution of `n` coordinates.
+    pub fn new(perm: Vec<usize>, sign: Vec<f64>) -> Self {
+        let n = perm.len();
+        assert_eq!(sign.len(), n, "SignedPermutation: one sign per coordinate");
+        for i in 0..n {
+            let j = perm[i];
+            assert!(
+                j < n && perm[j] == i,
+                "SignedPermutation: not an involution at {i}"
+            );
+            assert!(
+                sign[i].abs() == 1.0 && sign[j] == sign[i],
+                "SignedPermutation: signs must be ±1 and equal on each pair ({i}, {j})"
+            );
+        }
+        Self { perm, sign }
+    }
+
+    /// Number of coordinates.
+    pub fn len(&self) -> usize {
+        self.perm.len()
+    }
+
+    /// Whether it acts on no coordinates.
+    pub fn is_empty(&self) -> bool {
+        self.perm.is_empty()
+    }
+
+    /// Orthonormal bases of its two eigenspaces (P b = +b, the symmetric one, and P b = −b),
+    /// each vector given by its one or two non-zero entries `(index, value)`.
+    fn eigenspaces(&self) -> [Vec<Vec<(usize, f64)>>; 2] {
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let (mut even, mut odd) = (Vec::new(), Vec::new());
+        for i in 0..self.len() {
+            let (j, s) = (self.perm[i], self.sign[i]);
+            if j == i {
+                if s > 0.0 {
+                    even.push(vec![(i, 1.0)]);
+                } else {
+                    odd.push(vec![(i, 1.0)]);
+                }
+            } else if i < j {
+                even.push(vec![(i, h), (j, s * h)]);
+                odd.push(vec![(i, h), (j, -s * h)]);
+            }
+        }
+        [even, odd]
+    }
+}
+
+/// Relative size, per coordinate, of the part of `K`, `M` that does not commute with a
+/// symmetry below which the symmetry is taken as exact (the tolerance is this times n). The
+/// rounding of a sine basis grows with its highest argument: `sin(kθ)` for k up to n is
+/// off by ~ε·kθ, 1.1e-12 for 1200 contact wire terms; a physical asymmetry (a dropper 1 mm off
+/// its mirror position) leaves ~1e-5 at any size.
+pub const SYMMETRY_TOLERANCE: f64 = 1e-13;
+
+/// Whether `PᵀKP = K` and `PᵀMP = M` for `M = diag(d) + V diag(w) Vᵀ` to
+/// n·[`SYMMETRY_TOLERANCE`] of their largest entries (`K` full, both triangles read). O(n²).
+pub fn commutes_with(
+    p: &SignedPermutation,
+    k: &DMatrix<f64>,
+    d: &[f64],
+    v: &DMatrix<f64>,
+    w: &[f64],
+) -> bool {
+    let n = k.nrows();
+    if p.len() != n || d.len() != n || v.nrows() != n {
+        return false;
+    }
+    let tol = SYMMETRY_TOLERANCE * n as f64;
+    let tol_k = tol * k.amax();
+    for j in 0..n {
+        let (pj, sj) = (p.perm[j], p.sign[j]);
+        for i in 0..n {
+            let mirrored = k[(p.perm[i], pj)] * p.sign[i] * sj;
+            if (mirrored - k[(i, j)]).abs() > tol_k {
+                return false;
+            }
+        }
+    }
+    let dmax = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if (0..n).any(|i| (d[p.perm[i]] - d[i]).abs() > tol * dmax) {
+        return false;
+    }
+    // V diag(w) Vᵀ commutes with P when P maps every column of V onto a column of the same
+    // weight (the steady arms: the mirror image of an arm is an arm). A V that is symmetric
+    // only as a whole (mixed columns) is not recognised: the caller then solves the full
+    // problem, which is right too.
+    let r = w.len();
+    let mut pv = vec![0.0; n];
+    for c in 0..r {
+        for i in 0..n {
+            pv[p.perm[i]] = p.sign[i] * v[(i, c)];
+        }
+        let norm = v.column(c).amax();
+        let found = (0..r)
+            .any(|c2| w[c2] == w[c] && (0..n).all(|i| (pv[i] - v[(i, c2)]).abs() <= tol * norm));
+        if !found {
+            return false;
+        }
+    }
+    true
+}
+
+/// [`generalized_symmetric_eigen_diagonal_mass`] for a problem with a symmetry `P`
+/// (`PᵀKP = K`, `PᵀMP = M`, checked by the caller with [`commutes_with`]): `K` and `M` do not
+/// couple the two eigenspaces of `P`, so the problem splits into two of about half the size,
+/// solved separately (a quarter of the O(n³) work in all) and merged in ascending order of
+/// the eigenvalues. Each mode is then exactly symmetric or antisymmetric. The parts of `K`
+/// and `M` that couple the eigenspaces (rounding) are dropped; their effect on the
+/// eigenvalues is of second order in them. Returns the eigenvalues, the modes and each mode's
+/// parity: +1 for a symmetric mode (`Pφ = φ`), −1 for an antisymmetric one.
+#[allow(clippy::type_complexity)]
+pub fn generalized_symmetric_eigen_split(
+    mut k: DMatrix<f64>,
+    d: &[f64],
+    v: &DMatrix<f64>,
+    w: &[f64],
+    p: &SignedPermutation,
+) -> Result<(Vec<f64>, DMatrix<f64>, Vec<f64>), DenseError> {
+    let n = k.nrows();
+    assert!(k.is_square() && d.len() == n && v.nrows() == n && p.len() == n);
+    mirror_lower(&mut k);
+    let spaces = p.eigenspaces();
+    let mut blocks = Vec::with_capacity(2);
+    for basis in &spaces {
+        let m = basis.len();
+        // The block Bᵀ K B, its diagonal mass Bᵀ diag(d) B and low-rank factor Bᵀ V.
+        let kb = DMatrix::from_fn(m, m, |a, b| {
+            let mut sum = 0.0;
+            for &(i, ci) in &basis[a] {
+                for &(j, cj) in &basis[b] {
+                    sum += ci * cj * k[(i, j)];
+                }
+            }
+            sum
+        });
+        let db: Vec<f64> = basis
+            .iter()
+            .map(|b| b.iter().map(|&(i, c)| c * c * d[i]).sum())
+            .collect();
+        let vb = DMatrix::from_fn(m, v.ncols(), |a, c| {
+            basis[a].iter().map(|&(i, ci)| ci * v[(i, c)]).sum()
+        });
+        blocks.push(if m == 0 {
+            (Vec::new(), DMatrix::zeros(0, 0))
+        } else {
+            generalized_symmetric_eigen_diagonal_mass(kb, &db, &vb, w)?
+        });
+    }
+    drop(k);
+    // Merge ascending (ties: the symmetric space first), each mode back in full coordinates.
+    let mut order: Vec<(f64, usize, usize)> = blocks
+        .iter()
+        .enumerate()
+        .flat_map(|(s, (lambda, _))| lambda.iter().enumerate().map(move |(j, &l)| (l, s, j)))
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let mut phi = DMatrix::zeros(n, n);
+    let mut lambda = Vec::with_capacity(n);
+    let mut parity = Vec::with_capacity(n);
+    for (col, &(l, s, j)) in order.iter().enumerate() {
+        lambda.push(l);
+        parity.push(if s == 0 { 1.0 } else { -1.0 });
+        let src = blocks[s].1.column(j);
+        let mut dst = phi.column_mut(col);
+        for (a, b) in spaces[s].iter().enumerate() {
+            for &(i, c) in b {
+                dst[i] += c * src[a];
+            }
+        }
+    }
+    Ok((lambda, phi, parity))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
