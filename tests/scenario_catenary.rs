@@ -411,14 +411,14 @@ fn evaluation_window_must_be_an_interval_of_the_section() {
 
 #[test]
 fn too_many_ritz_coordinates_are_refused() {
-    // 5 spans × (1000 + 1000).
-    let e = err("[catenary]\nterms_per_span = 1000\n");
+    // 10 spans × (1000 + 1000).
+    let e = err("[catenary]\nterms_per_span = 1000\nspans = 10\n");
     let msg = e.to_string();
     assert!(
         matches!(&e, ScenarioError::Conflict { key, line: 2, .. } if key == "catenary.terms_per_span"),
         "{e:?}"
     );
-    assert!(msg.contains("10000") && msg.contains("8000"), "{msg}");
+    assert!(msg.contains("20000") && msg.contains("12000"), "{msg}");
     assert!(
         msg.contains("GB"),
         "the message says what the model would need: {msg}"

@@ -57,10 +57,11 @@ pub const MAX_SPAN_LENGTH: f64 = 500.0;
 pub const MAX_TERMS_PER_SPAN: i64 = 1000;
 /// Largest number of Ritz coordinates of the whole catenary, `spans × (terms_per_span +
 /// messenger_terms_per_span)`: the model is diagonalised once with a dense eigensolver, O(N³)
-/// in time and O(N²) in memory ([`crate::catenary::model::memory_estimate`]). 8000 coordinates
-/// with equal terms on both wires hold 2.6 GB by that estimate and, by the N³ growth from the
-/// 45 s measured at 4800 on 2 cores (README, "Performance"), take about 3.5 minutes to build.
-pub const MAX_RITZ_COORDINATES: i64 = 8000;
+/// in time and O(N²) in memory ([`crate::catenary::model::memory_estimate`]). Measured on 2
+/// cores (README, "Performance"): 4800 coordinates of a symmetric section build in 6 s, 8000
+/// in 39 s with a peak of 1.6 GB; 12000 take about 2 minutes by the N³ growth (four times as
+/// long for a section that is not symmetric about its centre) and hold 3.5 GB.
+pub const MAX_RITZ_COORDINATES: i64 = 12000;
 /// Largest system height \[m\].
 pub const MAX_SYSTEM_HEIGHT: f64 = 10.0;
 /// Largest contact wire pre-sag \[m\].
