@@ -8,6 +8,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use common::decode::decode;
+use ctsim::recording::assets::{generate, mesh, Asset, AssetGeometry};
 use ctsim::recording::{
     open_stream, recorder_channel, spawn_recorder, RecorderConfig, RecorderMsg, RecordingError,
     SeriesRates, Sink,
@@ -231,10 +232,83 @@ fn saved_recording_holds_the_contract() {
             "{e} without a catenary"
         );
     }
-    assert!(d.static_components.contains(&(
-        "world/pantograph_1/frame".into(),
-        "LineStrips3D:strips".into()
-    )));
+    // The meshes of assets/ (the synthetic train is the default vehicle), logged once each.
+    for (entity, asset) in [
+        ("world/train/unit_1/body", Asset::CarBodyLeading),
+        ("world/train/unit_2/body", Asset::CarBody),
+        ("world/train/unit_2/bogie_1", Asset::Bogie),
+        ("world/train/unit_1/wheelset_4", Asset::Wheelset),
+        ("world/pantograph_1/frame", Asset::PantographFrame),
+    ] {
+        assert_eq!(
+            d.blobs.get(&(entity.to_owned(), "Asset3D:blob".to_owned())),
+            Some(&vec![asset.embedded().to_vec()]),
+            "{entity}: {asset:?}"
+        );
+        assert_eq!(
+            d.texts[&(entity.to_owned(), "Asset3D:media_type".to_owned())],
+            ["model/gltf-binary"],
+            "{entity}"
+        );
+    }
+    let meshes = d
+        .blobs
+        .iter()
+        .filter(|((e, c), _)| e.starts_with("world/") && c == "Asset3D:blob")
+        .map(|(_, b)| b.len())
+        .collect::<Vec<_>>();
+    assert_eq!(meshes.len(), 2 * (1 + 2 + 4) + 2, "one mesh per body");
+    assert!(
+        meshes.iter().all(|&n| n == 1),
+        "each logged once: {meshes:?}"
+    );
+    // The bodies keep their labels (on a point at the origin: a mesh has none).
+    assert_eq!(
+        d.texts[&(
+            "world/train/unit_2/body".to_owned(),
+            "Points3D:labels".to_owned()
+        )],
+        ["unit 2"]
+    );
+    // The stiffness step at 60 m is marked and labelled.
+    let step = &d.texts[&(
+        "world/track/foundation_steps".to_owned(),
+        "LineStrips3D:labels".to_owned(),
+    )];
+    assert!(
+        step.iter()
+            .any(|l| l == "stiffness step at 60 m: k_f 1.100e8 → 2.200e6 N/m² (softer ÷50)"),
+        "{step:?}"
+    );
+}
+
+/// A vehicle other than the default one gets meshes generated for its own dimensions (here
+/// 20 m cars on a 3 m wheelbase) instead of the embedded files of `assets/`.
+#[test]
+fn another_vehicle_gets_meshes_of_its_own_dimensions() {
+    let mut scene = common::scene("other_vehicle", common::SMALL);
+    scene.car_length = 20.0;
+    scene.bogie_half_spacing = 7.0;
+    scene.half_wheelbase = 1.5;
+    let (path, _) = run_scene(scene.clone(), 40, true, RecorderConfig::default());
+    let d = decode(&path);
+    let geometry = AssetGeometry::of(&scene, &ctsim::recording::TrainDrawing::default());
+    for (entity, asset) in [
+        ("world/train/unit_1/body", Asset::CarBodyLeading),
+        ("world/train/unit_2/body", Asset::CarBody),
+        ("world/train/unit_1/bogie_2", Asset::Bogie),
+    ] {
+        let blob = &d.blobs[&(entity.to_owned(), "Asset3D:blob".to_owned())];
+        assert_eq!(blob, &vec![generate(asset, &geometry)], "{entity}");
+        assert_ne!(
+            blob[0],
+            asset.embedded(),
+            "{entity}: not the default vehicle's mesh"
+        );
+    }
+    let body = mesh(Asset::CarBody, &geometry).bounds().expect("vertices");
+    assert!((f64::from(body.1[0] - body.0[0]) - geometry.body_length()).abs() < 1e-5);
+    assert!((geometry.body_length() - 19.4).abs() < 1e-12);
 }
 
 /// The catenary part of the contract on a synthetic coupled run (2 pantographs, a 2-span
@@ -311,15 +385,30 @@ fn catenary_recording_holds_the_contract() {
         for (entity, component) in [
             (&head, "Transform3D:translation"),
             (&frame, "Transform3D:translation"),
-            (&frame, "LineStrips3D:strips"),
+            (&frame, "Transform3D:mat3x3"),
         ] {
             let key = (entity.clone(), component.to_owned());
             assert_eq!(d.rows.get(&key), Some(&snapshots), "{entity} {component}");
         }
-        // The frame reaches the head: drawn per snapshot, not as the static shape of (B) alone.
+        // The head and the frame are the meshes of assets/; the frame reaches the head by its
+        // pose (stretched and sheared each snapshot), not by a shape drawn per snapshot.
+        for (entity, asset) in [
+            (&head, Asset::PantographHead),
+            (&frame, Asset::PantographFrame),
+        ] {
+            assert_eq!(
+                d.blobs.get(&(entity.clone(), "Asset3D:blob".to_owned())),
+                Some(&vec![asset.embedded().to_vec()]),
+                "{entity}"
+            );
+        }
         assert!(!d
-            .static_components
-            .contains(&(frame.clone(), "LineStrips3D:strips".to_owned())));
+            .rows
+            .contains_key(&(frame.clone(), "LineStrips3D:strips".to_owned())));
+        assert_eq!(
+            d.texts[&(head.clone(), "Points3D:labels".to_owned())],
+            [format!("pantograph {p}")]
+        );
     }
 
     // Contact losses: one text per transition, WARN where a loss starts.

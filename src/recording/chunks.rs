@@ -31,6 +31,24 @@ pub(crate) fn send_static(
     Ok(())
 }
 
+/// Sends the components of all `archetypes` as the static data of `path`, one chunk (e.g. a
+/// mesh and the point that carries its label).
+pub(crate) fn send_static_all(
+    rec: &RecordingStream,
+    path: impl Into<EntityPath>,
+    archetypes: &[&dyn AsComponents],
+) -> Result<(), RecordingError> {
+    let batches = archetypes
+        .iter()
+        .flat_map(|a| a.as_serialized_batches())
+        .collect::<Vec<_>>();
+    let chunk = Chunk::builder(path)
+        .with_serialized_batches(RowId::new(), TimePoint::default(), batches)
+        .build()?;
+    rec.send_chunk(chunk);
+    Ok(())
+}
+
 /// Sends `values` as the recording property `name` (static, under `/__properties`), as
 /// `RecordingStream::send_property` does.
 pub(crate) fn send_property(

@@ -52,8 +52,10 @@
 //!   `plots/contact_force/pantograph_<p>/loss`. The summary document and the `results`
 //!   property carry the contact-force statistics, the loss events and the steady-arm uplifts.
 
+pub mod assets;
 pub mod blueprint;
 mod chunks;
+pub mod glb;
 pub mod paths;
 pub mod recorder;
 pub mod scene3d;

@@ -21,6 +21,9 @@ pub const WORLD: &str = "world";
 pub const RAIL: &str = "world/track/rail";
 /// The foundation segments, coloured by stiffness (static).
 pub const FOUNDATION: &str = "world/track/foundation";
+/// A marker and a label at each stiffness step of the foundation (static; an addition to the
+/// contract's list, absent on a uniform foundation).
+pub const FOUNDATION_STEPS: &str = "world/track/foundation_steps";
 /// Rigid ground before and after the section (static; not part of the contract's list, an
 /// addition so that units approaching from x < 0 do not float in the void).
 pub const RIGID_GROUND: &str = "world/track/rigid_ground";

@@ -12,15 +12,18 @@
 //! top, metres. Dynamic displacements (rail deflection, bounce, pitch) are multiplied by the
 //! exaggeration factor of [`RecorderConfig`]; the static geometry is drawn to scale.
 //!
-//! Every rigid body is one entity with its shape logged once (static, centred on the entity's
-//! origin) and a [`rerun::Transform3D`] logged at each snapshot that places it in `world`.
+//! Every rigid body is one entity with its mesh logged once (static, an [`rerun::Asset3D`] of
+//! [`super::assets`], centred on the entity's origin) and a [`rerun::Transform3D`] logged at
+//! each snapshot that places it in `world`. The foundation is drawn in muted colours, with a
+//! label at each stiffness step (`world/track/foundation_steps`).
 
 use rerun::{
-    Angle, Boxes3D, Cylinders3D, FillMode, LineStrips3D, RecordingStream, RotationAxisAngle,
-    TimePoint, Transform3D, ViewCoordinates,
+    Angle, Asset3D, Boxes3D, FillMode, LineStrips3D, MediaType, Points3D, RecordingStream,
+    RotationAxisAngle, TimePoint, Transform3D, ViewCoordinates,
 };
 
-use super::chunks::{send_static, RowBlock};
+use super::assets::{self, Asset, AssetGeometry, FRAME_TOP_X, HEAD_SIZE};
+use super::chunks::{send_static, send_static_all, RowBlock};
 use super::paths;
 use super::{RecorderConfig, RecordingError};
 use crate::simulation::{
@@ -29,7 +32,8 @@ use crate::simulation::{
 
 /// Dimensions of the drawn train. The simulation has no such geometry (its vehicles are rigid
 /// bodies with masses and inertias); these are plausible values of a Shinkansen car so that the
-/// scene reads at a glance. Lengths in metres, heights above the rail top.
+/// scene reads at a glance. Lengths in metres, heights above the rail top. The meshes of
+/// [`super::assets`] take these and the vehicle's car length and wheelbase.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrainDrawing {
     /// Car-body width; 3.38 m (Shinkansen gauge).
@@ -40,8 +44,21 @@ pub struct TrainDrawing {
     pub body_top: f64,
     /// Gap left between the drawn bodies of two adjacent units; 0.6 m.
     pub body_gap: f64,
-    /// Bogie frame length, width and height; 3.6 m × 2.6 m × 0.35 m.
-    pub bogie_size: [f64; 3],
+    /// Length of the leading body's nose, from where its roof starts to come down to the tip;
+    /// 5.0 m.
+    pub nose_length: f64,
+    /// How far the leading body's nose reaches ahead of the front of the other bodies; 2.5 m
+    /// (the leading cars of a Shinkansen are longer than the others; the nose then starts
+    /// 9.7 m ahead of the body centre, ahead of the default pantograph's base frame over the
+    /// leading bogie, 8.75 ± 0.8 m).
+    pub nose_extension: f64,
+    /// Bogie frame width (over the side frames); 2.6 m.
+    pub bogie_width: f64,
+    /// Bogie frame height; 0.35 m.
+    pub bogie_height: f64,
+    /// Bogie frame beyond the wheel rims at each end; 0.12 m (3.6 m frames on the 2.5 m
+    /// wheelbase).
+    pub bogie_end: f64,
     /// Height of the bogie-frame centre; 0.75 m.
     pub bogie_centre_height: f64,
     /// Wheel radius; 0.43 m (860 mm wheels).
@@ -59,7 +76,11 @@ impl Default for TrainDrawing {
             body_bottom: 1.2,
             body_top: 3.65,
             body_gap: 0.6,
-            bogie_size: [3.6, 2.6, 0.35],
+            nose_length: 5.0,
+            nose_extension: 2.5,
+            bogie_width: 2.6,
+            bogie_height: 0.35,
+            bogie_end: 0.12,
             bogie_centre_height: 0.75,
             wheel_radius: 0.43,
             gauge: 1.435,
@@ -74,16 +95,12 @@ impl TrainDrawing {
     }
 }
 
-/// Colour of a foundation stiffness `k` on a viridis-like map, logarithmic between `k_min`
-/// (dark purple: soft) and `k_max` (yellow: stiff). A degenerate range gives the middle colour.
+/// Colour of a foundation stiffness `k` on a muted map, logarithmic between `k_min` (ochre:
+/// soft ground) and `k_max` (slate grey: stiff), both of about the grey ground's brightness so
+/// that the step shows without drawing the eye from the train. A degenerate range gives the
+/// middle colour.
 pub fn stiffness_colour(k: f64, k_min: f64, k_max: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
+    const STOPS: [[f64; 3]; 2] = [SOFT_GROUND_COLOUR, STIFF_GROUND_COLOUR];
     let t = if k_min > 0.0 && k_max > k_min && k > 0.0 {
         ((k / k_min).ln() / (k_max / k_min).ln()).clamp(0.0, 1.0)
     } else {
@@ -99,13 +116,16 @@ pub fn stiffness_colour(k: f64, k_min: f64, k_max: f64) -> [u8; 3] {
     c
 }
 
+/// Colour of the softest foundation segment (sRGB).
+const SOFT_GROUND_COLOUR: [f64; 3] = [156.0, 122.0, 82.0];
+/// Colour of the stiffest foundation segment (sRGB).
+const STIFF_GROUND_COLOUR: [f64; 3] = [96.0, 106.0, 118.0];
+/// Colour of the stiffness step's marker and label.
+const STEP_COLOUR: [u8; 3] = [215, 215, 200];
 const RAIL_COLOUR: [u8; 3] = [200, 200, 210];
 const GROUND_COLOUR: [u8; 3] = [120, 120, 120];
-const BODY_COLOUR: [u8; 3] = [230, 235, 240];
-const BOGIE_COLOUR: [u8; 3] = [70, 90, 110];
-const WHEEL_COLOUR: [u8; 3] = [45, 45, 50];
-const PANTOGRAPH_COLOUR: [u8; 3] = [255, 140, 0];
-const HEAD_COLOUR: [u8; 3] = [255, 80, 40];
+const BODY_LABEL_COLOUR: [u8; 3] = [230, 235, 240];
+const HEAD_LABEL_COLOUR: [u8; 3] = [255, 80, 40];
 const MESSENGER_COLOUR: [u8; 3] = [140, 160, 220];
 const CONTACT_WIRE_COLOUR: [u8; 3] = [0, 215, 255];
 
@@ -125,8 +145,6 @@ pub const DROPPER_SLACK: u16 = 1;
 /// Lateral position of the drawn masts (to the left of the track, y > 0, the side away from
 /// the default camera) [m].
 const MAST_Y: f64 = 3.5;
-/// Length (x) and width (y) of the drawn collector head [m].
-const HEAD_SIZE: [f64; 3] = [0.3, 1.9, 0.08];
 
 fn p3(x: f64, y: f64, z: f64) -> [f32; 3] {
     [x as f32, y as f32, z as f32]
@@ -147,7 +165,8 @@ pub(crate) fn log_static_scene(
     send_static(rec, paths::WORLD, &ViewCoordinates::RIGHT_HAND_Z_UP())?;
 
     // Foundation: one slab per segment on each side of the rail (the rail itself stays visible
-    // when its exaggerated deflection takes it below the ground), coloured by stiffness.
+    // when its exaggerated deflection takes it below the ground), in muted colours by
+    // stiffness, each segment's values on its far slab; a marker and a label at each step.
     let (k_min, k_max) = scene
         .segments
         .iter()
@@ -166,8 +185,8 @@ pub(crate) fn log_static_scene(
             .map_or(scene.track_length, |next| next.start);
         let colour = stiffness_colour(seg.stiffness, k_min, k_max);
         for side in [1.0, -1.0] {
-            centres.push(p3(0.5 * (seg.start + end), side * side_offset, -0.1));
-            half_sizes.push(p3(0.5 * (end - seg.start), 0.8, 0.1));
+            centres.push(p3(0.5 * (seg.start + end), side * side_offset, -0.05));
+            half_sizes.push(p3(0.5 * (end - seg.start), 0.8, 0.05));
             colours.push(colour);
             labels.push(if side > 0.0 {
                 format!(
@@ -190,6 +209,7 @@ pub(crate) fn log_static_scene(
                 .with_fill_mode(FillMode::Solid),
         )?;
     }
+    log_foundation_steps(rec, scene, side_offset + 0.8)?;
 
     // The rail's style (its shape comes with every snapshot), or with subsystem (B) off the
     // rail itself, undeflected.
@@ -227,100 +247,113 @@ pub(crate) fn log_static_scene(
         .with_colors([GROUND_COLOUR]),
     )?;
 
-    // Shapes of the rigid bodies, centred on their entity origins.
-    let body_half = p3(
-        0.5 * (scene.car_length - d.body_gap).max(1.0),
-        0.5 * d.body_width,
-        0.5 * (d.body_top - d.body_bottom),
+    // The meshes of the rigid bodies (assets/), centred on their entity origins, each logged
+    // once; the bodies' and heads' labels on an invisible point at the origin (a mesh has
+    // none).
+    let geometry = AssetGeometry::of(scene, d);
+    let asset = |a: Asset| {
+        Asset3D::from_file_contents(
+            assets::bytes(a, &geometry).into_owned(),
+            Some(MediaType::glb()),
+        )
+    };
+    let (body, leading, bogie, wheelset) = (
+        asset(Asset::CarBody),
+        asset(Asset::CarBodyLeading),
+        asset(Asset::Bogie),
+        asset(Asset::Wheelset),
     );
-    let bogie_half = p3(
-        0.5 * d.bogie_size[0],
-        0.5 * d.bogie_size[1],
-        0.5 * d.bogie_size[2],
-    );
-    let wheel_y = 0.5 * d.gauge + 0.07;
-    let axle_rotation = RotationAxisAngle::new([1.0, 0.0, 0.0], Angle::from_degrees(90.0));
-    let wheelset = Cylinders3D::from_lengths_and_radii(
-        [0.135_f32, 0.135, (d.gauge + 0.3) as f32],
-        [d.wheel_radius as f32, d.wheel_radius as f32, 0.08],
-    )
-    .with_centers([
-        p3(0.0, wheel_y, 0.0),
-        p3(0.0, -wheel_y, 0.0),
-        p3(0.0, 0.0, 0.0),
-    ])
-    .with_rotation_axis_angles([axle_rotation; 3])
-    .with_colors([WHEEL_COLOUR])
-    .with_fill_mode(FillMode::Solid);
     for u in 0..scene.units {
-        send_static(
-            rec,
-            paths::body(u),
-            &Boxes3D::from_half_sizes([body_half])
-                .with_colors([BODY_COLOUR])
-                .with_labels([format!("unit {}", u + 1)])
-                .with_fill_mode(FillMode::Solid),
-        )?;
+        let label = label_point(format!("unit {}", u + 1), BODY_LABEL_COLOUR);
+        let shape = if u == 0 { &leading } else { &body };
+        send_static_all(rec, paths::body(u), &[shape, &label])?;
         for b in 0..2 {
-            send_static(
-                rec,
-                paths::bogie(u, b),
-                &Boxes3D::from_half_sizes([bogie_half])
-                    .with_colors([BOGIE_COLOUR])
-                    .with_fill_mode(FillMode::Solid),
-            )?;
+            send_static(rec, paths::bogie(u, b), &bogie)?;
         }
         for w in 0..4 {
             send_static(rec, paths::wheelset(u, w), &wheelset)?;
         }
     }
 
-    // Pantograph frames: base plate on the roof, lower and upper arm up to the nominal head.
-    let h = d.pantograph_height;
-    let frame = LineStrips3D::new([
-        vec![
-            p3(-0.8, -0.6, 0.0),
-            p3(0.8, -0.6, 0.0),
-            p3(0.8, 0.6, 0.0),
-            p3(-0.8, 0.6, 0.0),
-            p3(-0.8, -0.6, 0.0),
-        ],
-        vec![
-            p3(-0.6, 0.0, 0.05),
-            p3(0.7, 0.0, 0.55 * h),
-            p3(-0.1, 0.0, h),
-        ],
-    ])
-    .with_radii([0.03])
-    .with_colors([PANTOGRAPH_COLOUR]);
-    if scene.catenary.is_none() {
-        for p in 0..scene.pantographs.len() {
-            send_static(rec, paths::pantograph_frame(p), &frame)?;
-        }
+    // Pantograph frames: the mesh at nominal height; with (A) each snapshot's pose stretches
+    // it up to the head.
+    let frame = asset(Asset::PantographFrame);
+    for p in 0..scene.pantographs.len() {
+        send_static(rec, paths::pantograph_frame(p), &frame)?;
     }
     if let Some(c) = &scene.catenary {
-        // The frames reach up to the heads, drawn at every snapshot; their style is static.
-        for p in 0..scene.pantographs.len() {
-            send_static(
-                rec,
-                paths::pantograph_frame(p),
-                &LineStrips3D::update_fields()
-                    .with_radii([0.03])
-                    .with_colors([PANTOGRAPH_COLOUR]),
-            )?;
-        }
-        log_static_catenary(rec, scene, c, config)?;
+        log_static_catenary(rec, scene, c, config, &asset(Asset::PantographHead))?;
     }
     Ok(())
 }
 
+/// A point at the entity's origin, too small to see, that carries `label` (meshes have no
+/// labels).
+fn label_point(label: String, colour: [u8; 3]) -> Points3D {
+    Points3D::new([[0.0_f32; 3]])
+        .with_radii([0.001])
+        .with_colors([colour])
+        .with_labels([label])
+}
+
+/// The label text of the stiffness step from `before` to `after` at `x` along the track.
+pub fn step_label(x: f64, before: f64, after: f64) -> String {
+    let n = super::text::format_number;
+    let change = if after < before {
+        format!("softer ÷{}", n(before / after))
+    } else {
+        format!("stiffer ×{}", n(after / before))
+    };
+    format!(
+        "stiffness step at {} m: k_f {} → {} N/m² ({change})",
+        n(x),
+        n(before),
+        n(after)
+    )
+}
+
+/// `world/track/foundation_steps` (static, none on a uniform foundation): at each change of
+/// the foundation's stiffness a line across both slabs (out to `half_width` from the rail)
+/// and a post on the camera's side (y < 0) carrying [`step_label`].
+fn log_foundation_steps(
+    rec: &RecordingStream,
+    scene: &Scene,
+    half_width: f64,
+) -> Result<(), RecordingError> {
+    let mut strips = Vec::new();
+    let mut labels = Vec::new();
+    for pair in scene.segments.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        if a.stiffness == b.stiffness {
+            continue;
+        }
+        let x = b.start;
+        strips.push(vec![p3(x, -half_width, 0.01), p3(x, half_width, 0.01)]);
+        labels.push(String::new());
+        strips.push(vec![p3(x, -half_width, 0.0), p3(x, -half_width, 1.6)]);
+        labels.push(step_label(x, a.stiffness, b.stiffness));
+    }
+    if strips.is_empty() {
+        return Ok(());
+    }
+    send_static(
+        rec,
+        paths::FOUNDATION_STEPS,
+        &LineStrips3D::new(strips)
+            .with_radii([0.04])
+            .with_colors([STEP_COLOUR])
+            .with_labels(labels),
+    )
+}
+
 /// The static part of subsystem (A): the masts with cantilever and steady arm at every
-/// support, and the shape of each collector head.
+/// support, and the mesh `head` of each collector head.
 fn log_static_catenary(
     rec: &RecordingStream,
     scene: &Scene,
     c: &SceneCatenary,
     config: &RecorderConfig,
+    head: &Asset3D,
 ) -> Result<(), RecordingError> {
     // The wires' style; their shapes come with every snapshot.
     let exaggerated = format!(
@@ -364,19 +397,9 @@ fn log_static_catenary(
                 .with_colors([MAST_COLOUR]),
         )?;
     }
-    let head = Boxes3D::from_half_sizes([p3(
-        0.5 * HEAD_SIZE[0],
-        0.5 * HEAD_SIZE[1],
-        0.5 * HEAD_SIZE[2],
-    )])
-    .with_colors([HEAD_COLOUR])
-    .with_fill_mode(FillMode::Solid);
     for p in 0..scene.pantographs.len() {
-        send_static(
-            rec,
-            paths::pantograph_head(p),
-            &head.clone().with_labels([format!("pantograph {}", p + 1)]),
-        )?;
+        let label = label_point(format!("pantograph {}", p + 1), HEAD_LABEL_COLOUR);
+        send_static_all(rec, paths::pantograph_head(p), &[head, &label])?;
     }
     Ok(())
 }
@@ -549,14 +572,13 @@ pub(crate) fn log_snapshot(
         );
         let x = pose.x + dx * theta.cos() + dz * theta.sin();
         let z = d.body_centre_height() + pose.body_bounce * f - dx * theta.sin() + dz * theta.cos();
-        let pose = Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta));
-        if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
-            let arm = log_pantograph_a(out, time, config, c, p, ([x, z], theta), contact);
-            // One row: the frame's pose and its arm up to the head.
-            out.push_all(&paths::pantograph_frame(p), time, &[&pose, &arm]);
+        let pose = if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
+            let top = AssetGeometry::of(scene, d).frame_top();
+            log_pantograph_a(out, time, config, c, p, ([x, z], theta, top), contact)
         } else {
-            out.push(&paths::pantograph_frame(p), time, &pose);
-        }
+            Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta))
+        };
+        out.push(&paths::pantograph_frame(p), time, &pose);
     }
     if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
         log_catenary(out, time, c, config.catenary_exaggeration, step, snap)?;
@@ -566,18 +588,19 @@ pub(crate) fn log_snapshot(
 
 /// A pantograph of subsystem (A): logs the head at the contact point, at the contact wire's
 /// static height there (to scale, as the wire is drawn) plus the head's motion from it × the
-/// catenary exaggeration, and returns the frame (in
-/// the roof coordinates of `world/pantograph_<p>/frame`, placed at `base` with pitch `theta`)
-/// from the roof plate up to the head.
+/// catenary exaggeration, and returns the pose of the frame `world/pantograph_<p>/frame`:
+/// its base at `base` on the roof with the roof's pitch `theta`, the mesh (nominal top at
+/// `top` above the roof) stretched upwards and sheared along the track so that its top meets
+/// the head's underside ([`frame_pose`]).
 fn log_pantograph_a(
     out: &mut RowBlock,
     time: &TimePoint,
     config: &RecorderConfig,
     c: &SceneCatenary,
     p: usize,
-    (base, theta): ([f64; 2], f64),
+    (base, theta, top): ([f64; 2], f64, f64),
     contact: &PantographState,
-) -> LineStrips3D {
+) -> Transform3D {
     // As the wire is drawn: its static height to scale, the motion from it exaggerated.
     let fc = config.catenary_exaggeration;
     let head_z =
@@ -592,22 +615,33 @@ fn log_pantograph_a(
     let (dx, dz) = (x - base[0], head_z - HEAD_SIZE[2] - base[1]);
     let lx = dx * theta.cos() - dz * theta.sin();
     let lz = dx * theta.sin() + dz * theta.cos();
-    // The knee: the frame displacement moves the upper arm's joint.
-    let knee_z = 0.55 * lz + 0.5 * contact.frame * fc;
-    let plate = vec![
-        p3(-0.8, -0.6, 0.0),
-        p3(0.8, -0.6, 0.0),
-        p3(0.8, 0.6, 0.0),
-        p3(-0.8, 0.6, 0.0),
-        p3(-0.8, -0.6, 0.0),
-    ];
-    let arm = vec![
-        p3(lx - 0.6, 0.0, 0.05),
-        p3(lx + 0.7, 0.0, knee_z),
-        p3(lx, 0.0, lz),
-    ];
-    // Radius and colour are static (log_static_scene).
-    LineStrips3D::new([plate, arm])
+    frame_pose(base, theta, top, [lx, lz])
+}
+
+/// The pose of a pantograph frame whose mesh has its top (the cross tube under the head) at
+/// ([`FRAME_TOP_X`], 0, `top`): the base at `base` (x, z) pitched by `theta`, the mesh first
+/// stretched in z and sheared in x (both in proportion to the height, so the base stays on the
+/// roof) to put that top at `head` (x, z in the roof's coordinates). The stretch is kept at
+/// 5 % or more, so that a head drawn at or below the roof still gives an invertible pose.
+fn frame_pose(base: [f64; 2], theta: f64, top: f64, head: [f64; 2]) -> Transform3D {
+    let columns = frame_matrix(theta, top, head).map(|[x, y, z]| p3(x, y, z));
+    Transform3D::from_translation_mat3x3(
+        p3(base[0], 0.0, base[1]),
+        rerun::datatypes::Mat3x3::from(columns),
+    )
+}
+
+/// The columns of the linear part of [`frame_pose`]: R_y(θ) · [[1, 0, shear], [0, 1, 0],
+/// [0, 0, sz]].
+fn frame_matrix(theta: f64, top: f64, head: [f64; 2]) -> [[f64; 3]; 3] {
+    let sz = (head[1] / top).max(0.05);
+    let shear = (head[0] - FRAME_TOP_X) / top;
+    let (s, c) = theta.sin_cos();
+    [
+        [c, 0.0, -s],
+        [0.0, 1.0, 0.0],
+        [c * shear + s * sz, 0.0, -s * shear + c * sz],
+    ]
 }
 
 fn log_unit_pose(
@@ -701,12 +735,74 @@ mod tests {
 
     #[test]
     fn stiffness_colour_spans_soft_to_stiff() {
-        assert_eq!(stiffness_colour(1.0, 1.0, 100.0), [68, 1, 84]);
-        assert_eq!(stiffness_colour(100.0, 1.0, 100.0), [253, 231, 37]);
-        // log scale: 10 is half-way, the middle stop.
-        assert_eq!(stiffness_colour(10.0, 1.0, 100.0), [33, 145, 140]);
+        assert_eq!(stiffness_colour(1.0, 1.0, 100.0), [156, 122, 82]);
+        assert_eq!(stiffness_colour(100.0, 1.0, 100.0), [96, 106, 118]);
+        // log scale: 10 is half-way.
+        assert_eq!(stiffness_colour(10.0, 1.0, 100.0), [126, 114, 100]);
         // out of range clamps.
-        assert_eq!(stiffness_colour(1e9, 1.0, 100.0), [253, 231, 37]);
+        assert_eq!(stiffness_colour(1e9, 1.0, 100.0), [96, 106, 118]);
+    }
+
+    #[test]
+    fn foundation_colours_are_muted() {
+        // No channel far from the others (saturation) and none bright: at most half apart
+        // and below 170 of 255, where the old map's stiff end was (253, 231, 37).
+        for k in [1.0, 3.0, 10.0, 30.0, 100.0] {
+            let c = stiffness_colour(k, 1.0, 100.0);
+            let (lo, hi) = (*c.iter().min().unwrap(), *c.iter().max().unwrap());
+            assert!(
+                hi < 170 && f64::from(hi - lo) < 0.5 * f64::from(hi),
+                "{c:?}"
+            );
+        }
+        // Still distinct: the two ends differ clearly.
+        let (soft, stiff) = (
+            stiffness_colour(1.0, 1.0, 50.0),
+            stiffness_colour(50.0, 1.0, 50.0),
+        );
+        let distance: i32 = soft
+            .iter()
+            .zip(stiff)
+            .map(|(&a, b)| (i32::from(a) - i32::from(b)).abs())
+            .sum();
+        assert!(distance > 80, "{soft:?} {stiff:?}");
+    }
+
+    #[test]
+    fn the_frame_pose_puts_the_mesh_top_under_the_head() {
+        let apply = |m: [[f64; 3]; 3], p: [f64; 3]| -> [f64; 3] {
+            [0, 1, 2].map(|r| m[0][r] * p[0] + m[1][r] * p[1] + m[2][r] * p[2])
+        };
+        let top = 1.27;
+        // Nominal height, no pitch: the identity.
+        let m = frame_matrix(0.0, top, [FRAME_TOP_X, top]);
+        assert_eq!(m, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        // Pitched roof, head higher and a little ahead: the mesh's top lands on the head (in
+        // world axes: R_y(θ) of the roof coordinates), the base (z = 0) stays on the roof.
+        let (theta, head) = (0.02, [0.05, 1.9]);
+        let m = frame_matrix(theta, top, head);
+        let got = apply(m, [FRAME_TOP_X, 0.0, top]);
+        let (s, c) = theta.sin_cos();
+        let want = [head[0] * c + head[1] * s, 0.0, -head[0] * s + head[1] * c];
+        for k in 0..3 {
+            assert!((got[k] - want[k]).abs() < 1e-12, "{got:?} {want:?}");
+        }
+        let corner = apply(m, [0.8, 0.6, 0.0]);
+        assert!((corner[0] - 0.8 * c).abs() < 1e-12 && (corner[2] + 0.8 * s).abs() < 1e-12);
+        // A head below the roof still gives an invertible (positive) stretch.
+        assert!(frame_matrix(0.0, top, [0.0, -0.5])[2][2] > 0.0);
+    }
+
+    #[test]
+    fn step_labels_say_where_and_which_way() {
+        assert_eq!(
+            step_label(150.0, 1.1e8, 2.2e6),
+            "stiffness step at 150 m: k_f 1.100e8 → 2.200e6 N/m² (softer ÷50)"
+        );
+        assert_eq!(
+            step_label(150.0, 2.2e6, 1.1e8),
+            "stiffness step at 150 m: k_f 2.200e6 → 1.100e8 N/m² (stiffer ×50)"
+        );
     }
 
     #[test]
@@ -755,6 +851,6 @@ mod tests {
 
     #[test]
     fn uniform_foundation_gets_the_middle_colour() {
-        assert_eq!(stiffness_colour(1.1e8, 1.1e8, 1.1e8), [33, 145, 140]);
+        assert_eq!(stiffness_colour(1.1e8, 1.1e8, 1.1e8), [126, 114, 100]);
     }
 }

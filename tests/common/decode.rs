@@ -32,9 +32,13 @@ pub struct Decoded {
     pub steps: BTreeMap<(String, String), Vec<i64>>,
     /// Entity paths of the blueprint store.
     pub blueprint_entities: BTreeSet<String>,
-    /// Every string of the text components (`…:text`, `…:level`, `…:names`, `…:labels`) per
-    /// (entity, component) of the recording store, static and temporal, in file order.
+    /// Every string of the text components (`…:text`, `…:level`, `…:names`, `…:labels`,
+    /// `…:media_type`) per (entity, component) of the recording store, static and temporal, in
+    /// file order.
     pub texts: BTreeMap<(String, String), Vec<String>>,
+    /// Every blob (`…:blob`, e.g. the mesh file of an `Asset3D`) per (entity, component) of the
+    /// recording store, in file order.
+    pub blobs: BTreeMap<(String, String), Vec<Vec<u8>>>,
 }
 
 pub fn decode(path: &Path) -> Decoded {
@@ -59,7 +63,16 @@ pub fn decode(path: &Path) -> Decoded {
                 out.entities.insert(entity.clone());
                 for descriptor in chunk.component_descriptors() {
                     let name = descriptor.component.as_str();
-                    if [":text", ":level", ":names", ":labels"]
+                    if name.ends_with(":blob") {
+                        let blobs = out
+                            .blobs
+                            .entry((entity.clone(), name.to_owned()))
+                            .or_default();
+                        for row in chunk.iter_slices::<&[u8]>(descriptor.component) {
+                            blobs.extend(row.iter().map(|b| b.to_vec()));
+                        }
+                    }
+                    if [":text", ":level", ":names", ":labels", ":media_type"]
                         .iter()
                         .any(|suffix| name.ends_with(suffix))
                     {
