@@ -246,7 +246,7 @@ impl Mesh {
         let mut primitives = Vec::new();
         let mut materials = Vec::new();
         let mut view = |bin: &mut Vec<u8>, bytes: &[u8], target: u32| -> usize {
-            while bin.len() % 4 != 0 {
+            while !bin.len().is_multiple_of(4) {
                 bin.push(0);
             }
             let offset = bin.len();
@@ -293,7 +293,7 @@ impl Mesh {
                 },
             }));
         }
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let gltf = json!({
@@ -308,7 +308,7 @@ impl Mesh {
             "buffers": [ { "byteLength": bin.len() } ],
         });
         let mut text = gltf.to_string().into_bytes();
-        while text.len() % 4 != 0 {
+        while !text.len().is_multiple_of(4) {
             text.push(b' ');
         }
         let total = 12 + 8 + text.len() + 8 + bin.len();

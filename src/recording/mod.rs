@@ -38,9 +38,10 @@
 //!   acceleration [m/s²]}` and `plots/wheel_rail/unit_<u>_axle_<a>/{contact_force [kN],
 //!   rail_deflection [mm]}`, each with a static `SeriesLines` naming it with its unit.
 //! * Every snapshot: `world/track/rail` and the poses of `world/train/unit_<u>/{body,
-//!   bogie_<b>, wheelset_<w>}` and `world/pantograph_<p>/frame`; static
-//!   `world/track/foundation` coloured by stiffness. Dynamic motion is exaggerated by
-//!   [`RecorderConfig::exaggeration`].
+//!   bogie_<b>, wheelset_<w>}` and `world/pantograph_<p>/frame`, whose meshes
+//!   ([`assets`], the files of `assets/`) are static `Asset3D`s; static
+//!   `world/track/foundation` in muted colours by stiffness and `world/track/foundation_steps`
+//!   labelling each step. Dynamic motion is exaggerated by [`RecorderConfig::exaggeration`].
 //! * With subsystem (A): the series `plots/contact_force/pantograph_<p>` [N] and
 //!   `plots/uplift/steady_arm_<x>m` [mm] (x in whole metres along the track); every snapshot
 //!   `world/catenary/{messenger, contact_wire, droppers}` (slack droppers red, thick, class id
