@@ -96,9 +96,9 @@ impl TrainDrawing {
 }
 
 /// Colour of a foundation stiffness `k` on a muted map, logarithmic between `k_min` (ochre:
-/// soft ground) and `k_max` (slate grey: stiff), both of about the grey ground's brightness so
-/// that the step shows without drawing the eye from the train. A degenerate range gives the
-/// middle colour.
+/// soft ground) and `k_max` (slate grey: stiff), neither bright nor saturated, so that the
+/// step shows without drawing the eye from the train. A degenerate range gives the middle
+/// colour.
 pub fn stiffness_colour(k: f64, k_min: f64, k_max: f64) -> [u8; 3] {
     const STOPS: [[f64; 3]; 2] = [SOFT_GROUND_COLOUR, STIFF_GROUND_COLOUR];
     let t = if k_min > 0.0 && k_max > k_min && k > 0.0 {
@@ -154,8 +154,9 @@ fn pitch_rotation(angle: f64) -> RotationAxisAngle {
     RotationAxisAngle::new([0.0, 1.0, 0.0], Angle::from_radians(angle as f32))
 }
 
-/// Logs the static part of the scene: view coordinates, foundation, rigid ground and the shapes
-/// of all bodies.
+/// Logs the static part of the scene: view coordinates, foundation and its steps, rigid ground
+/// and the meshes of all bodies and pantographs ([`super::assets`]: the embedded files of
+/// `assets/` for the default vehicle, else generated for the scene's).
 pub(crate) fn log_static_scene(
     rec: &RecordingStream,
     scene: &Scene,
