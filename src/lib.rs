@@ -37,7 +37,9 @@
 //! * [`study`]: the paper's study: many scenarios in parallel, compared with their reference
 //!   runs (`ctsim study`).
 //! * [`recording`]: the only module that imports Rerun: the recorder thread, the entity layout
-//!   (the recording contract) and the default blueprint.
+//!   (the recording contract) and the default blueprint; [`recording::reader`] reads a
+//!   recording back (`ctsim info`, `ctsim compare`, `ctsim run FILE.rrd`).
+//! * [`build_info`]: the version and build every recording carries.
 //!
 //! Units are SI throughout the library; conversions (mm, km/h, kN) happen only at the edges and
 //! are named (`_mm`, `_kmh`).
@@ -45,6 +47,7 @@
 // Index loops over the 4 local DOFs of an element read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod build_info;
 pub mod catenary;
 pub mod constants;
 pub mod coupling;

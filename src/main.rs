@@ -1,5 +1,5 @@
 //! The `ctsim` binary: parse the command line, run the command, map the error to an exit code
-//! (0 success, 2 bad input, 1 any other failure).
+//! (0 success, 2 bad input (a scenario error, an unreadable recording), 1 any other failure).
 
 mod cli;
 
@@ -19,12 +19,17 @@ fn main() -> ExitCode {
         Command::Check(a) => cli::commands::check_command(a),
         Command::Study(a) => cli::commands::study_command(a),
         Command::Validate(a) => cli::commands::validate_command(a),
+        Command::Info(a) => cli::bug_report::info_command(a),
+        Command::Compare(a) => cli::bug_report::compare_command(a),
     };
     match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<ScenarioError>().is_some() {
+            if e.downcast_ref::<ScenarioError>().is_some()
+                || e.downcast_ref::<ctsim::recording::reader::ReadError>()
+                    .is_some()
+            {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)

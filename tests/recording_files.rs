@@ -20,7 +20,6 @@ use std::sync::atomic::AtomicBool;
 
 use ctsim::recording::{drawn_error, series_of, SeriesRates};
 use ctsim::simulation::{self, Simulation};
-use rerun::log::Chunk;
 
 fn tmp(name: &str) -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ctsim-files-{name}.rrd"))
@@ -41,29 +40,6 @@ fn save(scenario: &str, duration_s: Option<&str>, path: &Path) {
     );
 }
 
-/// The first difference between two chunk lists compared in order, if any.
-fn difference(a: &[Chunk], b: &[Chunk]) -> Option<String> {
-    if a.len() != b.len() {
-        return Some(format!("{} chunks vs {}", a.len(), b.len()));
-    }
-    for (i, (x, y)) in a.iter().zip(b).enumerate() {
-        if let Err(err) = Chunk::ensure_similar(x, y) {
-            return Some(format!("chunk {i} ({}): {err:#}", x.entity_path()));
-        }
-        // `ensure_similar` leaves out `sim_time` (it allows small differences); ours must be
-        // equal too.
-        let times = |c: &Chunk| {
-            c.timelines()
-                .get(&"sim_time".into())
-                .map(|t| t.times_raw().to_vec())
-        };
-        if times(x) != times(y) {
-            return Some(format!("chunk {i} ({}): sim_time differs", x.entity_path()));
-        }
-    }
-    None
-}
-
 #[test]
 fn two_runs_of_a_scenario_save_the_same_recording() {
     let (a, b, c) = (tmp("same_a"), tmp("same_b"), tmp("longer"));
@@ -74,11 +50,15 @@ fn two_runs_of_a_scenario_save_the_same_recording() {
     let (rec_b, bp_b) = common::decode::chunks(&b);
     let (rec_c, _) = common::decode::chunks(&c);
     assert!(rec_a.len() > 100, "{} chunks", rec_a.len());
-    assert_eq!(difference(&rec_a, &rec_b), None, "recording data");
+    assert_eq!(
+        common::decode::difference(&rec_a, &rec_b),
+        None,
+        "recording data"
+    );
     assert!(!bp_a.is_empty());
-    assert_eq!(difference(&bp_a, &bp_b), None, "blueprint");
+    assert_eq!(common::decode::difference(&bp_a, &bp_b), None, "blueprint");
     // The comparison sees a change: a run 100 steps longer differs.
-    assert!(difference(&rec_a, &rec_c).is_some());
+    assert!(common::decode::difference(&rec_a, &rec_c).is_some());
 }
 
 fn size_mb(path: &Path) -> f64 {

@@ -25,7 +25,8 @@ pub struct Cli {
 /// The commands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario and record it (with no sink flag: save `<scenario-name>.rrd` here).
+    /// Run a scenario and record it (with no sink flag: save `<scenario-name>.rrd` here); a
+    /// recording (`.rrd`) as SCENARIO runs the scenario recorded in it again.
     Run(RunArgs),
     /// List the built-in scenarios.
     List,
@@ -38,6 +39,48 @@ pub enum Command {
     /// Run the EN 50318:2002 reference cases (250 and 300 km/h) and print each quantity
     /// against its range (a report: exit code 0 even when rows fail).
     Validate(ValidateArgs),
+    /// Print what a recording holds: the scenario, the ctsim that made it, the subsystems, the
+    /// stop reason, the summary and the entities with their sample counts.
+    Info(InfoArgs),
+    /// Compare two recordings: the scenario keys, the summary numbers and every time series
+    /// (exit code 0 when equal within the tolerance, 1 when not, 2 for unreadable input).
+    Compare(CompareArgs),
+}
+
+/// `ctsim info`
+#[derive(Debug, Clone, Args)]
+pub struct InfoArgs {
+    /// The recording (`.rrd`) made by `ctsim run` or `ctsim study`.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Print it as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `ctsim compare`
+#[derive(Debug, Clone, Args)]
+pub struct CompareArgs {
+    /// The first recording (A).
+    #[arg(value_name = "A")]
+    pub a: PathBuf,
+    /// The second recording (B).
+    #[arg(value_name = "B")]
+    pub b: PathBuf,
+    /// The largest relative difference still counted as equal (summary numbers: |a − b| /
+    /// max(|a|, |b|); time series: |a − b| over the series' largest magnitude).
+    #[arg(long, value_name = "REL", default_value_t = 0.0, value_parser = parse_tolerance)]
+    pub tolerance: f64,
+}
+
+/// A relative tolerance: a finite number ≥ 0.
+fn parse_tolerance(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!(
+            "`{s}` is not a relative tolerance (a number ≥ 0, e.g. 1e-9)"
+        )),
+    }
 }
 
 /// `ctsim study`
@@ -89,7 +132,8 @@ pub struct ValidateArgs {
 /// `ctsim run`
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
-    /// Scenario file or built-in name (see `ctsim list`).
+    /// Scenario file or built-in name (see `ctsim list`), or a recording (`.rrd`) whose
+    /// scenario is run again (with the end condition it was run with).
     #[arg(value_name = "SCENARIO", default_value = "default")]
     pub scenario: String,
     /// Where the recording goes.
@@ -281,6 +325,35 @@ mod tests {
             args.extend(["--memory-limit-gb", "1"]);
             assert!(Cli::try_parse_from(&args).is_ok(), "{cmd}");
         }
+    }
+
+    #[test]
+    fn info_and_compare_take_files_json_and_a_tolerance() {
+        let cli = Cli::try_parse_from(["ctsim", "info", "a.rrd", "--json"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Info(InfoArgs { json: true, .. })
+        ));
+        let cli = Cli::try_parse_from(["ctsim", "compare", "a.rrd", "b.rrd"]).unwrap();
+        let Command::Compare(c) = cli.command else {
+            panic!()
+        };
+        assert_eq!(
+            (c.a, c.b, c.tolerance),
+            ("a.rrd".into(), "b.rrd".into(), 0.0)
+        );
+        let cli =
+            Cli::try_parse_from(["ctsim", "compare", "a", "b", "--tolerance", "1e-6"]).unwrap();
+        assert!(
+            matches!(cli.command, Command::Compare(CompareArgs { tolerance, .. }) if tolerance == 1e-6)
+        );
+        for bad in ["-1", "nan", "inf", "x"] {
+            assert!(
+                Cli::try_parse_from(["ctsim", "compare", "a", "b", "--tolerance", bad]).is_err(),
+                "{bad}"
+            );
+        }
+        assert!(Cli::try_parse_from(["ctsim", "compare", "a"]).is_err());
     }
 
     #[test]

@@ -11,7 +11,10 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use std::path::PathBuf;
+
 use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs};
+use super::bug_report;
 use super::limits::{self, MemoryLimit};
 use super::outputs;
 use ctsim::catenary::en50318::{self, ValidationRow};
@@ -215,15 +218,32 @@ pub fn format_validation(speed_kmh: f64, rows: &[ValidationRow]) -> String {
 /// `ctsim run`: loads and validates the scenario, runs it with the recording going to the
 /// chosen sink, prints the results table, writes the summary JSON if asked.
 ///
+/// A recording as the scenario ([`bug_report::recorded_scenario`]) runs the scenario recorded in
+/// it, as long as it ran; it is never overwritten by the new recording.
+///
 /// Exit codes: 0 when the run completed, 1 when it was interrupted (Ctrl-C) or stopped on a
-/// numerical error (the recording then holds everything up to that point and is finalised).
+/// numerical error (the recording then holds everything up to that point and is finalised);
+/// 2 for bad input (a scenario error, an unreadable recording, an output path that cannot be
+/// written).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let mut s = scenario::load(&args.scenario)?;
+    let recording = bug_report::is_recording(&args.scenario).then(|| PathBuf::from(&args.scenario));
+    let mut s = match &recording {
+        Some(path) => bug_report::recorded_scenario(path, args.quiet)?.0,
+        None => scenario::load(&args.scenario)?,
+    };
     if let Some(d) = args.duration_s {
         s = s.with_duration(d, "--duration-s")?;
     }
     print_warnings(&s);
     let sink = args.sink.sink(&s.params.name);
+    if let (Some(input), Sink::Save(output)) = (&recording, &sink) {
+        if bug_report::same_file(input, output) {
+            return refuse(format!(
+                "the new recording would overwrite {}, the recording it runs: give another file                  with --save",
+                input.display()
+            ));
+        }
+    }
     // Before anything is built: the output paths, then the memory.
     if let Err(e) = check_run_outputs(args, &sink) {
         return refuse(e);

@@ -536,6 +536,7 @@ mod tests {
             snapshot_every: 100,
             track_dynamics: true,
             catenary: None,
+            end: crate::simulation::EndCondition::PantographLeavesSection,
         };
         let layout = PlotLayout::from_scene(&scene);
         assert_eq!(layout.pantographs, 2);

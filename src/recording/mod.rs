@@ -54,7 +54,9 @@
 
 pub mod blueprint;
 mod chunks;
+pub mod compare;
 pub mod paths;
+pub mod reader;
 pub mod recorder;
 pub mod scene3d;
 mod series;

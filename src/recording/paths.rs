@@ -60,6 +60,9 @@ pub const EVENTS_CONTACT_LOSS: &str = "events/contact_loss";
 pub const PROPERTY_INPUTS: &str = "inputs";
 /// Property (under `/__properties`) holding the key results, sent when the run ends.
 pub const PROPERTY_RESULTS: &str = "results";
+/// Property (under `/__properties`) holding the build identity of the ctsim that made the
+/// recording ([`crate::build_info`]): `version` and `build`.
+pub const PROPERTY_CTSIM: &str = "ctsim";
 
 /// One of the three pantograph-base quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

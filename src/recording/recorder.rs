@@ -29,7 +29,7 @@ use super::chunks::{send_property, send_static, time_point, RowBlock};
 use super::series::SeriesBuffer;
 use super::{paths, scene3d, text, RecorderConfig, RecordingError};
 use crate::report::Summary;
-use crate::simulation::{Frame, Scene};
+use crate::simulation::{EndCondition, Frame, Scene};
 
 /// Capacity of the frame channel: 1024 messages. A frame without a snapshot is a few hundred
 /// bytes and a snapshot ~10 kB per 1000 rail nodes; with [`FRAME_BATCH`] frames per message a
@@ -391,44 +391,55 @@ impl Recorder<'_> {
                     .map(|_| self.config.catenary_exaggeration),
             )),
         )?;
+        let inputs = AnyValues::default()
+            .with_component::<Text>("scenario", [scene.name.as_str()])
+            .with_component::<Scalar>("speed_m_s", [scene.speed])
+            .with_component::<Scalar>("speed_kmh", [scene.speed * 3.6])
+            .with_component::<Scalar>("dt_s", [scene.dt])
+            .with_component::<Scalar>("units", [scene.units as f64])
+            .with_component::<Scalar>("track_length_m", [scene.track_length])
+            .with_component::<Scalar>("rail_nodes", [scene.rail_x.len() as f64])
+            .with_component::<Scalar>("foundation_segments", [scene.segments.len() as f64])
+            .with_component::<Scalar>("pantographs", [scene.pantographs.len() as f64])
+            .with_component::<Scalar>("snapshot_every_steps", [scene.snapshot_every as f64])
+            .with_component::<Scalar>("display_exaggeration", [self.config.exaggeration])
+            .with_component::<Scalar>(
+                "catenary_display_exaggeration",
+                [self.config.catenary_exaggeration],
+            )
+            .with_component::<Scalar>(
+                "track_dynamics",
+                [if scene.track_dynamics { 1.0 } else { 0.0 }],
+            )
+            .with_component::<Scalar>(
+                "catenary_length_m",
+                [scene.catenary.as_ref().map_or(0.0, |c| c.length)],
+            )
+            .with_component::<Scalar>(
+                "catenary_start_m",
+                [scene.catenary.as_ref().map_or(0.0, |c| c.start)],
+            )
+            .with_component::<Scalar>(
+                "catenary_spans",
+                [scene
+                    .catenary
+                    .as_ref()
+                    .map_or(0.0, |c| c.supports.len().saturating_sub(1) as f64)],
+            )
+            .with_component::<Text>("end", [end_name(scene.end)]);
+        // The end condition as the run ran it (a `--duration-s` included): `ctsim run FILE.rrd`
+        // reads it back.
+        let inputs = match scene.end {
+            EndCondition::Duration(d) => inputs.with_component::<Scalar>("duration_s", [d]),
+            EndCondition::PantographLeavesSection => inputs,
+        };
+        send_property(&self.rec, paths::PROPERTY_INPUTS, &inputs)?;
         send_property(
             &self.rec,
-            paths::PROPERTY_INPUTS,
+            paths::PROPERTY_CTSIM,
             &AnyValues::default()
-                .with_component::<Text>("scenario", [scene.name.as_str()])
-                .with_component::<Scalar>("speed_m_s", [scene.speed])
-                .with_component::<Scalar>("speed_kmh", [scene.speed * 3.6])
-                .with_component::<Scalar>("dt_s", [scene.dt])
-                .with_component::<Scalar>("units", [scene.units as f64])
-                .with_component::<Scalar>("track_length_m", [scene.track_length])
-                .with_component::<Scalar>("rail_nodes", [scene.rail_x.len() as f64])
-                .with_component::<Scalar>("foundation_segments", [scene.segments.len() as f64])
-                .with_component::<Scalar>("pantographs", [scene.pantographs.len() as f64])
-                .with_component::<Scalar>("snapshot_every_steps", [scene.snapshot_every as f64])
-                .with_component::<Scalar>("display_exaggeration", [self.config.exaggeration])
-                .with_component::<Scalar>(
-                    "catenary_display_exaggeration",
-                    [self.config.catenary_exaggeration],
-                )
-                .with_component::<Scalar>(
-                    "track_dynamics",
-                    [if scene.track_dynamics { 1.0 } else { 0.0 }],
-                )
-                .with_component::<Scalar>(
-                    "catenary_length_m",
-                    [scene.catenary.as_ref().map_or(0.0, |c| c.length)],
-                )
-                .with_component::<Scalar>(
-                    "catenary_start_m",
-                    [scene.catenary.as_ref().map_or(0.0, |c| c.start)],
-                )
-                .with_component::<Scalar>(
-                    "catenary_spans",
-                    [scene
-                        .catenary
-                        .as_ref()
-                        .map_or(0.0, |c| c.supports.len().saturating_sub(1) as f64)],
-                ),
+                .with_component::<Text>("version", [crate::build_info::VERSION])
+                .with_component::<Text>("build", [crate::build_info::BUILD]),
         )?;
         let marked = if scene.catenary.is_some() {
             scene.pantographs.len()
@@ -623,6 +634,15 @@ impl Recorder<'_> {
                 }
             }
         }
+    }
+}
+
+/// The `end` of the `inputs` property: the scenario format's name of the end condition
+/// (`run.end`).
+pub fn end_name(end: EndCondition) -> &'static str {
+    match end {
+        EndCondition::Duration(_) => "duration",
+        EndCondition::PantographLeavesSection => "pantograph_leaves_section",
     }
 }
 

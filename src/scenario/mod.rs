@@ -40,6 +40,8 @@ pub enum Source {
     Builtin(&'static str),
     /// A file, by the path given.
     File(PathBuf),
+    /// The scenario embedded in a recording (`ctsim run FILE.rrd`), by the recording's path.
+    Recording(PathBuf),
 }
 
 impl Source {
@@ -48,6 +50,7 @@ impl Source {
         match self {
             Self::Builtin(name) => builtin::origin(name),
             Self::File(path) => path.display().to_string(),
+            Self::Recording(path) => format!("{} (its recorded scenario)", path.display()),
         }
     }
 }

@@ -125,4 +125,7 @@ pub struct Scene {
     pub track_dynamics: bool,
     /// The catenary, when subsystem (A) runs.
     pub catenary: Option<SceneCatenary>,
+    /// When the run ends (the recording states it, so that `ctsim run FILE.rrd` runs as long,
+    /// a `--duration-s` of the original run included).
+    pub end: super::EndCondition,
 }

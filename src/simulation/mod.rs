@@ -551,6 +551,7 @@ impl Simulation {
                         .collect(),
                 }
             }),
+            end: self.params.end,
         }
     }
 

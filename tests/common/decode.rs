@@ -117,3 +117,28 @@ pub fn chunks(path: &Path) -> (Vec<Chunk>, Vec<Chunk>) {
     }
     (recording, blueprint)
 }
+
+/// The first difference between two chunk lists compared in order, if any, as `rerun rrd
+/// compare` judges them (Rerun's own `Chunk::ensure_similar`, which ignores row and chunk ids and
+/// the recording's start time), and `sim_time` equal too.
+pub fn difference(a: &[Chunk], b: &[Chunk]) -> Option<String> {
+    if a.len() != b.len() {
+        return Some(format!("{} chunks vs {}", a.len(), b.len()));
+    }
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        if let Err(err) = Chunk::ensure_similar(x, y) {
+            return Some(format!("chunk {i} ({}): {err:#}", x.entity_path()));
+        }
+        // `ensure_similar` leaves out `sim_time` (it allows small differences); ours must be
+        // equal too.
+        let times = |c: &Chunk| {
+            c.timelines()
+                .get(&"sim_time".into())
+                .map(|t| t.times_raw().to_vec())
+        };
+        if times(x) != times(y) {
+            return Some(format!("chunk {i} ({}): sim_time differs", x.entity_path()));
+        }
+    }
+    None
+}

@@ -75,6 +75,7 @@ pub fn scene(name: &str, size: Size) -> Scene {
         snapshot_every: size.snapshot_every,
         track_dynamics: true,
         catenary: None,
+        end: ctsim::simulation::EndCondition::PantographLeavesSection,
     }
 }
 
