@@ -32,7 +32,11 @@
 //! * Timelines `sim_time` (duration), `step` (sequence) and `position` (sequence, the leading
 //!   pantograph's position along the section in mm) on every temporal row.
 //! * Static: `world` (view coordinates, z up), `scenario` (the TOML text), `summary` (markdown
-//!   results, at the end), the recording properties `inputs` and `results`.
+//!   results, at the end), the recording properties `inputs` (with the end condition the run
+//!   ran with), `results` and `ctsim` (the version and build, [`crate::build_info`]).
+//!
+//! [`reader`] reads a recording back, [`compare`] compares two (`ctsim info`, `ctsim compare`,
+//! `ctsim run FILE.rrd`).
 //! * Time series at the steps of their [`SeriesRates`] (every step or every n-th):
 //!   `plots/pantograph_base/pantograph_<p>/{displacement [mm], velocity [m/s],
 //!   acceleration [m/s²]}` and `plots/wheel_rail/unit_<u>_axle_<a>/{contact_force [kN],
