@@ -7,7 +7,8 @@
 //!   overwritten;
 //! - one scenario key changed (the speed; and no `name`, so the file stem names it):
 //!   `compare` names the keys and the series that moved, exit code 1 whatever the tolerance;
-//!   a recording of a nameless scenario runs again under its recorded name;
+//!   a recording of a nameless scenario runs again under its recorded name; the same scenario
+//!   run for another `--duration-s` is named as such;
 //! - bad input: a file that is not a recording, a recording of another program, a truncated
 //!   one and one of a future format: a clear error, exit code 2 and no panic from `info`,
 //!   `compare` and `run`.
@@ -304,4 +305,32 @@ fn a_recording_of_a_future_format_is_refused() {
     refused_everywhere(&d, "future.rrd", "is a recording from a future format");
     let (_, stderr) = expect(&["info", "future.rrd"], &d, 2);
     assert!(stderr.contains("Rerun 0.99.0"), "{stderr}");
+}
+
+#[test]
+fn another_duration_of_the_same_scenario_is_named() {
+    let d = dir("duration");
+    for (duration, file) in [(SHORT, "a.rrd"), ("0.04", "b.rrd")] {
+        expect(
+            &[
+                "run",
+                "default",
+                "--duration-s",
+                duration,
+                "--save",
+                file,
+                "--quiet",
+            ],
+            &d,
+            0,
+        );
+    }
+    let (stdout, _) = expect(&["compare", "a.rrd", "b.rrd"], &d, 1);
+    for needle in [
+        "scenario     1 key(s) differ",
+        "(end as run, --duration-s included)  A duration 0.05 s  B duration 0.04 s",
+        "steps: 401 in both, 100 in A only, 0 in B only",
+    ] {
+        assert!(stdout.contains(needle), "missing {needle:?} in\n{stdout}");
+    }
 }

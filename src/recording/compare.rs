@@ -111,7 +111,8 @@ pub struct Comparison {
     /// differing).
     pub same_scenario_text: bool,
     /// The scenario keys that differ, in key order. A TOML that does not parse is one entry
-    /// with the key `(the TOML does not parse)`.
+    /// with the key `(the TOML does not parse)`; a different end condition of the runs is the
+    /// last entry, [`END_AS_RUN`].
     pub scenario_keys: Vec<KeyDifference>,
     /// Every summary number of either recording, in key order.
     pub summary_numbers: Vec<NumberDifference>,
@@ -154,6 +155,11 @@ impl Comparison {
     }
 }
 
+/// The key under which [`Comparison::scenario_keys`] lists a different end condition of the
+/// runs (the `inputs` property's `end` and `duration_s`: a `--duration-s` of one run shows here
+/// though the TOML keys are the same).
+pub const END_AS_RUN: &str = "(end as run, --duration-s included)";
+
 /// Compares `a` with `b`; `tolerance` is the relative difference the verdict accepts.
 pub fn compare(a: &RecordingFile, b: &RecordingFile, tolerance: f64) -> Comparison {
     let (summary_numbers, summary_texts) = compare_results(a, b);
@@ -189,10 +195,25 @@ pub fn compare(a: &RecordingFile, b: &RecordingFile, tolerance: f64) -> Comparis
             })
         })
         .collect();
+    let mut keys = scenario_keys(&a.scenario_toml, &b.scenario_toml);
+    let (end_a, end_b) = (a.recorded_duration(), b.recorded_duration());
+    if end_a != end_b {
+        // The same TOML run for another time (`--duration-s`) is another run.
+        let end = |e: Option<Option<f64>>| match e {
+            Some(Some(d)) => format!("duration {d} s"),
+            Some(None) => "pantograph_leaves_section".to_owned(),
+            None => "not recorded".to_owned(),
+        };
+        keys.push(KeyDifference {
+            key: END_AS_RUN.to_owned(),
+            a: Some(end(end_a)),
+            b: Some(end(end_b)),
+        });
+    }
     Comparison {
         tolerance,
         same_scenario_text: a.scenario_toml == b.scenario_toml,
-        scenario_keys: scenario_keys(&a.scenario_toml, &b.scenario_toml),
+        scenario_keys: keys,
         summary_numbers,
         summary_texts,
         series,
