@@ -34,15 +34,12 @@ fn git(args: &[&str]) -> Option<String> {
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
 }
 
-/// The commit of `HEAD` and whether the sources differ from it; reruns when `HEAD`, the branch
-/// it points to or the index move (a commit, a checkout).
+/// The commit of `HEAD` and whether the sources differ from it; reruns when `HEAD` or the branch
+/// it points to move (a commit, a checkout), besides the sources themselves. Not on the index:
+/// staging changes neither the sources nor the commit.
 fn git_build() -> Option<String> {
     let commit = git(&["rev-parse", "HEAD"])?;
-    let mut watched = vec![
-        "HEAD".to_owned(),
-        "index".to_owned(),
-        "packed-refs".to_owned(),
-    ];
+    let mut watched = vec!["HEAD".to_owned(), "packed-refs".to_owned()];
     if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
         watched.push(branch);
     }
