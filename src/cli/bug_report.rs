@@ -28,7 +28,7 @@ pub fn is_recording(arg: &str) -> bool {
 /// scenarios, named as the recorded run was (a file without `name` took its file's stem), with
 /// the end condition the run was run with (a `--duration-s` of the original run included).
 /// Says (unless `quiet`) which ctsim made the file and warns when it is not this one.
-pub fn recorded_scenario(path: &Path, quiet: bool) -> anyhow::Result<(Scenario, RecordingFile)> {
+pub fn recorded_scenario(path: &Path, quiet: bool) -> anyhow::Result<Scenario> {
     let file = reader::read(path)?;
     let running = BuildInfo::running();
     let made_by = file.made_by.as_ref().map_or_else(
@@ -66,7 +66,7 @@ pub fn recorded_scenario(path: &Path, quiet: bool) -> anyhow::Result<(Scenario, 
             s = s.with_duration(d, "duration_s of the recording's inputs (--duration-s)")?;
         }
     }
-    Ok((s, file))
+    Ok(s)
 }
 
 /// Whether `a` and `b` are the same existing file.
@@ -278,7 +278,7 @@ fn num(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_owned(), format_number)
 }
 
-/// The rows of an entity: `static+samples`, `-` when absent.
+/// The rows of an entity in words, `-` when absent.
 fn rows(r: Option<EntityRows>) -> String {
     r.map_or_else(
         || "-".to_owned(),

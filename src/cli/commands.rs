@@ -228,7 +228,7 @@ pub fn format_validation(speed_kmh: f64, rows: &[ValidationRow]) -> String {
 pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let recording = bug_report::is_recording(&args.scenario).then(|| PathBuf::from(&args.scenario));
     let mut s = match &recording {
-        Some(path) => bug_report::recorded_scenario(path, args.quiet)?.0,
+        Some(path) => bug_report::recorded_scenario(path, args.quiet)?,
         None => scenario::load(&args.scenario)?,
     };
     if let Some(d) = args.duration_s {
