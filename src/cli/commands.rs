@@ -5,13 +5,12 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use std::io::IsTerminal as _;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
-
-use std::path::PathBuf;
 
 use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs};
 use super::bug_report;
@@ -239,7 +238,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     if let (Some(input), Sink::Save(output)) = (&recording, &sink) {
         if bug_report::same_file(input, output) {
             return refuse(format!(
-                "the new recording would overwrite {}, the recording it runs: give another file                  with --save",
+                "the new recording would overwrite {}, the recording it runs: give another file \
+                 with --save",
                 input.display()
             ));
         }

@@ -639,7 +639,7 @@ impl Recorder<'_> {
 
 /// The `end` of the `inputs` property: the scenario format's name of the end condition
 /// (`run.end`).
-pub fn end_name(end: EndCondition) -> &'static str {
+fn end_name(end: EndCondition) -> &'static str {
     match end {
         EndCondition::Duration(_) => "duration",
         EndCondition::PantographLeavesSection => "pantograph_leaves_section",
