@@ -52,34 +52,40 @@ use crate::train_track::vehicle::WHEELSETS;
 /// on 60 m, is 16 MB on the development machine; rounded up).
 pub const PROCESS_BYTES: u64 = 20_000_000;
 
-/// The catenary build: 0.70 s for 1200 Ritz coordinates, O(N³) (README, "Performance": 600
-/// coordinates 0.11 s, 1200 0.70 s, 2400 6.1 s, 4800 45 s) [s per N³].
-pub const CATENARY_BUILD_S_PER_N3: f64 = 0.70 / (1200.0 * 1200.0 * 1200.0);
+/// The catenary build, `a·N² + b·N³` in the Ritz coordinates N, fitted to the builds of
+/// symmetric sections measured on the development machine (README, "Performance": 1200
+/// coordinates 0.21 s, 2400 1.04 s, 4800 5.8 s): the O(N²) part (assembly, modal rows, the
+/// FFT table) [s per N²] ...
+pub const CATENARY_BUILD_S_PER_N2: f64 = 1.1e-7;
+/// ... and the eigen-solver's O(N³) [s per N³], four times this for a section that is not
+/// symmetric about its centre (solved whole, docs/model.md §3.5).
+pub const CATENARY_BUILD_S_PER_N3: f64 = 2.9e-11;
 
-/// The catenary step: 10.7 µs on the default catenary, O(N·(droppers + contacts)): 1200
+/// The catenary step: 8.0 µs on the default catenary, O(N·(droppers + contacts)): 1200
 /// coordinates, 45 droppers, one contact (README, "Performance") [s per coordinate and per
-/// dropper or contact].
-pub const CATENARY_STEP_S: f64 = 10.7e-6 / (1200.0 * 46.0);
+/// dropper or contact]. At 2400 coordinates and 90 droppers it gives 32 µs against 25 µs
+/// measured (only the droppers near the pantographs are judged in every step).
+pub const CATENARY_STEP_S: f64 = 8.0e-6 / (1200.0 * 46.0);
 
-/// The track build: 0.54 s for 10 km of 0.25 m elements (79 998 DOFs), linear in the length
+/// The track build: 0.34 s for 10 km of 0.25 m elements (79 998 DOFs), linear in the length
 /// (README, "Performance") [s per DOF], at the solve window of the paper's track; the columns
 /// of the inverse are solved in windows ([`solve_window`]) and cost in proportion to them.
-pub const TRACK_BUILD_S_PER_DOF: f64 = 0.54 / 79_998.0;
+pub const TRACK_BUILD_S_PER_DOF: f64 = 0.34 / 79_998.0;
 
 /// The first half-width of the windows in which the track build solves the columns of the
 /// inverse [DOFs] (`inverse_band`'s initial window, doubled until the column has decayed below
 /// [`WINDOW_GUARD`] at both ends).
 pub const TRACK_BUILD_WINDOW: usize = 128;
 
-/// The track step: 30 µs with 8 units at 100 m/s on the paper's 300 m track (34 µs on 1, 3 and
-/// 10 km: only the active region around the train is solved), growing with the beam DOFs under
+/// The track step: 31.6 µs with 8 units at 100 m/s on the paper's 300 m track (34–35 µs on 1, 3
+/// and 10 km: only the active region around the train is solved), growing with the beam DOFs under
 /// the train: 8 units of 25 m on 0.25 m elements are 1600 (README, "Performance",
 /// `cargo bench --bench scaling -- track_step`) [s per DOF under the train].
-pub const TRACK_STEP_S_PER_DOF: f64 = 30e-6 / 1600.0;
+pub const TRACK_STEP_S_PER_DOF: f64 = 31.6e-6 / 1600.0;
 
 /// The recorder's processor time per step on the default scenario, all its threads (README,
 /// "Performance", `cargo bench --bench coupled -- recorder_run`) [s].
-pub const RECORDER_STEP_S: f64 = 6.0e-6;
+pub const RECORDER_STEP_S: f64 = 5.2e-6;
 
 /// The estimate of one run. Memory in bytes: what stays for the run, and what the builds need
 /// besides (freed before the run's queues fill).
@@ -285,7 +291,12 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
                     cp.mirror_symmetric(),
                 ),
                 CATENARY_STEP_S * n * (droppers + pantographs) as f64,
-                CATENARY_BUILD_S_PER_N3 * n * n * n,
+                CATENARY_BUILD_S_PER_N2 * n * n
+                    + CATENARY_BUILD_S_PER_N3
+                        * n
+                        * n
+                        * n
+                        * if cp.mirror_symmetric() { 1.0 } else { 4.0 },
             )
         }
     };
