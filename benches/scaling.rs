@@ -1,5 +1,5 @@
 //! How the cost grows with the size of the model (issue 8): the catenary model build at 600,
-//! 1200 and 4800 Ritz coordinates, and the track at 300 m, 1, 3 and 10 km, its model build and
+//! 1200, 2400 and 4800 Ritz coordinates, and the track at 300 m, 1, 3 and 10 km, its model build and
 //! its step (train–track only, the paper's 8 units at 100 m/s, dt = 1e-4 s, whole train on the
 //! track). Targets: the 1200-coordinate build ≤ 0.5 s, 4800 ≤ 10 s; the 10 km track build ≤ 2 s;
 //! at 3 and 10 km ≥ 2× real time over the loop (≤ 50 µs per step).
@@ -31,15 +31,18 @@ fn catenary(spans: usize, terms: usize) -> CatenaryParams {
 fn catenary_build(c: &mut Criterion) {
     let mut group = c.benchmark_group("build/catenary_coordinates");
     group.sample_size(10);
-    for (spans, terms) in [(5usize, 60usize), (10, 60), (20, 120)] {
+    // 600, 1200 (10 spans × 60), the default's 1200 (5 × 120), the EN 50318 built-ins' 2400
+    // (10 × 120) and 4800 (20 × 120) coordinates.
+    for (spans, terms) in [(5usize, 60usize), (10, 60), (5, 120), (10, 120), (20, 120)] {
         let p = catenary(spans, terms);
         let n = 2 * spans * terms;
-        if n > 2000 {
+        if n > 3000 {
             group.measurement_time(Duration::from_secs(60));
         } else {
-            group.measurement_time(Duration::from_secs(8));
+            group.measurement_time(Duration::from_secs(12));
         }
-        group.bench_with_input(BenchmarkId::from_parameter(n), &p, |b, p| {
+        let id = format!("{n}_{spans}x{terms}");
+        group.bench_with_input(BenchmarkId::from_parameter(id), &p, |b, p| {
             b.iter(|| CatenaryModel::new(p, 1e-4).expect("model"))
         });
     }
