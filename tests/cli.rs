@@ -55,12 +55,60 @@ fn check_default_prints_the_derived_quantities_from_any_folder() {
         "v/c = 0.822",
         "45 (9 per span)",
         "steady arms in it at 60, 120, 180, 240 m",
+        "the section is symmetric about its centre",
         // 100 m/s is 82 % of the wave speed: the one warning of the default.
         "warnings     1",
         "wave speed",
     ] {
         assert!(s.contains(needle), "missing {needle} in\n{s}");
     }
+}
+
+/// A section whose droppers are not mirror-wise in the span: `check` says its modes are one
+/// problem (docs/model.md §3.5) and its build estimate is the larger for it.
+#[test]
+fn check_says_whether_the_section_is_symmetric() {
+    let dir = tmpdir("check-asym");
+    let estimate = |toml: &str| {
+        std::fs::write(dir.join("c.toml"), toml).unwrap();
+        let out = ctsim(&["check", "c.toml"], &dir);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let s = text(&out.stdout);
+        let build = s
+            .split("the build ≈ ")
+            .nth(1)
+            .and_then(|r| r.split(',').next())
+            .unwrap_or_else(|| panic!("no build estimate in\n{s}"))
+            .to_owned();
+        (s, build)
+    };
+    let (s, symmetric) =
+        estimate("[track]\nlength_m = 700\n[catenary]\nspans = 10\nterms_per_span = 120\n");
+    assert!(
+        s.contains("the section is symmetric about its centre"),
+        "{s}"
+    );
+    let (s, asymmetric) = estimate(
+        "[track]\nlength_m = 700\n[catenary]\nspans = 10\nterms_per_span = 120\n\
+         [catenary.droppers]\npositions_m = [5.0, 10.5, 17.0, 23.5, 30.0, 36.5, 43.0, 49.5, 54.0]\n",
+    );
+    assert!(
+        s.contains("the section is not symmetric about its centre"),
+        "{s}"
+    );
+    // 2400 coordinates: the eigen-solver's part 2.9e-11·N³ = 0.40 s on a symmetric section,
+    // four times that on another (the track's build is the same in both).
+    let seconds = |b: &str| -> f64 {
+        b.strip_suffix(" s")
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("not seconds: {b}"))
+    };
+    let extra = seconds(&asymmetric) - seconds(&symmetric);
+    let expected = 3.0 * 2.9e-11 * 2400f64.powi(3);
+    assert!(
+        (extra - expected).abs() <= 0.1,
+        "{symmetric} vs {asymmetric}: {extra} s more, expected {expected:.2} s"
+    );
 }
 
 #[test]

@@ -421,6 +421,17 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
     )?;
     writeln!(
         o,
+        "  modes      {}",
+        if cp.mirror_symmetric() {
+            "the section is symmetric about its centre (droppers mirror-wise in the span): \
+             symmetric and antisymmetric modes computed apart (docs/model.md §3.5)"
+        } else {
+            "the section is not symmetric about its centre: the modes are computed in one \
+             problem, about four times the work of a symmetric one (docs/model.md §3.5)"
+        }
+    )?;
+    writeln!(
+        o,
         "  wave speed √(T/ρ) {:.1} m/s contact wire, {:.1} m/s messenger; v/c = {:.3}",
         info.contact_wave_speed, info.messenger_wave_speed, info.wave_speed_ratio
     )?;
