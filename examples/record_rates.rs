@@ -57,14 +57,10 @@ fn main() -> anyhow::Result<()> {
     }
     let mut sim = Simulation::new(&scenario.params)?;
     let scene = sim.scene();
-    let uplift_x = scene
-        .catenary
-        .as_ref()
-        .map_or_else(Vec::new, |c| c.uplift_x.clone());
     let mut names: Vec<String> = Vec::new();
     let mut columns: Vec<Vec<f64>> = Vec::new();
     let outcome = simulation::run(&mut sim, &AtomicBool::new(false), |frame| {
-        let series = series_of(&frame, &uplift_x);
+        let series = series_of(&frame, scene.catenary.as_ref());
         if names.is_empty() {
             names = series.iter().map(|(n, _)| n.clone()).collect();
             columns = vec![Vec::new(); names.len()];

@@ -24,7 +24,13 @@
 //! * the contact-force statistics in the **zone** [`LOSS_ZONE_M`] (240–270 m, where the paper
 //!   sees its contact loss; the built-in paper scenarios evaluate 30–270 m, which holds it, so
 //!   its loss events are also the window's: the printed table lists each once);
-//! * the largest uplift at the steady arm nearest [`UPLIFT_ARM_M`] (from the summary).
+//! * the largest uplift at the steady arm nearest [`UPLIFT_ARM_M`] (from the summary);
+//! * the **accelerations** (from the summary, README "Catenary accelerations"): in each band
+//!   of [`ACCELERATION_BANDS_HZ`], the peak and the RMS of the contact wire's acceleration at
+//!   that steady arm (`acc_arm_*`), over the evaluation window (`acc_window_*`: the largest
+//!   peak and the quadratic mean of the RMS values of the contact wire's points of the window,
+//!   its steady arms and mid-spans), of the pantograph head (`acc_head_*`) and of its frame
+//!   (`acc_frame_*`), with their ratios coupled / reference (`acc_*_ratio`).
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -34,7 +40,7 @@ use serde::Serialize;
 
 use crate::catenary::ModelCache;
 use crate::recording::{RecorderConfig, Sink};
-use crate::report::statistics::{ContactForceStatistics, LossEvent};
+use crate::report::statistics::{ContactForceStatistics, LossEvent, ACCELERATION_BANDS_HZ};
 use crate::report::{BaseSummary, StopReason, Summary};
 use crate::runner::{self, RunError, RunOptions};
 use crate::simulation::{Simulation, SimulationParams};
@@ -492,6 +498,42 @@ pub struct StudyRow {
     pub d_uplift_mm: Option<f64>,
     /// Coupled / reference: uplift.
     pub uplift_ratio: Option<f64>,
+    /// The acceleration columns ([`acceleration_columns`]) and their values [m/s²] or ratios
+    /// (coupled / reference), keyed by column name; every column is present (`None` where
+    /// there is no value).
+    #[serde(flatten)]
+    pub accelerations: std::collections::BTreeMap<String, Option<f64>>,
+}
+
+/// Where the study reads an acceleration: the contact wire at the steady arm of the uplift
+/// column, over the evaluation window, the pantograph head, the pantograph frame (the mass the
+/// base drives).
+pub const ACCELERATION_PLACES: [&str; 4] = ["arm", "window", "head", "frame"];
+/// What it reads: the peak and the RMS.
+pub const ACCELERATION_MEASURES: [&str; 2] = ["peak", "rms"];
+
+/// The name of the column of `place`, `measure` and the band `band_hz`: its value
+/// (`acc_arm_peak_20hz_m_s2`) or, with `ratio`, its ratio coupled / reference
+/// (`acc_arm_peak_20hz_ratio`).
+pub fn acceleration_column(place: &str, measure: &str, band_hz: f64, ratio: bool) -> String {
+    let unit = if ratio { "ratio" } else { "m_s2" };
+    format!("acc_{place}_{measure}_{}hz_{unit}", band_hz.round() as i64)
+}
+
+/// Every acceleration column in the order of [`COLUMNS`]: per band, per place, per measure,
+/// the value, then the same for the ratios.
+pub fn acceleration_columns() -> Vec<String> {
+    let mut out = Vec::new();
+    for ratio in [false, true] {
+        for &band in &ACCELERATION_BANDS_HZ {
+            for place in ACCELERATION_PLACES {
+                for measure in ACCELERATION_MEASURES {
+                    out.push(acceleration_column(place, measure, band, ratio));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The CSV columns, in order (also the JSON keys of a row).
@@ -536,6 +578,22 @@ pub const COLUMNS: &[&str] = &[
     "d_zone_min_n",
     "d_uplift_mm",
     "uplift_ratio",
+    "acc_arm_peak_20hz_m_s2",
+    "acc_arm_rms_20hz_m_s2",
+    "acc_window_peak_20hz_m_s2",
+    "acc_window_rms_20hz_m_s2",
+    "acc_head_peak_20hz_m_s2",
+    "acc_head_rms_20hz_m_s2",
+    "acc_frame_peak_20hz_m_s2",
+    "acc_frame_rms_20hz_m_s2",
+    "acc_arm_peak_20hz_ratio",
+    "acc_arm_rms_20hz_ratio",
+    "acc_window_peak_20hz_ratio",
+    "acc_window_rms_20hz_ratio",
+    "acc_head_peak_20hz_ratio",
+    "acc_head_rms_20hz_ratio",
+    "acc_frame_peak_20hz_ratio",
+    "acc_frame_rms_20hz_ratio",
 ];
 
 fn suspension_name(s: Suspension) -> &'static str {
@@ -602,6 +660,19 @@ pub fn table(results: &[CaseResult], config: &StudyConfig) -> Vec<StudyRow> {
                     row.d_zone_min_n = diff(row.zone_min_n, r.zone_min_n);
                     row.d_uplift_mm = diff(row.uplift_mm, r.uplift_mm);
                     row.uplift_ratio = ratio(row.uplift_mm, r.uplift_mm);
+                    for &band in &ACCELERATION_BANDS_HZ {
+                        for place in ACCELERATION_PLACES {
+                            for measure in ACCELERATION_MEASURES {
+                                let value = acceleration_column(place, measure, band, false);
+                                let get = |row: &StudyRow| {
+                                    row.accelerations.get(&value).copied().flatten()
+                                };
+                                let q = ratio(get(&row), get(r));
+                                row.accelerations
+                                    .insert(acceleration_column(place, measure, band, true), q);
+                            }
+                        }
+                    }
                 }
             }
             rows.push(row);
@@ -654,6 +725,10 @@ fn case_rows(r: &CaseResult, config: &StudyConfig) -> Vec<StudyRow> {
         d_zone_min_n: None,
         d_uplift_mm: None,
         uplift_ratio: None,
+        accelerations: acceleration_columns()
+            .into_iter()
+            .map(|c| (c, None))
+            .collect(),
     };
     let Some(s) = &r.summary else {
         return vec![empty];
@@ -693,10 +768,69 @@ fn case_rows(r: &CaseResult, config: &StudyConfig) -> Vec<StudyRow> {
                 zone_loss_events: zone.map_or_else(Vec::new, |z| z.loss_events.clone()),
                 uplift_arm_x_m: uplift.map(|u| u.0),
                 uplift_mm: uplift.map(|u| u.1),
+                accelerations: acceleration_values(s, ps.id, config, &empty.accelerations),
                 ..empty.clone()
             }
         })
         .collect()
+}
+
+/// The acceleration columns of pantograph `id`'s row from the summary `s`: the columns of
+/// `empty` with the values filled in where the summary has them.
+fn acceleration_values(
+    s: &Summary,
+    id: usize,
+    config: &StudyConfig,
+    empty: &std::collections::BTreeMap<String, Option<f64>>,
+) -> std::collections::BTreeMap<String, Option<f64>> {
+    use crate::catenary::{PointPlace, WireName};
+    use crate::report::BandStatistics;
+    let mut out = empty.clone();
+    let Some(a) = &s.accelerations else {
+        return out;
+    };
+    let contact: Vec<_> = a
+        .points
+        .iter()
+        .filter(|p| p.wire == WireName::ContactWire.name())
+        .collect();
+    let arm = contact
+        .iter()
+        .filter(|p| p.place == PointPlace::SteadyArm.name())
+        .filter(|p| (p.x_m - config.uplift_arm_m).abs() <= 1.0)
+        .min_by(|p, q| {
+            (p.x_m - config.uplift_arm_m)
+                .abs()
+                .total_cmp(&(q.x_m - config.uplift_arm_m).abs())
+        });
+    let head = a.pantographs.iter().find(|p| p.id == id);
+    for (b, &band) in a.bands_hz.iter().enumerate() {
+        let mut put = |place: &str, v: Option<&BandStatistics>| {
+            for (measure, value) in [
+                ("peak", v.map(|v| v.peak_m_s2)),
+                ("rms", v.map(|v| v.rms_m_s2)),
+            ] {
+                let column = acceleration_column(place, measure, band, false);
+                if out.contains_key(&column) {
+                    out.insert(column, value);
+                }
+            }
+        };
+        put("arm", arm.and_then(|p| p.bands.get(b)));
+        put("head", head.and_then(|p| p.head.get(b)));
+        put("frame", head.and_then(|p| p.frame.get(b)));
+        // The window: the largest peak, the quadratic mean of the RMS values.
+        let bands: Vec<&BandStatistics> = contact.iter().filter_map(|p| p.bands.get(b)).collect();
+        let window = (!bands.is_empty()).then(|| BandStatistics {
+            band_hz: band,
+            peak_m_s2: bands.iter().map(|v| v.peak_m_s2).fold(0.0, f64::max),
+            rms_m_s2: (bands.iter().map(|v| v.rms_m_s2 * v.rms_m_s2).sum::<f64>()
+                / bands.len() as f64)
+                .sqrt(),
+        });
+        put("window", window.as_ref());
+    }
+    out
 }
 
 /// The JSON document of a study: the conventions and the rows.
@@ -893,6 +1027,7 @@ pub fn format_table(rows: &[StudyRow], config: &StudyConfig) -> String {
             );
         }
     }
+    write_accelerations(&mut o, rows, config, w);
     let with_events: Vec<&StudyRow> = rows
         .iter()
         .filter(|r| !r.cf_loss_events.is_empty() || !r.zone_loss_events.is_empty())
@@ -916,6 +1051,85 @@ pub fn format_table(rows: &[StudyRow], config: &StudyConfig) -> String {
         }
     }
     o
+}
+
+/// The acceleration part of [`format_table`]: per band, the peaks and RMS values of every row
+/// with accelerations, then their ratios against the reference next to the ratios of the
+/// contact-force σ and of the uplift.
+fn write_accelerations(o: &mut String, rows: &[StudyRow], config: &StudyConfig, w: usize) {
+    use std::fmt::Write as _;
+    let get = |r: &StudyRow, place: &str, measure: &str, band: f64, ratio: bool| {
+        r.accelerations
+            .get(&acceleration_column(place, measure, band, ratio))
+            .copied()
+            .flatten()
+    };
+    for &band in &ACCELERATION_BANDS_HZ {
+        let with: Vec<&StudyRow> = rows
+            .iter()
+            .filter(|r| get(r, "window", "rms", band, false).is_some())
+            .collect();
+        if with.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            o,
+            "\naccelerations ≤ {band} Hz [m/s²] (arm: contact wire at the steady arm at {} m; \
+             window: contact wire over the window, largest peak and quadratic mean of RMS; head)",
+            config.uplift_arm_m
+        );
+        let header = [
+            "arm peak",
+            "arm rms",
+            "win peak",
+            "win rms",
+            "head peak",
+            "head rms",
+            "frm peak",
+            "frm rms",
+        ];
+        let _ = write!(o, "{:w$}", "scenario");
+        for h in header {
+            let _ = write!(o, " {h:>9}");
+        }
+        let _ = writeln!(o);
+        for r in &with {
+            let _ = write!(o, "{:w$}", r.scenario);
+            for place in ACCELERATION_PLACES {
+                for measure in ACCELERATION_MEASURES {
+                    let _ = write!(o, " {:>9}", cell(get(r, place, measure, band, false), 3));
+                }
+            }
+            let _ = writeln!(o);
+        }
+        let compared: Vec<&&StudyRow> = with.iter().filter(|r| r.reference.is_some()).collect();
+        if compared.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            o,
+            "ratios coupled / reference ≤ {band} Hz (σ: contact force, up: uplift at the arm)"
+        );
+        let _ = write!(o, "{:w$}", "scenario");
+        for h in header.iter().chain(&["σ", "up"]) {
+            let _ = write!(o, " {h:>9}");
+        }
+        let _ = writeln!(o);
+        for r in compared {
+            let _ = write!(o, "{:w$}", r.scenario);
+            for place in ACCELERATION_PLACES {
+                for measure in ACCELERATION_MEASURES {
+                    let _ = write!(o, " {:>9}", cell(get(r, place, measure, band, true), 4));
+                }
+            }
+            let _ = writeln!(
+                o,
+                " {:>9} {:>9}",
+                cell(r.cf_std_ratio, 4),
+                cell(r.uplift_ratio, 4)
+            );
+        }
+    }
 }
 
 #[cfg(test)]
@@ -1063,6 +1277,7 @@ mod tests {
                     },
                 ],
                 dropper_iteration: None,
+                accelerations: Some(accelerations(std_n / 40.0)),
             }),
             measures: vec![PantographMeasures {
                 transient: BaseSummary::default(),
@@ -1070,6 +1285,57 @@ mod tests {
             }],
             params: Some(p),
             recording: None,
+        }
+    }
+
+    /// Accelerations: the contact wire at 120 m (2 and 1 m/s² in the 20 Hz band) and at the
+    /// steady arm at 180 m (4 and 2 m/s²), the head (10 and 5 m/s²); the 200 Hz band ten
+    /// times that; all times `scale`.
+    fn accelerations(scale: f64) -> crate::report::AccelerationSummary {
+        use crate::report::{BandStatistics, PantographAcceleration, PointAcceleration};
+        let bands = |peak: f64, rms: f64| {
+            vec![
+                BandStatistics {
+                    band_hz: 20.0,
+                    peak_m_s2: scale * peak,
+                    rms_m_s2: scale * rms,
+                },
+                BandStatistics {
+                    band_hz: 200.0,
+                    peak_m_s2: 10.0 * scale * peak,
+                    rms_m_s2: 10.0 * scale * rms,
+                },
+            ]
+        };
+        crate::report::AccelerationSummary {
+            bands_hz: vec![20.0, 200.0],
+            from_m: 60.0,
+            to_m: 240.0,
+            points: vec![
+                PointAcceleration {
+                    wire: "contact_wire",
+                    place: "mid_span",
+                    x_m: 120.0,
+                    bands: bands(2.0, 1.0),
+                },
+                PointAcceleration {
+                    wire: "contact_wire",
+                    place: "steady_arm",
+                    x_m: 180.0,
+                    bands: bands(4.0, 2.0),
+                },
+                PointAcceleration {
+                    wire: "messenger",
+                    place: "mid_span",
+                    x_m: 120.0,
+                    bands: bands(100.0, 100.0),
+                },
+            ],
+            pantographs: vec![PantographAcceleration {
+                id: 1,
+                head: bands(10.0, 5.0),
+                frame: bands(1.0, 0.5),
+            }],
         }
     }
 
@@ -1105,10 +1371,39 @@ mod tests {
         assert_eq!(c.d_uplift_mm, Some(5.0));
         assert_eq!(c.uplift_ratio, Some(80.0 / 75.0));
         assert_eq!(c.d_cf_mean_n, Some(0.0));
+        // Accelerations: the reference's (scale 1), and the coupled case's × 1.25.
+        let r = &rows[1];
+        let acc = |row: &StudyRow, name: &str| row.accelerations[name].unwrap();
+        assert_eq!(acc(r, "acc_arm_peak_20hz_m_s2"), 4.0);
+        assert_eq!(acc(r, "acc_arm_rms_20hz_m_s2"), 2.0);
+        // The summary's 200 Hz band is not a column (not a reported band).
+        assert!(!r.accelerations.contains_key("acc_arm_rms_200hz_m_s2"));
+        assert_eq!(acc(r, "acc_head_peak_20hz_m_s2"), 10.0);
+        assert_eq!(acc(r, "acc_frame_rms_20hz_m_s2"), 0.5);
+        // The window: the contact wire only (not the messenger), the largest peak and the
+        // quadratic mean of the RMS values.
+        assert_eq!(acc(r, "acc_window_peak_20hz_m_s2"), 4.0);
+        assert!((acc(r, "acc_window_rms_20hz_m_s2") - 2.5f64.sqrt()).abs() < 1e-12);
+        for name in acceleration_columns()
+            .iter()
+            .filter(|c| c.ends_with("_ratio"))
+        {
+            assert!((acc(c, name) - 1.25).abs() < 1e-12, "{name}");
+            assert_eq!(r.accelerations[name], None, "{name}");
+        }
         assert_eq!(rows[1].reference, None);
         assert_eq!(rows[1].d_cf_std_n, None);
         assert_eq!(rows[2].status, CaseStatus::Invalid);
         assert_eq!(rows[2].max_abs_displacement_mm, None);
+    }
+
+    #[test]
+    fn the_acceleration_columns_are_the_last_columns() {
+        let acc = acceleration_columns();
+        assert_eq!(acc.len(), ACCELERATION_BANDS_HZ.len() * 4 * 2 * 2);
+        assert_eq!(&COLUMNS[COLUMNS.len() - acc.len()..], acc.as_slice());
+        assert_eq!(acc[0], "acc_arm_peak_20hz_m_s2");
+        assert_eq!(acc[acc.len() - 1], "acc_frame_rms_20hz_ratio");
     }
 
     #[test]
@@ -1174,6 +1469,14 @@ mod tests {
         );
         assert!(t.contains("138.10-138.40, 175.80-176.50"), "{t}");
         assert!(t.contains("bad.toml:4: no"), "{t}");
+        assert!(
+            t.contains("accelerations ≤ 20 Hz") && !t.contains("≤ 200 Hz"),
+            "{t}"
+        );
+        assert!(
+            t.contains("ratios coupled / reference ≤ 20 Hz") && t.contains("1.2500"),
+            "{t}"
+        );
     }
 
     /// Issue 9: with the evaluation window (30–270 m) holding the zone (240–270 m), the event

@@ -101,9 +101,16 @@ fn all_scene_entities() -> Vec<String> {
     entities
 }
 
-/// The steps of a run of `steps` frames that `series` holds at the default rates.
+/// The default rates with the accelerations recorded (`ctsim run --accelerations`).
+const WITH_ACCELERATIONS: SeriesRates = SeriesRates {
+    acceleration: ctsim::recording::ACCELERATION_EVERY,
+    ..SeriesRates::DEFAULT
+};
+
+/// The steps of a run of `steps` frames that `series` holds at the default rates, the
+/// accelerations at [`WITH_ACCELERATIONS`].
 fn kept_steps(series: &str, steps: u64) -> Vec<i64> {
-    let every = SeriesRates::DEFAULT.of(series).expect("a contract series");
+    let every = WITH_ACCELERATIONS.of(series).expect("a contract series");
     (0..steps as i64).step_by(every as usize).collect()
 }
 
@@ -227,6 +234,7 @@ fn saved_recording_holds_the_contract() {
             !e.starts_with("world/catenary")
                 && !e.starts_with("plots/contact_force")
                 && !e.starts_with("plots/uplift")
+                && !e.starts_with("plots/acceleration")
                 && !e.starts_with("events")
                 && !e.ends_with("/head"),
             "{e} without a catenary"
@@ -322,9 +330,16 @@ fn catenary_recording_holds_the_contract() {
     let steps = 400;
     let snapshots = (steps / 20) as usize;
     let scene = common::scene_with_catenary("catenary", common::SMALL);
-    let (path, stats) = run_scene(scene.clone(), steps, true, RecorderConfig::default());
+    let config = RecorderConfig {
+        series_rates: WITH_ACCELERATIONS,
+        ..RecorderConfig::default()
+    };
+    let (path, stats) = run_scene(scene.clone(), steps, true, config);
     assert!(stats.finished);
-    assert_eq!(stats.series, 2 * 3 + 4 * 2 + 2 + 1);
+    // Base motion, wheel–rail, contact forces, the uplift at 60 m, the accelerations of the
+    // contact wire at 30, 60 and 90 m and the messenger at 30 and 90 m, the two pantographs'
+    // head and frame accelerations.
+    assert_eq!(stats.series, 2 * 3 + 4 * 2 + 2 + 1 + 5 + 2 * 2);
     assert_eq!(
         stats.rows_per_series, steps,
         "the contact force at every step"
@@ -344,6 +359,26 @@ fn catenary_recording_holds_the_contract() {
         (
             "plots/uplift/steady_arm_60m",
             "steady arm at 60 m: uplift [mm]",
+        ),
+        (
+            "plots/acceleration/contact_wire/steady_arm_60m",
+            "contact wire at the steady arm at 60 m: acceleration [m/s²]",
+        ),
+        (
+            "plots/acceleration/contact_wire/mid_span_30m",
+            "contact wire at the mid span at 30 m: acceleration [m/s²]",
+        ),
+        (
+            "plots/acceleration/messenger/mid_span_90m",
+            "messenger at the mid span at 90 m: acceleration [m/s²]",
+        ),
+        (
+            "plots/acceleration/pantograph_2/head",
+            "pantograph 2: head acceleration [m/s²]",
+        ),
+        (
+            "plots/acceleration/pantograph_1/frame",
+            "pantograph 1: frame acceleration [m/s²]",
         ),
     ];
     for (series, name) in named {
@@ -624,6 +659,26 @@ fn coupled_run_records_the_catenary_end_to_end() {
         .map(|&x| ctsim::recording::paths::steady_arm_uplift(x))
         .collect();
     assert_eq!(arms, ["plots/uplift/steady_arm_30m"]);
+    let accelerations: Vec<String> = scene
+        .catenary
+        .as_ref()
+        .expect("catenary")
+        .acceleration_points
+        .iter()
+        .map(ctsim::recording::paths::wire_acceleration)
+        .chain(["plots/acceleration/pantograph_1/head".to_owned()])
+        .collect();
+    assert_eq!(
+        accelerations,
+        [
+            "plots/acceleration/contact_wire/mid_span_15m",
+            "plots/acceleration/contact_wire/steady_arm_30m",
+            "plots/acceleration/contact_wire/mid_span_45m",
+            "plots/acceleration/messenger/mid_span_15m",
+            "plots/acceleration/messenger/mid_span_45m",
+            "plots/acceleration/pantograph_1/head",
+        ]
+    );
     let path = rrd_path("coupled_small");
     let report = ctsim::runner::execute(
         sim,
@@ -631,7 +686,10 @@ fn coupled_run_records_the_catenary_end_to_end() {
         Arc::new(AtomicBool::new(false)),
         &ctsim::runner::RunOptions {
             sink: Some(ctsim::recording::Sink::Save(path.clone())),
-            ..Default::default()
+            recorder: RecorderConfig {
+                series_rates: WITH_ACCELERATIONS,
+                ..RecorderConfig::default()
+            },
         },
         |_| {},
     )
@@ -642,6 +700,7 @@ fn coupled_run_records_the_catenary_end_to_end() {
     assert!(d.manifests >= 1);
     for series in arms
         .iter()
+        .chain(&accelerations)
         .map(String::as_str)
         .chain(["plots/contact_force/pantograph_1"])
     {
@@ -669,5 +728,23 @@ fn coupled_run_records_the_catenary_end_to_end() {
             .last()
             .is_some_and(|s| s.contains("## Contact force")),
         "{summary:?}"
+    );
+}
+
+/// The accelerations are recorded only when asked for (`ctsim run --accelerations`): the
+/// default recording of a catenary run has none of them.
+#[test]
+fn the_default_recording_leaves_the_accelerations_out() {
+    let scene = common::scene_with_catenary("no_accelerations", common::SMALL);
+    let (path, stats) = run_scene(scene, 40, true, RecorderConfig::default());
+    assert_eq!(stats.series, 2 * 3 + 4 * 2 + 2 + 1);
+    let d = decode(&path);
+    assert!(d.entities.iter().any(|e| e.starts_with("plots/uplift")));
+    assert!(
+        !d.entities
+            .iter()
+            .any(|e| e.starts_with("plots/acceleration")),
+        "{:?}",
+        d.entities
     );
 }

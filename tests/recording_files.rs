@@ -112,14 +112,10 @@ fn decimated_series_stay_within_one_percent(scenario: &str, duration_s: Option<f
     }
     let mut sim = Simulation::new(&s.params).expect("valid");
     let scene = sim.scene();
-    let uplift_x = scene
-        .catenary
-        .as_ref()
-        .map_or_else(Vec::new, |c| c.uplift_x.clone());
     let mut names = Vec::new();
     let mut columns: Vec<Vec<f64>> = Vec::new();
     simulation::run(&mut sim, &AtomicBool::new(false), |frame| {
-        let series = series_of(&frame, &uplift_x);
+        let series = series_of(&frame, scene.catenary.as_ref());
         if names.is_empty() {
             names = series.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
             columns = vec![Vec::new(); names.len()];
@@ -133,7 +129,8 @@ fn decimated_series_stay_within_one_percent(scenario: &str, duration_s: Option<f
     let mut failures = Vec::new();
     for (name, x) in names.iter().zip(&columns) {
         let every = SeriesRates::DEFAULT.of(name).expect("a contract series") as usize;
-        if every == 1 {
+        // At every step, or not recorded by default (the accelerations, `SeriesRates`).
+        if every <= 1 {
             continue;
         }
         decimated += 1;

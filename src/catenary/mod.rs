@@ -8,6 +8,7 @@
 //! * [`model`]: [`CatenaryPantographs`], built once and stepped by Newmark's
 //!   average-acceleration method with the dropper iteration, in modal coordinates with
 //!   low-rank (Woodbury) corrections for the moving contacts and the slack droppers.
+//! * [`points`]: fixed points of the wires read at every step (their accelerations).
 //! * [`en50318`]: the EN 50318 reference cases and their result ranges.
 //!
 //! Sign conventions: x along the section from its entry in the direction of travel; all
@@ -24,6 +25,7 @@ pub mod model;
 pub mod output;
 pub mod pantograph;
 pub mod params;
+pub mod points;
 pub mod ritz;
 pub mod statics;
 mod table;
@@ -34,6 +36,7 @@ pub use output::{CatenaryStep, PantographState};
 pub use params::{
     CatenaryParams, DropperCheck, Droppers, PantographParams, PantographPlacement, SteadyArm, Wire,
 };
+pub use points::{PointPlace, WireName, WirePoint, WirePoints};
 pub use statics::CatenaryStatics;
 
 /// Errors of subsystem (A).

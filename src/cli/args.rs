@@ -107,6 +107,10 @@ pub struct RunArgs {
     /// Stop after this many seconds of simulated time instead of the scenario's end condition.
     #[arg(long, value_name = "SECONDS")]
     pub duration_s: Option<f64>,
+    /// Also record the catenary's accelerations (`plots/acceleration/...`, every 5th step; the
+    /// default recording leaves them out: about 3 MB more for the default scenario).
+    #[arg(long)]
+    pub accelerations: bool,
     /// The memory limit.
     #[command(flatten)]
     pub limit: LimitArgs,

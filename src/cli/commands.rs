@@ -242,9 +242,13 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let show_progress = !args.quiet && !args.no_progress && std::io::stderr().is_terminal();
+    let mut recorder = RecorderConfig::default();
+    if args.accelerations {
+        recorder.series_rates.acceleration = ctsim::recording::ACCELERATION_EVERY;
+    }
     let options = RunOptions {
         sink: Some(sink.clone()),
-        recorder: RecorderConfig::default(),
+        recorder,
     };
     let total = s.params.steps_for(s.params.duration());
     let bar = show_progress.then(|| progress_bar(total));

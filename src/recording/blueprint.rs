@@ -549,6 +549,7 @@ mod tests {
                 length: 300.0,
                 supports: vec![0.0, 60.0],
                 uplift_x: vec![60.0],
+                acceleration_points: vec![],
                 sample_x: vec![0.0, 60.0],
                 messenger_support_height: 1.2,
                 messenger_static: vec![1.2, 1.2],

@@ -76,7 +76,9 @@ pub use recorder::{
     RecorderStats, SinkLost, CHANNEL_CAPACITY, FRAME_BATCH,
 };
 pub use scene3d::TrainDrawing;
-pub use series::{drawn_error, position_mm, series_of, sim_time_nanos, SeriesRates};
+pub use series::{
+    drawn_error, position_mm, series_of, sim_time_nanos, SeriesRates, ACCELERATION_EVERY,
+};
 
 use crate::simulation::Scene;
 

@@ -45,6 +45,10 @@ pub const PLOTS_CONTACT_FORCE: &str = "plots/contact_force";
 /// Root of the steady-arm uplift time series of subsystem (A) (`plots/uplift/steady_arm_<x>m`).
 pub const PLOTS_UPLIFT: &str = "plots/uplift";
 
+/// Root of the acceleration time series of subsystem (A)
+/// (`plots/acceleration/{contact_wire,messenger}/…`, `plots/acceleration/pantograph_<p>/…`).
+pub const PLOTS_ACCELERATION: &str = "plots/acceleration";
+
 /// Root of the catenary of subsystem (A) in the 3D scene.
 pub const CATENARY: &str = "world/catenary";
 /// The messenger wire (at snapshots; dynamic part exaggerated).
@@ -194,6 +198,49 @@ pub fn steady_arm_uplift(x: f64) -> String {
     format!("{PLOTS_UPLIFT}/steady_arm_{}m", x.round() as i64)
 }
 
+/// `plots/acceleration/<wire>/<place>_<x>m` [m/s²]: the acceleration of a wire at a fixed
+/// point, `<wire>` `contact_wire` or `messenger`, `<place>` `steady_arm` or `mid_span`, x the
+/// point's position along the track [m] rounded to whole metres.
+pub fn wire_acceleration(point: &crate::catenary::WirePoint) -> String {
+    format!(
+        "{PLOTS_ACCELERATION}/{}/{}_{}m",
+        point.wire.name(),
+        point.place.name(),
+        point.x.round() as i64
+    )
+}
+
+/// One of the two masses of a pantograph.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PantographMass {
+    /// The head (collector).
+    Head,
+    /// The frame.
+    Frame,
+}
+
+impl PantographMass {
+    /// Both, in plotting order.
+    pub const ALL: [Self; 2] = [Self::Head, Self::Frame];
+
+    /// The last entity-path segment.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Head => "head",
+            Self::Frame => "frame",
+        }
+    }
+}
+
+/// `plots/acceleration/pantograph_<p+1>/<head|frame>` [m/s²].
+pub fn pantograph_acceleration(pantograph: usize, mass: PantographMass) -> String {
+    format!(
+        "{PLOTS_ACCELERATION}/pantograph_{}/{}",
+        pantograph + 1,
+        mass.name()
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,6 +267,20 @@ mod tests {
         assert_eq!(
             steady_arm_uplift(180.0000001),
             "plots/uplift/steady_arm_180m"
+        );
+        use crate::catenary::{PointPlace, WireName, WirePoint};
+        let point = |wire, place, x| wire_acceleration(&WirePoint { wire, place, x });
+        assert_eq!(
+            point(WireName::ContactWire, PointPlace::SteadyArm, 179.9999),
+            "plots/acceleration/contact_wire/steady_arm_180m"
+        );
+        assert_eq!(
+            point(WireName::Messenger, PointPlace::MidSpan, 150.0),
+            "plots/acceleration/messenger/mid_span_150m"
+        );
+        assert_eq!(
+            pantograph_acceleration(0, PantographMass::Frame),
+            "plots/acceleration/pantograph_1/frame"
         );
     }
 }

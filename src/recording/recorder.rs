@@ -450,15 +450,10 @@ impl Recorder<'_> {
 
     fn frame(&mut self, frame: &Frame) -> Result<(), RecordingError> {
         if self.series.is_none() {
-            let uplift_x = self
-                .scene
-                .catenary
-                .as_ref()
-                .map_or(&[][..], |c| c.uplift_x.as_slice());
             self.series = Some(SeriesBuffer::new(
                 &self.rec,
                 frame,
-                uplift_x,
+                self.scene.catenary.as_ref(),
                 &self.config.series_rates,
                 self.config.scalar_block,
             )?);

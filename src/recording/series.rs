@@ -8,9 +8,9 @@
 use rerun::{RecordingStream, Scalars, SeriesLines, TimeColumn};
 
 use super::chunks::send_static;
-use super::paths::{self, BaseQuantity, WheelRailQuantity};
+use super::paths::{self, BaseQuantity, PantographMass, WheelRailQuantity};
 use super::RecordingError;
-use crate::simulation::Frame;
+use crate::simulation::{Frame, SceneCatenary};
 
 /// Palette of the series of one plot (pantograph p or axle a takes colour p or a).
 const PALETTE: [[u8; 3]; 8] = [
@@ -50,6 +50,8 @@ struct FrameLayout {
     wheel_rail: Vec<(usize, usize)>,
     contacts: usize,
     uplifts: usize,
+    wire_accelerations: usize,
+    pantograph_accelerations: usize,
 }
 
 impl FrameLayout {
@@ -59,6 +61,8 @@ impl FrameLayout {
             wheel_rail: frame.wheel_rail.iter().map(|w| (w.unit, w.axle)).collect(),
             contacts: frame.contact.len(),
             uplifts: frame.uplift.len(),
+            wire_accelerations: frame.wire_acceleration.len(),
+            pantograph_accelerations: frame.pantograph_acceleration.len(),
         }
     }
 
@@ -68,6 +72,8 @@ impl FrameLayout {
         frame.pantographs.len() == self.pantographs
             && frame.contact.len() == self.contacts
             && frame.uplift.len() == self.uplifts
+            && frame.wire_acceleration.len() == self.wire_accelerations
+            && frame.pantograph_acceleration.len() == self.pantograph_accelerations
             && frame.wheel_rail.len() == self.wheel_rail.len()
             && frame
                 .wheel_rail
@@ -99,7 +105,19 @@ pub struct SeriesRates {
     pub wheel_rail_force: u64,
     /// `plots/wheel_rail/unit_<u>_axle_<a>/rail_deflection`.
     pub rail_deflection: u64,
+    /// `plots/acceleration/...`: the wires at the fixed points, the pantograph head and frame;
+    /// 0: not recorded ([`SeriesRates::DEFAULT`]; `ctsim run --accelerations` records them at
+    /// every [`ACCELERATION_EVERY`]-th step). They are raw model output with content far
+    /// above the 20 Hz band that has converged (README, "Catenary accelerations"): at 2 kHz
+    /// they add 3 MB to the default recording (12.3 MB against its 10 MB budget), and drawn
+    /// through every 5th step the messenger's depart from every step by up to 2.7 % of their
+    /// range, so they are recorded only when asked for.
+    pub acceleration: u64,
 }
+
+/// Every how many steps `ctsim run --accelerations` records the accelerations: every 5th
+/// step (2 kHz at dt = 1e-4 s; Nyquist 1 kHz).
+pub const ACCELERATION_EVERY: u64 = 5;
 
 impl SeriesRates {
     /// The rates of a default recording.
@@ -111,6 +129,7 @@ impl SeriesRates {
         base_acceleration: 5,
         wheel_rail_force: 1,
         rail_deflection: 5,
+        acceleration: 0,
     };
 
     /// Every series at every step.
@@ -126,6 +145,7 @@ impl SeriesRates {
             base_acceleration: n,
             wheel_rail_force: n,
             rail_deflection: n,
+            acceleration: n,
         }
     }
 }
@@ -152,6 +172,8 @@ impl SeriesRates {
                 "acceleration" => Some(self.base_acceleration),
                 _ => None,
             }
+        } else if path.starts_with(paths::PLOTS_ACCELERATION) {
+            Some(self.acceleration)
         } else if path.starts_with(paths::PLOTS_WHEEL_RAIL) {
             match last {
                 "contact_force" => Some(self.wheel_rail_force),
@@ -165,7 +187,8 @@ impl SeriesRates {
 }
 
 /// Calls `put` with every series value of `frame` in the plotted unit, in the recorder's order:
-/// the contact forces, the uplifts, per pantograph W, W', W'', per axle force and deflection.
+/// the contact forces, the uplifts, per pantograph W, W', W'', per axle force and deflection,
+/// the wire accelerations at their points, per pantograph the head and frame accelerations.
 fn values(frame: &Frame, mut put: impl FnMut(f64)) {
     for c in &frame.contact {
         put(c.contact_force);
@@ -182,12 +205,21 @@ fn values(frame: &Frame, mut put: impl FnMut(f64)) {
         put(wr.contact_force * 1e-3);
         put(wr.rail_deflection * 1e3);
     }
+    for &a in &frame.wire_acceleration {
+        put(a);
+    }
+    for a in &frame.pantograph_acceleration {
+        put(a[0]);
+        put(a[1]);
+    }
 }
 
 /// The time series of `frame` as the recorder records them: (entity path, value in the plotted
-/// unit), in the recorder's order; the steady arms of `frame.uplift` are at `uplift_x` along
-/// the track. For measurements and tests (it allocates).
-pub fn series_of(frame: &Frame, uplift_x: &[f64]) -> Vec<(String, f64)> {
+/// unit), in the recorder's order; the steady arms of `frame.uplift` and the points of
+/// `frame.wire_acceleration` are those of the scene's `catenary`
+/// ([`crate::simulation::Scene::catenary`]). For measurements and tests (it allocates).
+pub fn series_of(frame: &Frame, catenary: Option<&SceneCatenary>) -> Vec<(String, f64)> {
+    let uplift_x = catenary.map_or(&[][..], |c| c.uplift_x.as_slice());
     let mut names = Vec::new();
     names.extend((0..frame.contact.len()).map(paths::contact_force));
     names.extend(uplift_x.iter().map(|&x| paths::steady_arm_uplift(x)));
@@ -196,6 +228,12 @@ pub fn series_of(frame: &Frame, uplift_x: &[f64]) -> Vec<(String, f64)> {
     }
     for w in &frame.wheel_rail {
         names.extend(WheelRailQuantity::ALL.map(|q| paths::wheel_rail(w.unit, w.axle, q)));
+    }
+    if let Some(c) = catenary {
+        names.extend(c.acceleration_points.iter().map(paths::wire_acceleration));
+    }
+    for p in 0..frame.pantograph_acceleration.len() {
+        names.extend(PantographMass::ALL.map(|m| paths::pantograph_acceleration(p, m)));
     }
     let mut out = Vec::with_capacity(names.len());
     let mut names = names.into_iter();
@@ -283,22 +321,33 @@ pub(crate) struct SeriesBuffer {
 
 impl SeriesBuffer {
     /// Creates the buffers for the series of `first` and logs their static styling; the
-    /// steady arms of `first.uplift` are named after `uplift_x` (their positions along the
-    /// track, [`crate::simulation::SceneCatenary::uplift_x`]). Each series is recorded at the
-    /// steps that are multiples of its rate in `rates` and sent in chunks of `block` rows.
+    /// steady arms of `first.uplift` are named after the scene's `catenary`
+    /// ([`SceneCatenary::uplift_x`], their positions along the track), the accelerations of
+    /// `first.wire_acceleration` after its [`SceneCatenary::acceleration_points`]. Each series
+    /// is recorded at the steps that are multiples of its rate in `rates` and sent in chunks
+    /// of `block` rows.
     pub(crate) fn new(
         rec: &RecordingStream,
         first: &Frame,
-        uplift_x: &[f64],
+        catenary: Option<&SceneCatenary>,
         rates: &SeriesRates,
         block: usize,
     ) -> Result<Self, RecordingError> {
         let layout = FrameLayout::of(first);
+        let uplift_x = catenary.map_or(&[][..], |c| c.uplift_x.as_slice());
+        let points = catenary.map_or(&[][..], |c| c.acceleration_points.as_slice());
         if layout.uplifts != uplift_x.len() {
             return Err(RecordingError::FrameLayout {
                 step: first.step,
                 expected: format!("{} steady-arm uplifts (the scene's)", uplift_x.len()),
                 found: format!("{}", layout.uplifts),
+            });
+        }
+        if layout.wire_accelerations != points.len() {
+            return Err(RecordingError::FrameLayout {
+                step: first.step,
+                expected: format!("{} wire accelerations (the scene's)", points.len()),
+                found: format!("{}", layout.wire_accelerations),
             });
         }
         let mut buffer = Self {
@@ -358,6 +407,43 @@ impl SeriesBuffer {
                     format!("unit {} axle {}: {what} [{}]", u + 1, a + 1, q.unit()),
                     i,
                     every,
+                )?;
+            }
+        }
+        // The accelerations are the last values of a frame ([`values`]): when they are not
+        // recorded, their values find no slot and are dropped.
+        let accelerations = if rates.acceleration == 0 {
+            &[][..]
+        } else {
+            points
+        };
+        for (i, p) in accelerations.iter().enumerate() {
+            buffer.add(
+                rec,
+                paths::wire_acceleration(p),
+                format!(
+                    "{} at the {} at {} m: acceleration [m/s²]",
+                    p.wire.name().replace('_', " "),
+                    p.place.name().replace('_', " "),
+                    super::text::format_number(p.x)
+                ),
+                i,
+                rates.acceleration,
+            )?;
+        }
+        let pantographs = if rates.acceleration == 0 {
+            0
+        } else {
+            layout.pantograph_accelerations
+        };
+        for p in 0..pantographs {
+            for m in PantographMass::ALL {
+                buffer.add(
+                    rec,
+                    paths::pantograph_acceleration(p, m),
+                    format!("pantograph {}: {} acceleration [m/s²]", p + 1, m.name()),
+                    p,
+                    rates.acceleration,
                 )?;
             }
         }

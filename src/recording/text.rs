@@ -99,6 +99,47 @@ pub fn summary_markdown(summary: &Summary) -> String {
             ));
         }
     }
+    if let Some(a) = &summary.accelerations {
+        md.push_str(&format!(
+            "\n## Accelerations\n\nOver {} m to {} m (the contact point of the leading \
+             pantograph; of each pantograph for its head and frame), low-pass filtered per band; \
+             peak / RMS [m/s²].\n\n| where |",
+            format_number(a.from_m),
+            format_number(a.to_m)
+        ));
+        for b in &a.bands_hz {
+            md.push_str(&format!(" ≤ {} Hz |", format_number(*b)));
+        }
+        md.push_str("\n|---|");
+        md.push_str(&"---|".repeat(a.bands_hz.len()));
+        md.push('\n');
+        let mut row = |name: String, bands: &[crate::report::BandStatistics]| {
+            md.push_str(&format!("| {name} |"));
+            for b in bands {
+                md.push_str(&format!(
+                    " {} / {} |",
+                    format_number(b.peak_m_s2),
+                    format_number(b.rms_m_s2)
+                ));
+            }
+            md.push('\n');
+        };
+        for p in &a.points {
+            row(
+                format!(
+                    "{}, {} {} m",
+                    p.wire.replace('_', " "),
+                    p.place.replace('_', " "),
+                    format_number(p.x_m)
+                ),
+                &p.bands,
+            );
+        }
+        for p in &a.pantographs {
+            row(format!("pantograph {} head", p.id), &p.head);
+            row(format!("pantograph {} frame", p.id), &p.frame);
+        }
+    }
     md
 }
 
@@ -209,6 +250,7 @@ mod tests {
             ],
             steady_arms: vec![],
             dropper_iteration: None,
+            accelerations: None,
         }
     }
 

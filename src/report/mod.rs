@@ -4,7 +4,11 @@ pub mod statistics;
 pub mod summary;
 
 pub use statistics::{
-    contact_force_statistics, lowpass_zero_phase, ContactForceStatistics, ContactForceStream,
-    SteadyArmUplift, UpliftTracker,
+    band_statistics, contact_force_statistics, lowpass_zero_phase, BandStatistics, BandStream,
+    ContactForceStatistics, ContactForceStream, SteadyArmUplift, UpliftTracker,
+    ACCELERATION_BANDS_HZ,
 };
-pub use summary::{BaseSummary, DropperIteration, PantographSummary, StopReason, Summary};
+pub use summary::{
+    AccelerationSummary, BaseSummary, DropperIteration, PantographAcceleration, PantographSummary,
+    PointAcceleration, StopReason, Summary,
+};

@@ -564,6 +564,119 @@ impl ContactForceStream {
     }
 }
 
+/// The frequency bands of the acceleration statistics [Hz]: each acceleration is low-pass
+/// filtered at the band's limit by the filter of the contact-force statistics (4th-order
+/// Butterworth, forwards and backwards: −6 dB at the limit) before its peak and RMS are
+/// taken. Only the 20 Hz band of the contact-force statistics (EN 50317/50318) is reported:
+/// it is the only one that has converged in the Ritz terms with the built-ins' terms (within
+/// 3.8 % between 120 and 240 terms per span at 100 m/s, 2.8 % between 60 and 240 at 60 m/s;
+/// the ratios coupled / reference within 0.12 % and 1.6 %). Wider bands have not: at ≤ 50 Hz
+/// the head's RMS still changes by 11 % between 120 and 240 terms at 100 m/s, at ≤ 200 Hz the
+/// contact wire's peaks by 17–55 % (README, "Catenary accelerations";
+/// `tests/catenary_accelerations.rs` shows it). The time step is not the limit: halving it
+/// changes every band by ≤ 0.13 %.
+pub const ACCELERATION_BANDS_HZ: [f64; 1] = [20.0];
+
+/// The peak and the RMS of a band-limited signal over a window (summary JSON
+/// `accelerations.…bands[]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BandStatistics {
+    /// The band's upper limit (the low-pass cut-off) [Hz].
+    pub band_hz: f64,
+    /// Largest absolute value of the filtered signal over the window [m/s²].
+    pub peak_m_s2: f64,
+    /// Root mean square of the filtered signal over the window [m/s²].
+    pub rms_m_s2: f64,
+}
+
+impl BandStatistics {
+    /// From the statistics of the filtered signal: the peak is the larger of |max| and |min|,
+    /// the RMS `√(mean² + σ²)` (σ is the population deviation, so this is the root of the
+    /// mean square).
+    fn of(band_hz: f64, s: &ContactForceStatistics) -> Self {
+        Self {
+            band_hz,
+            peak_m_s2: s.max_n.abs().max(s.min_n.abs()),
+            rms_m_s2: (s.mean_n * s.mean_n + s.std_n * s.std_n).sqrt(),
+        }
+    }
+}
+
+/// One signal's band-limited peak and RMS over a window of positions fixed in advance,
+/// computed as the samples arrive: one [`ContactForceStream`] per band (the same zero-phase
+/// filter and the same bounded memory, 50 cut-off periods of samples per band).
+#[derive(Debug, Clone)]
+pub struct BandStream {
+    bands: Vec<f64>,
+    streams: Vec<ContactForceStream>,
+}
+
+impl BandStream {
+    /// A signal sampled every `dt` [s], filtered in each band of `bands_hz`, evaluated over
+    /// `from..=to` (the positions' coordinates).
+    pub fn new(dt: f64, bands_hz: &[f64], from: f64, to: f64) -> Self {
+        let streams = bands_hz
+            .iter()
+            .map(|&b| {
+                let mut s = ContactForceStream::new(dt, b);
+                s.add_window(from, to);
+                s
+            })
+            .collect();
+        Self {
+            bands: bands_hz.to_vec(),
+            streams,
+        }
+    }
+
+    /// Takes the next sample: the position the window is judged by and the value.
+    pub fn push(&mut self, position: f64, value: f64) {
+        for s in &mut self.streams {
+            s.push(position, value);
+        }
+    }
+
+    /// Each band's peak and RMS over the window so far (as if the signal ended here), in the
+    /// order of the bands; `None` for all while no sample fell in the window.
+    pub fn statistics(&self) -> Option<Vec<BandStatistics>> {
+        self.bands
+            .iter()
+            .zip(&self.streams)
+            .map(|(&b, s)| {
+                s.statistics()
+                    .into_iter()
+                    .next()
+                    .flatten()
+                    .map(|st| BandStatistics::of(b, &st))
+            })
+            .collect()
+    }
+
+    /// The most memory one stream of samples every `dt` in the bands `bands_hz` holds
+    /// [bytes] ([`ContactForceStream::memory_bytes`] summed over the bands).
+    pub fn memory_bytes(dt: f64, bands_hz: &[f64]) -> u64 {
+        bands_hz
+            .iter()
+            .map(|&b| ContactForceStream::new(dt, b).memory_bytes())
+            .sum()
+    }
+}
+
+/// [`BandStatistics`] of a whole series at once (the reference of [`BandStream`]): `value[i]`
+/// at `position[i]`, sampled every `dt`, low-pass filtered at `band_hz` over the whole series,
+/// then evaluated over `from..=to`. `None` if no sample lies in the window.
+pub fn band_statistics(
+    position: &[f64],
+    value: &[f64],
+    dt: f64,
+    from: f64,
+    to: f64,
+    band_hz: f64,
+) -> Option<BandStatistics> {
+    contact_force_statistics(position, value, dt, from, to, band_hz)
+        .map(|s| BandStatistics::of(band_hz, &s))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -747,5 +860,51 @@ mod tests {
         assert_eq!(stream.peak_held_samples(), 0);
         let r = contact_force_statistics(&pos, &f, 0.05, 0.0, 1e9, FILTER_HZ);
         assert_eq!(stream.statistics()[0], r);
+    }
+
+    /// The band stream gives the peak and RMS of the whole series filtered at once, and the
+    /// 20 Hz band of a 5 Hz + 120 Hz signal keeps the 5 Hz part only (RMS 1/√2 of its
+    /// amplitude) while the 200 Hz band keeps both.
+    #[test]
+    fn band_stream_gives_the_peak_and_rms_of_each_band() {
+        let dt = 1e-4;
+        let n = 40_000;
+        let pos: Vec<f64> = (0..n).map(|i| i as f64 * dt * 50.0).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 * dt;
+                2.0 * (2.0 * PI * 5.0 * t).sin() + 1.0 * (2.0 * PI * 120.0 * t).sin()
+            })
+            .collect();
+        let bands = [20.0, 200.0];
+        let mut s = BandStream::new(dt, &bands, 50.0, 150.0);
+        for (&p, &v) in pos.iter().zip(&x) {
+            s.push(p, v);
+        }
+        let got = s.statistics().unwrap();
+        for (g, &b) in got.iter().zip(&bands) {
+            let r = band_statistics(&pos, &x, dt, 50.0, 150.0, b).unwrap();
+            assert!(
+                (g.peak_m_s2 - r.peak_m_s2).abs() < 1e-12 * r.peak_m_s2,
+                "{g:?} {r:?}"
+            );
+            assert!(
+                (g.rms_m_s2 - r.rms_m_s2).abs() < 1e-12 * r.rms_m_s2,
+                "{g:?} {r:?}"
+            );
+        }
+        // 20 Hz band: the 120 Hz part is attenuated by |H|² = 1/(1 + 6^8) ≈ 6e-7.
+        assert!(
+            (got[0].rms_m_s2 - 2.0 / 2f64.sqrt()).abs() < 2e-3,
+            "{:?}",
+            got[0]
+        );
+        // 200 Hz band: both parts (5 Hz passed, 120 Hz at |H|² = 1/(1 + 0.6^8) = 0.983).
+        let both = (2.0f64.powi(2) / 2.0 + (0.983f64).powi(2) / 2.0).sqrt();
+        assert!((got[1].rms_m_s2 - both).abs() < 3e-3, "{:?} {both}", got[1]);
+        assert!(BandStream::new(dt, &[], 0.0, 1.0)
+            .statistics()
+            .unwrap()
+            .is_empty());
     }
 }

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::statistics::{ContactForceStatistics, SteadyArmUplift};
+use super::statistics::{BandStatistics, ContactForceStatistics, SteadyArmUplift};
 
 /// Peak values of one pantograph base's motion.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -28,6 +28,49 @@ pub struct PantographSummary {
     /// Contact-force statistics over the evaluation window, when subsystem (A) runs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact_force: Option<ContactForceStatistics>,
+}
+
+/// The band-limited accelerations at one fixed point of a wire over the evaluation window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointAcceleration {
+    /// `contact_wire` or `messenger`.
+    pub wire: &'static str,
+    /// `steady_arm` or `mid_span`.
+    pub place: &'static str,
+    /// Position along the track [m].
+    pub x_m: f64,
+    /// Peak and RMS in each band of [`AccelerationSummary::bands_hz`].
+    pub bands: Vec<BandStatistics>,
+}
+
+/// The band-limited accelerations of one pantograph's head and frame over the evaluation
+/// window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PantographAcceleration {
+    /// Pantograph id (1-based).
+    pub id: usize,
+    /// The head (collector) mass, in each band.
+    pub head: Vec<BandStatistics>,
+    /// The frame mass, in each band.
+    pub frame: Vec<BandStatistics>,
+}
+
+/// The accelerations of subsystem (A) (README, "Catenary accelerations"): vertical, upward
+/// positive, each low-pass filtered in each band, peak and RMS while the leading pantograph's
+/// contact point is in the evaluation window (the pantograph's own for its head and frame).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AccelerationSummary {
+    /// The bands (their upper limits, the low-pass cut-offs) [Hz].
+    pub bands_hz: Vec<f64>,
+    /// The evaluation window along the track [m].
+    pub from_m: f64,
+    /// Its end [m].
+    pub to_m: f64,
+    /// The contact wire at every steady arm and mid-span of the window (along the track), then
+    /// the messenger at the same mid-spans.
+    pub points: Vec<PointAcceleration>,
+    /// Each pantograph's head and frame.
+    pub pantographs: Vec<PantographAcceleration>,
 }
 
 /// Why a run ended.
@@ -95,6 +138,9 @@ pub struct Summary {
     /// The dropper iteration of subsystem (A), when it runs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dropper_iteration: Option<DropperIteration>,
+    /// The accelerations of subsystem (A), when it runs and the evaluation window was reached.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accelerations: Option<AccelerationSummary>,
 }
 
 impl Summary {
@@ -130,6 +176,7 @@ impl Summary {
             }
         }
         self.write_contact_force(&mut o);
+        self.write_accelerations(&mut o);
         if let Some(d) = &self.dropper_iteration {
             let _ = writeln!(o);
             let _ = writeln!(
@@ -139,6 +186,48 @@ impl Summary {
             );
         }
         o
+    }
+}
+
+impl Summary {
+    /// The part of [`Self::table`] for the accelerations: per point and per pantograph mass
+    /// the peak and the RMS in each band.
+    fn write_accelerations(&self, o: &mut String) {
+        use std::fmt::Write as _;
+        let Some(a) = &self.accelerations else {
+            return;
+        };
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "accelerations over {}–{} m along the track (peak / RMS in m/s², low-pass per band)",
+            a.from_m, a.to_m
+        );
+        let mut head = format!("{:<28}", "point");
+        for b in &a.bands_hz {
+            let _ = write!(head, "  {:>17}", format!("≤ {b} Hz"));
+        }
+        let _ = writeln!(o, "{}", head.trim_end());
+        let line = |o: &mut String, name: String, bands: &[BandStatistics]| {
+            let mut l = format!("{name:<28}");
+            for b in bands {
+                let _ = write!(
+                    l,
+                    "  {:>17}",
+                    format!("{:.3} / {:.3}", b.peak_m_s2, b.rms_m_s2)
+                );
+            }
+            let _ = writeln!(o, "{}", l.trim_end());
+        };
+        for p in &a.points {
+            let wire = p.wire.replace('_', " ");
+            let place = p.place.replace('_', " ");
+            line(o, format!("{wire}, {place} {} m", p.x_m), &p.bands);
+        }
+        for p in &a.pantographs {
+            line(o, format!("pantograph {} head", p.id), &p.head);
+            line(o, format!("pantograph {} frame", p.id), &p.frame);
+        }
     }
 }
 
@@ -260,6 +349,7 @@ mod tests {
             }],
             steady_arms: vec![],
             dropper_iteration: None,
+            accelerations: None,
         }
     }
 
@@ -337,6 +427,59 @@ mod tests {
         assert!(!t.contains("180.00–180.50"), "{t}");
         // Without subsystem (A) there is no such part.
         assert!(!summary().table().contains("contact force"));
+    }
+
+    #[test]
+    fn table_shows_the_accelerations_per_band() {
+        let band = |band_hz, peak_m_s2, rms_m_s2| BandStatistics {
+            band_hz,
+            peak_m_s2,
+            rms_m_s2,
+        };
+        let mut s = summary();
+        s.accelerations = Some(AccelerationSummary {
+            bands_hz: vec![20.0, 200.0],
+            from_m: 30.0,
+            to_m: 270.0,
+            points: vec![PointAcceleration {
+                wire: "contact_wire",
+                place: "steady_arm",
+                x_m: 180.0,
+                bands: vec![band(20.0, 1.5, 0.25), band(200.0, 12.0, 2.125)],
+            }],
+            pantographs: vec![PantographAcceleration {
+                id: 1,
+                head: vec![band(20.0, 3.0, 1.0), band(200.0, 30.0, 4.0)],
+                frame: vec![band(20.0, 0.5, 0.1), band(200.0, 0.75, 0.125)],
+            }],
+        });
+        let t = s.table();
+        for needle in [
+            "accelerations over 30–270 m along the track",
+            "≤ 20 Hz",
+            "≤ 200 Hz",
+            "contact wire, steady arm 180 m",
+            "1.500 / 0.250",
+            "12.000 / 2.125",
+            "pantograph 1 head",
+            "30.000 / 4.000",
+            "pantograph 1 frame",
+        ] {
+            assert!(t.contains(needle), "missing {needle:?} in\n{t}");
+        }
+        let v = serde_json::to_value(&s).unwrap();
+        assert_eq!(
+            v["accelerations"]["points"][0]["bands"][1]["rms_m_s2"],
+            2.125
+        );
+        assert_eq!(
+            v["accelerations"]["pantographs"][0]["head"][0]["peak_m_s2"],
+            3.0
+        );
+        assert!(serde_json::to_value(summary())
+            .unwrap()
+            .get("accelerations")
+            .is_none());
     }
 
     #[test]

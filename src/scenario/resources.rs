@@ -14,8 +14,11 @@
 //! * subsystem (A), the catenary: [`crate::catenary::model::memory_estimate`] (the modal matrix
 //!   and the contact-point table, O(N²) in the N Ritz coordinates), and as much again while it
 //!   is built (its work matrices);
-//! * the per-step data kept for the statistics: the observer's contact-force streams, bounded
-//!   ([`ContactForceStream::memory_bytes`]), whatever the duration;
+//! * the per-step data kept for the statistics: the observer's contact-force streams and its
+//!   band-limited acceleration streams (every point of the evaluation window and every
+//!   pantograph's head and frame, in each band), bounded
+//!   ([`ContactForceStream::memory_bytes`], [`BandStream::memory_bytes`]), whatever the
+//!   duration;
 //! * with a recording, the frames and spatial snapshots the recorder's channel holds when it
 //!   is full, with a sink that stalls ([`CHANNEL_CAPACITY`] batches of [`FRAME_BATCH`] frames)
 //!   and (B)'s steps ahead of them ([`TRACK_AHEAD`]);
@@ -37,9 +40,10 @@
 
 use std::mem::size_of;
 
+use crate::catenary::points::window_points;
 use crate::catenary::PantographState;
 use crate::recording::{CHANNEL_CAPACITY, FRAME_BATCH};
-use crate::report::statistics::{ContactForceStream, FILTER_HZ};
+use crate::report::statistics::{BandStream, ContactForceStream, ACCELERATION_BANDS_HZ, FILTER_HZ};
 use crate::simulation::{
     Frame, SimulationParams, Snapshot, UnitPose, WheelRail, TRACK_AHEAD, TRACK_BATCH,
 };
@@ -239,10 +243,15 @@ fn recording_bytes(p: &SimulationParams, nodes: usize) -> u64 {
         .catenary
         .as_ref()
         .map_or(0, |c| c.params.spans.saturating_sub(1));
+    // The accelerations: at most 3 points per span (steady arm, contact wire and messenger at
+    // mid-span) and each pantograph's head and frame.
+    let points = p.catenary.as_ref().map_or(0, |c| 3 * c.params.spans);
     let frame = size_of::<Frame>()
         + pantographs * (size_of::<crate::coupling::BaseMotion>() + size_of::<PantographState>())
         + carriers * WHEELSETS * size_of::<WheelRail>()
-        + 8 * arms;
+        + 8 * arms
+        + 8 * points
+        + p.catenary.as_ref().map_or(0, |_| 16 * pantographs);
     frames * frame as u64 + snapshots * snapshot_bytes(p, nodes)
 }
 
@@ -289,10 +298,16 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
             )
         }
     };
-    let kept_bytes = if p.catenary.is_some() {
-        pantographs as u64 * ContactForceStream::new(tt.dt, FILTER_HZ).memory_bytes()
-    } else {
-        0
+    let kept_bytes = match &p.catenary {
+        Some(c) => {
+            // The contact force of each pantograph; the band-limited accelerations of each
+            // point of the window and of each pantograph's head and frame.
+            let points = window_points(&c.params, c.evaluation.0, c.evaluation.1).len();
+            pantographs as u64 * ContactForceStream::new(tt.dt, FILTER_HZ).memory_bytes()
+                + (points + 2 * pantographs) as u64
+                    * BandStream::memory_bytes(tt.dt, &ACCELERATION_BANDS_HZ)
+        }
+        None => 0,
     };
     // Seconds per step of each thread: (B), the simulation thread ((A), the frame, the
     // observer), the recorder; they share the cores.

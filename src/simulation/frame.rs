@@ -7,7 +7,7 @@
 //! deflection under load); pitch angles are rotations about the +y axis (to the left of the
 //! direction of travel, right-handed), so positive pitch lowers the front.
 
-pub use crate::catenary::PantographState;
+pub use crate::catenary::{PantographState, WirePoint};
 pub use crate::coupling::BaseMotion;
 use crate::train_track::params::FoundationSegment;
 pub use crate::train_track::{TrackSnapshot, UnitPose, WheelRail};
@@ -58,6 +58,12 @@ pub struct Frame {
     pub contact: Vec<PantographState>,
     /// Contact-wire uplift at each steady arm of [`SceneCatenary::uplift_x`], upward [m].
     pub uplift: Vec<f64>,
+    /// Vertical acceleration of the wires at each point of
+    /// [`SceneCatenary::acceleration_points`], upward [m/s²] (empty when (A) is off).
+    pub wire_acceleration: Vec<f64>,
+    /// Vertical acceleration of each pantograph's head and frame, upward [m/s²] (empty when
+    /// (A) is off).
+    pub pantograph_acceleration: Vec<[f64; 2]>,
     /// The spatial snapshot, on display-rate steps.
     pub snapshot: Option<Snapshot>,
 }
@@ -74,6 +80,10 @@ pub struct SceneCatenary {
     /// The steady arms whose uplift is recorded every step (those of the evaluation window),
     /// along the track [m].
     pub uplift_x: Vec<f64>,
+    /// The fixed points of the wires whose accelerations every frame carries
+    /// ([`Frame::wire_acceleration`]): the contact wire at the steady arms and mid-spans of the
+    /// evaluation window, then the messenger at the same mid-spans; x along the track [m].
+    pub acceleration_points: Vec<WirePoint>,
     /// Where the wire shapes are sampled, along the track [m].
     pub sample_x: Vec<f64>,
     /// Static messenger height above the contact wire's registration level at each support

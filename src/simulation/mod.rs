@@ -16,14 +16,14 @@ use std::sync::Arc;
 
 pub use frame::{
     BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
-    Snapshot, TrackSnapshot, UnitPose, WheelRail,
+    Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
 };
 pub use observer::{ObservedCatenary, Observer};
 pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
-    CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
-    PantographParams, PantographPlacement,
+    points, CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
+    PantographParams, PantographPlacement, WirePoints,
 };
 use crate::report::{DropperIteration, PantographSummary, StopReason, Summary};
 use crate::train_track::beam::TrackMesh;
@@ -162,6 +162,11 @@ struct CatenaryRun {
     arms: Vec<(usize, f64)>,
     /// Uplift at the recorded steady arms after the last step.
     last_uplift: Vec<f64>,
+    /// The points of the evaluation window whose accelerations the frames carry (catenary
+    /// coordinates), with their modal rows.
+    points: WirePoints,
+    /// Their accelerations after the last step [m/s²].
+    last_acceleration: Vec<f64>,
     sample_x: Vec<f64>,
     sampler: WireSampler,
 }
@@ -371,11 +376,19 @@ impl Simulation {
                 let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
                 let sampler = WireSampler::new(model.model(), &local);
                 let n_arms = arms.len();
+                let points = WirePoints::new(
+                    model.model(),
+                    points::window_points(&setup.params, setup.evaluation.0, setup.evaluation.1),
+                );
+                let mut last_acceleration = Vec::with_capacity(points.len());
+                points.evaluate(&model.state().etadd, &mut last_acceleration);
                 Some(CatenaryRun {
                     model,
                     start: setup.start,
                     arms,
                     last_uplift: vec![0.0; n_arms],
+                    points,
+                    last_acceleration,
                     sample_x,
                     sampler,
                 })
@@ -392,6 +405,7 @@ impl Simulation {
                     start: setup.start,
                     evaluation: setup.evaluation,
                     steady_arm_x: c.arms.iter().map(|a| a.1).collect(),
+                    acceleration_points: c.acceleration_points(),
                 }),
         );
         let total_steps = params.steps_for(params.duration_with(&geometry));
@@ -542,6 +556,7 @@ impl Simulation {
                         .map(|s| c.start + s as f64 * setup.params.span_length)
                         .collect(),
                     uplift_x: c.arms.iter().map(|a| a.1).collect(),
+                    acceleration_points: c.acceleration_points(),
                     sample_x: c.sample_x.clone(),
                     messenger_support_height: statics.system_height,
                     messenger_static: c
@@ -583,6 +598,18 @@ impl Simulation {
                 .catenary
                 .as_ref()
                 .map_or_else(Vec::new, |c| c.last_uplift.clone()),
+            wire_acceleration: self
+                .catenary
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.last_acceleration.clone()),
+            pantograph_acceleration: self.catenary.as_ref().map_or_else(Vec::new, |c| {
+                c.model
+                    .state()
+                    .ydd
+                    .chunks_exact(2)
+                    .map(|a| [a[0], a[1]])
+                    .collect()
+            }),
             snapshot,
         }
     }
@@ -625,6 +652,8 @@ impl Simulation {
             c.last_uplift.clear();
             c.last_uplift
                 .extend(c.arms.iter().map(|&(i, _)| c.model.steady_arm_uplift_at(i)));
+            c.points
+                .evaluate(&c.model.state().etadd, &mut c.last_acceleration);
         }
         let frame = self.frame();
         self.observer.observe(&frame);
@@ -668,7 +697,22 @@ impl Simulation {
                 max_iterations: o.max_dropper_iterations(),
                 limit: crate::catenary::model::MAX_ITERATIONS,
             }),
+            accelerations: o.accelerations(),
         }
+    }
+}
+
+impl CatenaryRun {
+    /// The points of [`Self::points`] with their positions along the track.
+    fn acceleration_points(&self) -> Vec<WirePoint> {
+        self.points
+            .points()
+            .iter()
+            .map(|p| WirePoint {
+                x: p.x + self.start,
+                ..*p
+            })
+            .collect()
     }
 }
 

@@ -13,11 +13,12 @@
 //!
 //! [`Simulation`]: super::Simulation
 
-use super::frame::Frame;
+use super::frame::{Frame, WirePoint};
 use crate::report::statistics::{
-    ContactForceStatistics, ContactForceStream, SteadyArmUplift, UpliftTracker, FILTER_HZ,
+    BandStream, ContactForceStatistics, ContactForceStream, SteadyArmUplift, UpliftTracker,
+    ACCELERATION_BANDS_HZ, FILTER_HZ,
 };
-use crate::report::BaseSummary;
+use crate::report::{AccelerationSummary, BaseSummary, PantographAcceleration, PointAcceleration};
 
 /// Where subsystem (A) lies and where it is evaluated, for the observer.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +30,9 @@ pub struct ObservedCatenary {
     pub evaluation: (f64, f64),
     /// Positions along the track of the steady arms whose uplift the frames carry [m].
     pub steady_arm_x: Vec<f64>,
+    /// The points whose accelerations the frames carry ([`Frame::wire_acceleration`]), x
+    /// along the track [m].
+    pub acceleration_points: Vec<WirePoint>,
 }
 
 /// Accumulates a run's results from its frames.
@@ -45,6 +49,13 @@ pub struct Observer {
     /// Each pantograph's contact force (position in catenary coordinates).
     contact: Vec<ContactForceStream>,
     uplift: UpliftTracker,
+    /// The bands of the acceleration statistics [Hz].
+    bands: Vec<f64>,
+    /// The band-limited accelerations of each wire point (judged by the leading pantograph's
+    /// contact point in the evaluation window).
+    wire_acceleration: Vec<BandStream>,
+    /// Each pantograph's head and frame accelerations (judged by its own contact point).
+    pantograph_acceleration: Vec<[BandStream; 2]>,
     unconverged_steps: u64,
     max_dropper_iterations: usize,
 }
@@ -65,6 +76,21 @@ impl Observer {
             .as_ref()
             .map_or_else(Vec::new, |c| c.steady_arm_x.clone());
         let series = if catenary.is_some() { pantographs } else { 0 };
+        let bands = ACCELERATION_BANDS_HZ.to_vec();
+        let band_stream =
+            |c: &ObservedCatenary| BandStream::new(dt, &bands, c.evaluation.0, c.evaluation.1);
+        let (wire_acceleration, pantograph_acceleration) = match &catenary {
+            Some(c) => (
+                c.acceleration_points
+                    .iter()
+                    .map(|_| band_stream(c))
+                    .collect(),
+                (0..pantographs)
+                    .map(|_| [band_stream(c), band_stream(c)])
+                    .collect(),
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
         let mut observer = Self {
             catenary,
             base_peaks: vec![BaseSummary::default(); pantographs],
@@ -73,6 +99,9 @@ impl Observer {
             windows: Vec::new(),
             contact: vec![ContactForceStream::new(dt, FILTER_HZ); series],
             uplift: UpliftTracker::new(arms),
+            bands,
+            wire_acceleration,
+            pantograph_acceleration,
             unconverged_steps: 0,
             max_dropper_iterations: 0,
         };
@@ -116,6 +145,62 @@ impl Observer {
             s.push(c.position, c.contact_force);
         }
         self.uplift.update(&frame.uplift);
+        if let Some(lead) = frame.contact.first() {
+            for (s, &a) in self
+                .wire_acceleration
+                .iter_mut()
+                .zip(&frame.wire_acceleration)
+            {
+                s.push(lead.position, a);
+            }
+        }
+        for ((s, a), c) in self
+            .pantograph_acceleration
+            .iter_mut()
+            .zip(&frame.pantograph_acceleration)
+            .zip(&frame.contact)
+        {
+            s[0].push(c.position, a[0]);
+            s[1].push(c.position, a[1]);
+        }
+    }
+
+    /// The band-limited accelerations over the evaluation window (peak and RMS per band):
+    /// `None` without subsystem (A) or before the evaluation window was reached.
+    pub fn accelerations(&self) -> Option<AccelerationSummary> {
+        let c = self.catenary.as_ref()?;
+        let points = c
+            .acceleration_points
+            .iter()
+            .zip(&self.wire_acceleration)
+            .map(|(p, s)| {
+                Some(PointAcceleration {
+                    wire: p.wire.name(),
+                    place: p.place.name(),
+                    x_m: p.x,
+                    bands: s.statistics()?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let pantographs = self
+            .pantograph_acceleration
+            .iter()
+            .enumerate()
+            .map(|(i, [head, frame])| {
+                Some(PantographAcceleration {
+                    id: i + 1,
+                    head: head.statistics()?,
+                    frame: frame.statistics()?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(AccelerationSummary {
+            bands_hz: self.bands.clone(),
+            from_m: c.start + c.evaluation.0,
+            to_m: c.start + c.evaluation.1,
+            points,
+            pantographs,
+        })
     }
 
     /// Takes the dropper iteration of one step of subsystem (A): how many iterations it took
@@ -230,6 +315,8 @@ mod tests {
                 on_wire: true,
             }],
             uplift: vec![1e-3 * base],
+            wire_acceleration: vec![2.0 * base],
+            pantograph_acceleration: vec![[4.0 * base, -base]],
             snapshot: None,
         }
     }
@@ -242,6 +329,11 @@ mod tests {
                 start,
                 evaluation: (1.0, 3.0),
                 steady_arm_x: vec![start + 2.0],
+                acceleration_points: vec![WirePoint {
+                    wire: crate::catenary::WireName::ContactWire,
+                    place: crate::catenary::PointPlace::SteadyArm,
+                    x: start + 2.0,
+                }],
             }),
         )
         .with_initial_window(0.02)
@@ -261,6 +353,48 @@ mod tests {
         assert_eq!(o.initial_peaks()[0].max_abs_displacement_mm, 5000.0);
         assert_eq!(o.initial_peaks()[0].max_abs_acceleration_m_s2, 15.0);
         assert!((o.steady_arms()[0].max_uplift_mm - 4.0).abs() < 1e-12);
+    }
+
+    /// The accelerations are taken over the evaluation window, the wire points by the leading
+    /// pantograph's contact point, the head and frame by their own. At dt = 0.05 s the 20 Hz
+    /// band is above the 10 Hz Nyquist frequency, so the values pass unfiltered: steps 1..=5
+    /// at x = 0..4 m (window 1–3 m: steps 2, 3, 4), wire 2·base, head 4·base, frame −base.
+    #[test]
+    fn accelerations_are_taken_over_the_evaluation_window() {
+        let dt = 0.05;
+        let mut o = Observer::new(
+            1,
+            dt,
+            Some(ObservedCatenary {
+                start: 10.0,
+                evaluation: (1.0, 3.0),
+                steady_arm_x: vec![],
+                acceleration_points: vec![WirePoint {
+                    wire: crate::catenary::WireName::ContactWire,
+                    place: crate::catenary::PointPlace::SteadyArm,
+                    x: 12.0,
+                }],
+            }),
+        );
+        assert!(o.accelerations().is_none(), "nothing before the window");
+        o.observe(&frame(0, dt, 0.0, 120.0, 9.0));
+        for (s, b) in [(1, 100.0), (2, 0.5), (3, -1.5), (4, 4.0), (5, 100.0)] {
+            o.observe(&frame(s, dt, (s - 1) as f64, 120.0, b));
+        }
+        let a = o.accelerations().unwrap();
+        assert_eq!(a.bands_hz, ACCELERATION_BANDS_HZ.to_vec());
+        assert_eq!((a.from_m, a.to_m), (11.0, 13.0));
+        assert_eq!(
+            (a.points[0].wire, a.points[0].place),
+            ("contact_wire", "steady_arm")
+        );
+        assert_eq!(a.points[0].x_m, 12.0);
+        let wire = a.points[0].bands[0];
+        assert!((wire.peak_m_s2 - 8.0).abs() < 1e-12, "{wire:?}");
+        let rms = ((1.0f64 + 9.0 + 64.0) / 3.0).sqrt();
+        assert!((wire.rms_m_s2 - rms).abs() < 1e-12, "{wire:?}");
+        assert!((a.pantographs[0].head[0].peak_m_s2 - 16.0).abs() < 1e-12);
+        assert!((a.pantographs[0].frame[0].peak_m_s2 - 4.0).abs() < 1e-12);
     }
 
     #[test]
@@ -309,6 +443,7 @@ mod tests {
                     start: 0.0,
                     evaluation: (10.0, 300.0),
                     steady_arm_x: vec![],
+                    acceleration_points: vec![],
                 }),
             );
             let mut f = frame(0, dt, 0.0, 120.0, 0.0);

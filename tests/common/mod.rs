@@ -6,6 +6,7 @@
 pub mod decode;
 pub mod reference;
 
+use ctsim::catenary::{PointPlace, WireName, WirePoint};
 use ctsim::report::statistics::{Evaluation, LossEvent};
 use ctsim::report::{
     BaseSummary, ContactForceStatistics, DropperIteration, PantographSummary, SteadyArmUplift,
@@ -114,10 +115,26 @@ pub fn scene_with_catenary(name: &str, size: Size) -> Scene {
     let sample_x: Vec<f64> = (0..=samples)
         .map(|i| size.track_length * i as f64 / samples as f64)
         .collect();
+    let mids: Vec<f64> = (0..spans).map(|s| (s as f64 + 0.5) * SPAN).collect();
+    let point = |wire, place, x| WirePoint { wire, place, x };
+    let mut acceleration_points: Vec<WirePoint> = supports[1..spans]
+        .iter()
+        .map(|&x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
+        .chain(
+            mids.iter()
+                .map(|&x| point(WireName::ContactWire, PointPlace::MidSpan, x)),
+        )
+        .collect();
+    acceleration_points.sort_by(|a, b| a.x.total_cmp(&b.x));
+    acceleration_points.extend(
+        mids.iter()
+            .map(|&x| point(WireName::Messenger, PointPlace::MidSpan, x)),
+    );
     scene.catenary = Some(SceneCatenary {
         start: 0.0,
         length: size.track_length,
         uplift_x: supports[1..spans].to_vec(),
+        acceleration_points,
         supports,
         messenger_static: sample_x.iter().map(|&x| messenger_static(x)).collect(),
         sample_x,
@@ -220,6 +237,17 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
             }
         }),
     });
+    let (wire_acceleration, pantograph_acceleration) = match &scene.catenary {
+        None => (vec![], vec![]),
+        Some(c) => (
+            (0..c.acceleration_points.len())
+                .map(|i| 5.0 * s(40.0, i as f64))
+                .collect(),
+            (0..scene.pantographs.len())
+                .map(|p| [3.0 * s(13.0, p as f64), 0.5 * s(2.0, p as f64)])
+                .collect(),
+        ),
+    };
     let (contact, uplift) = match &scene.catenary {
         None => (vec![], vec![]),
         Some(c) => (
@@ -252,6 +280,8 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
         wheel_rail,
         contact,
         uplift,
+        wire_acceleration,
+        pantograph_acceleration,
         snapshot,
     }
 }
@@ -309,6 +339,7 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
             max_iterations: 3,
             limit: 50,
         }),
+        accelerations: None,
     }
 }
 
