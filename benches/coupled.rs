@@ -48,6 +48,7 @@ fn default_coupled() -> SimulationParams {
         end: EndCondition::PantographLeavesSection,
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     }
 }
 

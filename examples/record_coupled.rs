@@ -49,6 +49,7 @@ fn main() -> anyhow::Result<()> {
         end: EndCondition::Duration(duration),
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     };
     let sim = Simulation::new(&params)?;
     let start = Instant::now();

@@ -1163,6 +1163,7 @@ mod tests {
             end: EndCondition::PantographLeavesSection,
             display_rate: 100.0,
             wire_sample_spacing: 2.0,
+            two_way_coupling: false,
         }
     }
 

@@ -38,6 +38,7 @@ fn params(track_dynamics: bool) -> SimulationParams {
         end: EndCondition::Duration(0.5),
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     }
 }
 

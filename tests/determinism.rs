@@ -27,6 +27,7 @@ fn params() -> SimulationParams {
         end: EndCondition::Duration(0.3),
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     }
 }
 

@@ -71,6 +71,7 @@ fn case(
         end: EndCondition::PantographLeavesSection,
         display_rate: 1.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     }
 }
 

@@ -647,6 +647,7 @@ fn coupled_run_records_the_catenary_end_to_end() {
         end: EndCondition::Duration(0.2),
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     };
     let sim = Simulation::new(&params).expect("valid");
     let scene = sim.scene();

@@ -111,6 +111,7 @@ fn numerical_error_stops_the_run_with_a_finalised_recording() {
         end: EndCondition::Duration(0.1),
         display_rate: 100.0,
         wire_sample_spacing: 2.0,
+        two_way_coupling: false,
     };
     let model = TrainTrackModel::new(&tt).unwrap();
     let mut state = model.initial_state();

@@ -570,6 +570,11 @@ impl CatenaryPantographs {
         &self.model
     }
 
+    /// Pantograph `p`'s placement (its parameters and start), in the order given.
+    pub fn placement(&self, p: usize) -> &PantographPlacement {
+        &self.pantographs[p].placement
+    }
+
     /// The state.
     pub fn state(&self) -> &CatenaryState {
         &self.state

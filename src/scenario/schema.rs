@@ -50,6 +50,9 @@ tables! {
         /// `"coupled"`, `"catenary_only"` (immovable pantograph base) or `"train_track_only"`;
         /// default `"coupled"` with a `[catenary]` table, `"train_track_only"` without.
         pub subsystems: Key<String>,
+        /// `"one_way"` (the paper: (B) drives (A)) or `"two_way"` (the pantographs' roof
+        /// forces fed back into (B)); only with `subsystems = "coupled"`.
+        pub coupling: Key<String>,
     }
 
     /// `[track]`

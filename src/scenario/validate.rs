@@ -285,6 +285,18 @@ pub(super) fn to_params(
         "catenary_only" => (false, setup),
         _ => (true, None),
     };
+    let coupling = file.run.coupling.word("one_way", &["one_way", "two_way"])?;
+    let two_way_coupling = coupling == "two_way";
+    if two_way_coupling && subsystems != "coupled" {
+        let reason = format!(
+            "= \"two_way\" needs both subsystems (`{} = \"coupled\"`)",
+            file.run.subsystems.path()
+        );
+        return Err(file
+            .run
+            .coupling
+            .conflict(file.run.subsystems.line(), reason));
+    }
 
     Ok(SimulationParams {
         name,
@@ -294,6 +306,7 @@ pub(super) fn to_params(
         end,
         display_rate,
         wire_sample_spacing: DEFAULT_WIRE_SAMPLE_SPACING,
+        two_way_coupling,
     })
 }
 

@@ -73,6 +73,11 @@ pub struct SimulationParams {
     /// Spacing of the points where a snapshot samples the wire shapes [m] (an output
     /// resolution, like the display rate: the physics does not depend on it).
     pub wire_sample_spacing: f64,
+    /// Two-way coupling (issue 11, the paper's one-way assumption checked): the force of each
+    /// pantograph's lower stage on the car roof is fed back into (B) at the base point. The
+    /// paper (and the default, false) couple one way: (B) drives (A) and feels nothing of it.
+    /// A two-way run steps (B) and (A) on one thread ([`run`] does not pipeline it).
+    pub two_way_coupling: bool,
 }
 
 impl SimulationParams {
@@ -473,6 +478,7 @@ impl Simulation {
     /// frames need only (B)), so it stays on the calling thread.
     fn pipelines(&self) -> bool {
         self.pipelined
+            && !self.params.two_way_coupling
             && self.train_track.is_some()
             && self.catenary.is_some()
             && !self.is_finished()
@@ -632,6 +638,11 @@ impl Simulation {
     /// before any frame of that step exists. Always on the calling thread (only [`run`]
     /// pipelines).
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
+        if self.params.two_way_coupling {
+            if let (Some(tt), Some(c)) = (&mut self.train_track, &self.catenary) {
+                tt.set_roof_forces(&roof_forces(&c.model, &self.track.base));
+            }
+        }
         if let Some(tt) = &mut self.train_track {
             tt.step()?;
             let snapshot = snapshot_at(self.steps + 1, self.snapshot_every);
@@ -714,6 +725,22 @@ impl CatenaryRun {
             })
             .collect()
     }
+}
+
+/// The downward force of each pantograph on the car roof at its base point [N], from the state
+/// of (A) after the last step and the base motion it was driven with: the reaction of the
+/// lower stage (the frame–base spring and damper), `−(k_l(y_f − W) + c_l(ẏ_f − Ẇ))`. The static
+/// uplift force is constant and part of the static equilibrium, so it does not appear.
+pub fn roof_forces(catenary: &CatenaryPantographs, base: &[BaseMotion]) -> Vec<f64> {
+    let s = catenary.state();
+    base.iter()
+        .enumerate()
+        .map(|(p, b)| {
+            let q = &catenary.placement(p).params;
+            -(q.lower_stiffness * (s.y[2 * p + 1] - b.displacement)
+                + q.lower_damping * (s.yd[2 * p + 1] - b.velocity))
+        })
+        .collect()
 }
 
 /// The catenary's shape for a snapshot, heights from the contact wire's registration level.
@@ -885,6 +912,7 @@ mod tests {
             end: EndCondition::Duration(0.01),
             display_rate: 100.0,
             wire_sample_spacing: 2.0,
+            two_way_coupling: false,
         }
     }
 

@@ -306,6 +306,7 @@ mod tests {
             end: EndCondition::Duration(0.15),
             display_rate: 500.0,
             wire_sample_spacing: 2.0,
+            two_way_coupling: false,
         }
     }
 

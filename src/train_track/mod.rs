@@ -188,6 +188,9 @@ pub struct TrainTrack {
     scratch: Scratch,
     /// How the beam is solved each step.
     beam_solve: BeamSolve,
+    /// External downward force on the roof at each pantograph's base point [N], applied in
+    /// every step until changed ([`Self::set_roof_forces`]); empty: none (one-way coupling).
+    roof_forces: Vec<f64>,
 }
 
 /// Per-step work buffers, kept so the hot loop does not allocate.
@@ -438,7 +441,20 @@ impl TrainTrack {
             model,
             state,
             beam_solve: BeamSolve::ActiveRegion,
+            roof_forces: Vec::new(),
         }
+    }
+
+    /// Sets the downward force [N] that each pantograph (in the order of
+    /// `TrainParams::pantographs`) exerts on its car's roof at the base point, applied in the
+    /// following steps as a load at their end time (two-way coupling: the force is that of the
+    /// state of (A) one step earlier). On the 10-DOF unit a downward force F at the offset d
+    /// from the body centre is the generalised force F on the bounce DOF and d·F on the pitch
+    /// DOF (the base's downward displacement is `y₀ + d·y₁`, [`Self::base_motion`]). Extra
+    /// entries are ignored, missing ones are zero.
+    pub fn set_roof_forces(&mut self, forces: &[f64]) {
+        self.roof_forces.clear();
+        self.roof_forces.extend_from_slice(forces);
     }
 
     /// Chooses how the beam is solved ([`BeamSolve`]; the default is the active region).
@@ -575,6 +591,13 @@ impl TrainTrack {
             for (bk, ck) in sc.b[r].iter_mut().zip(&sc.tmp_b) {
                 *bk += ck;
             }
+        }
+
+        // Two-way coupling: the pantographs' forces on the roofs.
+        for (mount, &f) in m.params.train.pantographs.iter().zip(&self.roof_forces) {
+            let i = mount.unit * nd;
+            sc.b[i] += f;
+            sc.b[i + 1] += mount.offset_from_body_centre * f;
         }
 
         // Wheelsets on the section at t_{n+1}.
