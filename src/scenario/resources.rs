@@ -27,7 +27,7 @@
 //! The peak ([`ResourceEstimate::peak_bytes`]) is the process and the models plus the largest of
 //! what the builds need besides and what the run keeps and queues (the builds' work memory is
 //! freed before the run). Each part is an upper bound: on the default scenario the estimate is
-//! 139 MB against 111 MB measured (peak resident set), on 20 km of track 0.94 GB against
+//! 150 MB against 107 MB measured (peak resident set), on 20 km of track 0.94 GB against
 //! 0.37 GB (the recording queue's bound dominates: the recorder keeps up, the channel stays
 //! nearly empty), on 2 km of 2 cm elements 5.96 GB against 5.50 GB.
 //!
