@@ -123,7 +123,9 @@ fn the_track_step_in_the_catenary_accelerations() {
     assert!((2..=5).contains(&more), "{more} of 8");
     // (2) Where the step shows more clearly: the pantograph, in the case whose base moves most
     // (type 2 primary only at 60 m/s: peak base acceleration 1.39 m/s², velocity 0.098 m/s,
-    // both in the initial transient on the soft side). Its head's 20 Hz peak acceleration is
+    // both in the initial transient on the soft side). The head's and the contact wire's peaks
+    // lie in the last span (248.6 m and the steady arm at 240 m, where the reference has its
+    // own), the frame's in the initial transient (51 m). Its head's 20 Hz peak acceleration is
     // 13.3 % above the reference's, the frame's 5.2 %, the contact wire's over the window
     // 5.8 %, while the uplift at 180 m is 3.0 % below and σ 1.2 % above: the acceleration
     // peaks show it 2–4 times as clearly as the displacement and σ, far above the numerics
