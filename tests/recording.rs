@@ -489,6 +489,10 @@ fn catenary_recording_holds_the_contract() {
         "| 2 | 12.5 | 13.25 |",
         "## Uplift at the steady arms",
         "| 60 | 30 |",
+        "## Accelerations",
+        "| contact wire, steady arm 60 m |",
+        "| messenger, mid span 90 m |",
+        "| pantograph 2 frame |",
     ] {
         assert!(summary.contains(needle), "{needle} missing in\n{summary}");
     }
@@ -503,6 +507,11 @@ fn catenary_recording_holds_the_contract() {
         "contact_loss_percent",
         "loss_event_from_m",
         "steady_arm_max_uplift_mm",
+        "acceleration_band_hz",
+        "acceleration_contact_wire_peak_m_s2",
+        "acceleration_messenger_x_m",
+        "acceleration_head_rms_m_s2",
+        "acceleration_frame_peak_m_s2",
     ] {
         assert!(
             results.iter().any(|c| c.ends_with(key)),

@@ -684,8 +684,63 @@ fn with_catenary_results(results: AnyValues, summary: &Summary) -> AnyValues {
     // evaluation window) is left out: NaN is unequal to itself, so it would make two
     // recordings of the same run compare different.
     keys.into_iter()
+        .chain(acceleration_results(summary))
         .filter(|(_, values)| values.is_empty() || !values.iter().all(|v| v.is_nan()))
         .fold(results, |results, (key, values)| {
             results.with_component::<Scalar>(key, values)
         })
+}
+
+/// The accelerations of the summary for the `results` property, in the first (reported) band:
+/// per wire the points' positions, peaks and RMS values as parallel arrays, per pantograph
+/// (in order) the head's and the frame's; none without them.
+fn acceleration_results(summary: &Summary) -> Vec<(&'static str, Vec<f64>)> {
+    use crate::catenary::WireName;
+    let Some(a) = &summary.accelerations else {
+        return Vec::new();
+    };
+    let Some(&band) = a.bands_hz.first() else {
+        return Vec::new();
+    };
+    let mut out = vec![("acceleration_band_hz", vec![band])];
+    for (wire, keys) in [
+        (
+            WireName::ContactWire,
+            [
+                "acceleration_contact_wire_x_m",
+                "acceleration_contact_wire_peak_m_s2",
+                "acceleration_contact_wire_rms_m_s2",
+            ],
+        ),
+        (
+            WireName::Messenger,
+            [
+                "acceleration_messenger_x_m",
+                "acceleration_messenger_peak_m_s2",
+                "acceleration_messenger_rms_m_s2",
+            ],
+        ),
+    ] {
+        let points: Vec<_> = a.points.iter().filter(|p| p.wire == wire.name()).collect();
+        out.push((keys[0], points.iter().map(|p| p.x_m).collect()));
+        out.push((
+            keys[1],
+            points.iter().map(|p| p.bands[0].peak_m_s2).collect(),
+        ));
+        out.push((
+            keys[2],
+            points.iter().map(|p| p.bands[0].rms_m_s2).collect(),
+        ));
+    }
+    let mass = |f: fn(&crate::report::PantographAcceleration) -> f64| -> Vec<f64> {
+        a.pantographs.iter().map(f).collect()
+    };
+    out.push(("acceleration_head_peak_m_s2", mass(|p| p.head[0].peak_m_s2)));
+    out.push(("acceleration_head_rms_m_s2", mass(|p| p.head[0].rms_m_s2)));
+    out.push((
+        "acceleration_frame_peak_m_s2",
+        mass(|p| p.frame[0].peak_m_s2),
+    ));
+    out.push(("acceleration_frame_rms_m_s2", mass(|p| p.frame[0].rms_m_s2)));
+    out
 }

@@ -9,8 +9,9 @@ pub mod reference;
 use ctsim::catenary::{PointPlace, WireName, WirePoint};
 use ctsim::report::statistics::{Evaluation, LossEvent};
 use ctsim::report::{
-    BaseSummary, ContactForceStatistics, DropperIteration, PantographSummary, SteadyArmUplift,
-    StopReason, Summary,
+    AccelerationSummary, BandStatistics, BaseSummary, ContactForceStatistics, DropperIteration,
+    PantographAcceleration, PantographSummary, PointAcceleration, SteadyArmUplift, StopReason,
+    Summary,
 };
 use ctsim::simulation::{
     BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
@@ -339,7 +340,37 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
             max_iterations: 3,
             limit: 50,
         }),
-        accelerations: None,
+        accelerations: scene.catenary.as_ref().map(|c| {
+            let band = |peak_m_s2, rms_m_s2| {
+                vec![BandStatistics {
+                    band_hz: 20.0,
+                    peak_m_s2,
+                    rms_m_s2,
+                }]
+            };
+            AccelerationSummary {
+                bands_hz: vec![20.0],
+                from_m: 0.0,
+                to_m: 120.0,
+                points: c
+                    .acceleration_points
+                    .iter()
+                    .map(|p| PointAcceleration {
+                        wire: p.wire.name(),
+                        place: p.place.name(),
+                        x_m: p.x,
+                        bands: band(12.5, 2.5),
+                    })
+                    .collect(),
+                pantographs: (0..scene.pantographs.len())
+                    .map(|p| PantographAcceleration {
+                        id: p + 1,
+                        head: band(8.0, 3.0),
+                        frame: band(2.0, 1.0),
+                    })
+                    .collect(),
+            }
+        }),
     }
 }
 
