@@ -203,13 +203,13 @@ impl Summary {
             "accelerations over {}–{} m along the track (peak / RMS in m/s², low-pass per band)",
             a.from_m, a.to_m
         );
-        let mut head = format!("{:<28}", "point");
+        let mut head = format!("{:<32}", "point");
         for b in &a.bands_hz {
             let _ = write!(head, "  {:>17}", format!("≤ {b} Hz"));
         }
         let _ = writeln!(o, "{}", head.trim_end());
         let line = |o: &mut String, name: String, bands: &[BandStatistics]| {
-            let mut l = format!("{name:<28}");
+            let mut l = format!("{name:<32}");
             for b in bands {
                 let _ = write!(
                     l,
