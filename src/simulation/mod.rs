@@ -16,14 +16,14 @@ use std::sync::Arc;
 
 pub use frame::{
     BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
-    Snapshot, TrackSnapshot, UnitPose, WheelRail,
+    Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
 };
 pub use observer::{ObservedCatenary, Observer};
 pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
-    CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
-    PantographParams, PantographPlacement,
+    points, CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
+    PantographParams, PantographPlacement, WirePoints,
 };
 use crate::report::{DropperIteration, PantographSummary, StopReason, Summary};
 use crate::train_track::beam::TrackMesh;
@@ -73,6 +73,11 @@ pub struct SimulationParams {
     /// Spacing of the points where a snapshot samples the wire shapes [m] (an output
     /// resolution, like the display rate: the physics does not depend on it).
     pub wire_sample_spacing: f64,
+    /// Two-way coupling (issue 11, the paper's one-way assumption checked): the force of each
+    /// pantograph's lower stage on the car roof is fed back into (B) at the base point. The
+    /// paper (and the default, false) couple one way: (B) drives (A) and feels nothing of it.
+    /// A two-way run steps (B) and (A) on one thread ([`run`] does not pipeline it).
+    pub two_way_coupling: bool,
 }
 
 impl SimulationParams {
@@ -162,6 +167,11 @@ struct CatenaryRun {
     arms: Vec<(usize, f64)>,
     /// Uplift at the recorded steady arms after the last step.
     last_uplift: Vec<f64>,
+    /// The points of the evaluation window whose accelerations the frames carry (catenary
+    /// coordinates), with their modal rows.
+    points: WirePoints,
+    /// Their accelerations after the last step [m/s²].
+    last_acceleration: Vec<f64>,
     sample_x: Vec<f64>,
     sampler: WireSampler,
 }
@@ -371,11 +381,19 @@ impl Simulation {
                 let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
                 let sampler = WireSampler::new(model.model(), &local);
                 let n_arms = arms.len();
+                let points = WirePoints::new(
+                    model.model(),
+                    points::window_points(&setup.params, setup.evaluation.0, setup.evaluation.1),
+                );
+                let mut last_acceleration = Vec::with_capacity(points.len());
+                points.evaluate(&model.state().etadd, &mut last_acceleration);
                 Some(CatenaryRun {
                     model,
                     start: setup.start,
                     arms,
                     last_uplift: vec![0.0; n_arms],
+                    points,
+                    last_acceleration,
                     sample_x,
                     sampler,
                 })
@@ -392,6 +410,7 @@ impl Simulation {
                     start: setup.start,
                     evaluation: setup.evaluation,
                     steady_arm_x: c.arms.iter().map(|a| a.1).collect(),
+                    acceleration_points: c.acceleration_points(),
                 }),
         );
         let total_steps = params.steps_for(params.duration_with(&geometry));
@@ -459,6 +478,7 @@ impl Simulation {
     /// frames need only (B)), so it stays on the calling thread.
     fn pipelines(&self) -> bool {
         self.pipelined
+            && !self.params.two_way_coupling
             && self.train_track.is_some()
             && self.catenary.is_some()
             && !self.is_finished()
@@ -542,6 +562,7 @@ impl Simulation {
                         .map(|s| c.start + s as f64 * setup.params.span_length)
                         .collect(),
                     uplift_x: c.arms.iter().map(|a| a.1).collect(),
+                    acceleration_points: c.acceleration_points(),
                     sample_x: c.sample_x.clone(),
                     messenger_support_height: statics.system_height,
                     messenger_static: c
@@ -584,6 +605,18 @@ impl Simulation {
                 .catenary
                 .as_ref()
                 .map_or_else(Vec::new, |c| c.last_uplift.clone()),
+            wire_acceleration: self
+                .catenary
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.last_acceleration.clone()),
+            pantograph_acceleration: self.catenary.as_ref().map_or_else(Vec::new, |c| {
+                c.model
+                    .state()
+                    .ydd
+                    .chunks_exact(2)
+                    .map(|a| [a[0], a[1]])
+                    .collect()
+            }),
             snapshot,
         }
     }
@@ -606,6 +639,11 @@ impl Simulation {
     /// before any frame of that step exists. Always on the calling thread (only [`run`]
     /// pipelines).
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
+        if self.params.two_way_coupling {
+            if let (Some(tt), Some(c)) = (&mut self.train_track, &self.catenary) {
+                tt.set_roof_forces(&roof_forces(&c.model, &self.track.base));
+            }
+        }
         if let Some(tt) = &mut self.train_track {
             tt.step()?;
             let snapshot = snapshot_at(self.steps + 1, self.snapshot_every);
@@ -626,6 +664,8 @@ impl Simulation {
             c.last_uplift.clear();
             c.last_uplift
                 .extend(c.arms.iter().map(|&(i, _)| c.model.steady_arm_uplift_at(i)));
+            c.points
+                .evaluate(&c.model.state().etadd, &mut c.last_acceleration);
         }
         let frame = self.frame();
         self.observer.observe(&frame);
@@ -669,8 +709,39 @@ impl Simulation {
                 max_iterations: o.max_dropper_iterations(),
                 limit: crate::catenary::model::MAX_ITERATIONS,
             }),
+            accelerations: o.accelerations(),
         }
     }
+}
+
+impl CatenaryRun {
+    /// The points of [`Self::points`] with their positions along the track.
+    fn acceleration_points(&self) -> Vec<WirePoint> {
+        self.points
+            .points()
+            .iter()
+            .map(|p| WirePoint {
+                x: p.x + self.start,
+                ..*p
+            })
+            .collect()
+    }
+}
+
+/// The downward force of each pantograph on the car roof at its base point [N], from the state
+/// of (A) after the last step and the base motion it was driven with: the reaction of the
+/// lower stage (the frame–base spring and damper), `−(k_l(y_f − W) + c_l(ẏ_f − Ẇ))`. The static
+/// uplift force is constant and part of the static equilibrium, so it does not appear.
+pub fn roof_forces(catenary: &CatenaryPantographs, base: &[BaseMotion]) -> Vec<f64> {
+    let s = catenary.state();
+    base.iter()
+        .enumerate()
+        .map(|(p, b)| {
+            let q = &catenary.placement(p).params;
+            -(q.lower_stiffness * (s.y[2 * p + 1] - b.displacement)
+                + q.lower_damping * (s.yd[2 * p + 1] - b.velocity))
+        })
+        .collect()
 }
 
 /// The catenary's shape for a snapshot, heights from the contact wire's registration level.
@@ -842,6 +913,7 @@ mod tests {
             end: EndCondition::Duration(0.01),
             display_rate: 100.0,
             wire_sample_spacing: 2.0,
+            two_way_coupling: false,
         }
     }
 
