@@ -1,5 +1,7 @@
-//! The one-way coupling of the two subsystems: what (B) train–track hands to (A)
-//! catenary–pantographs at every step. Plain data below both subsystems, so that neither
+//! The coupling of the two subsystems: what (B) train–track hands to (A) catenary–pantographs
+//! at every step (the paper's one-way coupling; with `[run] coupling = "two_way"` the
+//! simulation also feeds the pantographs' force on the roof back into (B),
+//! [`crate::simulation::roof_forces`]). Plain data below both subsystems, so that neither
 //! imports the other nor the simulation that drives them.
 
 /// Vertical motion of one pantograph base (the kinematic excitation of subsystem (A)).

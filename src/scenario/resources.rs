@@ -440,8 +440,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (111 MB peak resident set;
-    /// 1.41 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (112 MB peak resident set;
+    /// 1.22 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -451,8 +451,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((111e6..1.5 * 111e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((1.41 / 1.5..1.41 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((112e6..1.5 * 112e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((1.22 / 1.5..1.22 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));
