@@ -35,12 +35,14 @@
 // Index loops over parallel tables of bands and measures read better than zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
 use std::sync::Mutex;
 
 use ctsim::catenary::{
-    CatenaryPantographs, CatenaryParams, Droppers, ModelCache, PantographParams,
-    PantographPlacement, PointPlace, SteadyArm, WireName, WirePoint, WirePoints,
+    CatenaryPantographs, CatenaryParams, ModelCache, PantographParams, PantographPlacement,
+    PointPlace, WireName, WirePoint, WirePoints,
 };
 use ctsim::coupling::BaseMotion;
 use ctsim::report::{band_statistics, BandStatistics, StopReason, ACCELERATION_BANDS_HZ};
@@ -49,23 +51,10 @@ use std::f64::consts::PI;
 
 #[test]
 fn acceleration_of_a_taut_string_under_a_harmonic_point_load_matches_the_series() {
-    let params = CatenaryParams {
-        spans: 3,
-        terms_per_span: 120,
-        messenger_terms_per_span: 4,
-        droppers: Droppers {
-            positions: vec![],
-            ..Droppers::default()
-        },
-        steady_arm: SteadyArm {
-            mass: 0.0,
-            stiffness: 0.0,
-        },
-        residual_flexibility: false,
+    let mut params = CatenaryParams {
         static_profile: false,
-        ..CatenaryParams::default()
+        ..common::bare_wires(120)
     };
-    let mut params = params;
     params.contact_wire.damping_ratio = 0.0;
     params.messenger.damping_ratio = 0.0;
     let (rho, t) = (

@@ -96,7 +96,8 @@ fn check_says_whether_the_section_is_symmetric() {
         s.contains("the section is not symmetric about its centre"),
         "{s}"
     );
-    // 2400 coordinates: the eigen-solver's part 2.9e-11·N³ = 0.40 s on a symmetric section,
+    // 2400 coordinates: the eigen-solver's part b·N³ (b = CATENARY_BUILD_S_PER_N3, fitted to the
+    // builds measured in README "Performance") = 0.40 s on a symmetric section,
     // four times that on another (the track's build is the same in both).
     let seconds = |b: &str| -> f64 {
         b.strip_suffix(" s")
@@ -104,7 +105,7 @@ fn check_says_whether_the_section_is_symmetric() {
             .unwrap_or_else(|| panic!("not seconds: {b}"))
     };
     let extra = seconds(&asymmetric) - seconds(&symmetric);
-    let expected = 3.0 * 2.9e-11 * 2400f64.powi(3);
+    let expected = 3.0 * ctsim::scenario::resources::CATENARY_BUILD_S_PER_N3 * 2400f64.powi(3);
     assert!(
         (extra - expected).abs() <= 0.1,
         "{symmetric} vs {asymmetric}: {extra} s more, expected {expected:.2} s"

@@ -11,25 +11,10 @@
 //! residual-flexibility correction is switched off here because it would add the missing tail
 //! in closed form and hide the convergence of the series itself.
 
-use ctsim::catenary::{CatenaryPantographs, CatenaryParams, Droppers, SteadyArm};
+mod common;
 
-fn bare_wires(terms_per_span: usize) -> CatenaryParams {
-    CatenaryParams {
-        spans: 3,
-        terms_per_span,
-        messenger_terms_per_span: 4,
-        droppers: Droppers {
-            positions: vec![],
-            ..Droppers::default()
-        },
-        steady_arm: SteadyArm {
-            mass: 0.0,
-            stiffness: 0.0,
-        },
-        residual_flexibility: false,
-        ..CatenaryParams::default()
-    }
-}
+use common::bare_wires;
+use ctsim::catenary::{CatenaryPantographs, CatenaryParams};
 
 #[test]
 fn contact_wire_wave_speed_is_121_7_m_per_s() {

@@ -93,7 +93,6 @@ pub struct CatenaryModel {
     table_rows: usize,
     /// Residual contact wire flexibility on the table grid [m/N].
     residual_table: Vec<f64>,
-    mirror_symmetric: bool,
     /// Each mode's parity under the mirror (+1 symmetric, −1 antisymmetric) when the section
     /// is symmetric; empty otherwise.
     parity: Vec<f64>,
@@ -337,7 +336,6 @@ impl CatenaryModel {
             table_dx,
             table_rows,
             residual_table,
-            mirror_symmetric,
             parity,
         })
     }
@@ -345,7 +343,7 @@ impl CatenaryModel {
     /// Whether the catenary is symmetric about the section's centre, so that its modes were
     /// computed as symmetric and antisymmetric ones separately (docs/model.md §3.5).
     pub fn mirror_symmetric(&self) -> bool {
-        self.mirror_symmetric
+        !self.parity.is_empty()
     }
 
     /// Whether x lies on the section, 0 ≤ x ≤ L.
@@ -387,7 +385,7 @@ impl CatenaryModel {
     pub(crate) fn interpolate(&self, x: f64, out: &mut [f64]) {
         let n = self.n;
         let len = self.basis.length();
-        let mirrored = !self.parity.is_empty() && x > 0.5 * len;
+        let mirrored = self.mirror_symmetric() && x > 0.5 * len;
         let (i, w) = self.table_weights(if mirrored { len - x } else { x });
         let rows = [
             &self.table[(i - 1) * n..i * n],

@@ -369,13 +369,8 @@ pub fn derive(p: &SimulationParams) -> Derived {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::{parse, Source};
 
-    fn params(text: &str) -> SimulationParams {
-        parse(text, Source::File("t.toml".into()), "t")
-            .unwrap()
-            .params
-    }
+    use crate::scenario::test_params as params;
 
     #[test]
     fn pantograph_on_the_second_unit_starts_one_car_length_further_back() {

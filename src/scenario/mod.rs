@@ -156,6 +156,15 @@ fn in_file(mut e: ScenarioError, origin: &str) -> ScenarioError {
     e
 }
 
+/// The parameters of a scenario text that must be valid (the unit tests of this module's
+/// parts), as the file `t.toml`.
+#[cfg(test)]
+pub(crate) fn test_params(text: &str) -> SimulationParams {
+    parse(text, Source::File("t.toml".into()), "t")
+        .unwrap()
+        .params
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

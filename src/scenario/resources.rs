@@ -374,14 +374,10 @@ fn reference_track(p: &SimulationParams) -> SimulationParams {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::{load_builtin, parse, Source, BUILTINS};
+    use crate::scenario::{load_builtin, BUILTINS};
     use crate::train_track::TrainTrackModel;
 
-    fn params(text: &str) -> SimulationParams {
-        parse(text, Source::File("t.toml".into()), "t")
-            .unwrap()
-            .params
-    }
+    use crate::scenario::test_params as params;
 
     fn builtin(name: &str) -> SimulationParams {
         load_builtin(BUILTINS.iter().find(|b| b.name == name).unwrap())

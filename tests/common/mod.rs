@@ -377,3 +377,26 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
 
 /// The scenario text of a synthetic run.
 pub const SCENARIO_TOML: &str = "name = \"synthetic\"\n[train]\nspeed_kmh = 360\n";
+
+/// The wires of the paper's catenary alone (docs/model.md §5.3): 3 spans = 180 m, no droppers,
+/// no steady arms, no residual-flexibility correction (it would add the series' missing tail
+/// in closed form), `terms_per_span` contact wire terms per span (and 4 of the messenger, which
+/// nothing then couples to it): a taut string of Table 2's contact wire.
+pub fn bare_wires(terms_per_span: usize) -> ctsim::catenary::CatenaryParams {
+    use ctsim::catenary::{CatenaryParams, Droppers, SteadyArm};
+    CatenaryParams {
+        spans: 3,
+        terms_per_span,
+        messenger_terms_per_span: 4,
+        droppers: Droppers {
+            positions: vec![],
+            ..Droppers::default()
+        },
+        steady_arm: SteadyArm {
+            mass: 0.0,
+            stiffness: 0.0,
+        },
+        residual_flexibility: false,
+        ..CatenaryParams::default()
+    }
+}
