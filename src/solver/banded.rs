@@ -156,7 +156,25 @@ pub struct BandPair {
     p: usize,
     a: Vec<f64>,
     b: Vec<f64>,
+    /// The runs of rows whose coefficients repeat with period 2, product by
+    /// [`super::kernels::band_pair_periodic`].
+    runs: Vec<PeriodicRun>,
 }
+
+/// Rows `start..end` of a [`BandPair`] on which every coefficient stream repeats with period 2,
+/// with the streams' values on the first two rows.
+#[derive(Debug, Clone, PartialEq)]
+struct PeriodicRun {
+    start: usize,
+    end: usize,
+    /// `[c(start), c(start + 1)]` of each stream of the first matrix (stream order of
+    /// [`super::kernels::PeriodicStreams`]).
+    a: Vec<[f64; 2]>,
+    b: Vec<[f64; 2]>,
+}
+
+/// Shortest run worth the periodic product (shorter ones go with the neighbouring rows).
+const MIN_PERIODIC_RUN: usize = 32;
 
 impl BandPair {
     /// Stores `a` and `b` by lower diagonals.
@@ -174,12 +192,9 @@ impl BandPair {
             }
             out
         };
-        Self {
-            n,
-            p,
-            a: full(a),
-            b: full(b),
-        }
+        let (a, b) = (full(a), full(b));
+        let runs = periodic_runs(n, p, &a, &b);
+        Self { n, p, a, b, runs }
     }
 
     /// Length of a padded vector, `n + 2p`.
@@ -196,7 +211,7 @@ impl BandPair {
     pub fn apply(&self, x: &[f64], z: &[f64], y: &mut [f64]) {
         assert!(x.len() == self.padded_len() && z.len() == self.padded_len());
         assert_eq!(y.len(), self.n);
-        super::kernels::band_pair(self.n, self.p, &self.a, &self.b, x, z, y, (0, self.n));
+        self.apply_rows(x, z, y, 0..self.n);
     }
 
     /// [`Self::apply`] on the rows `rows` only (the other entries of `y` are left alone); the
@@ -205,17 +220,93 @@ impl BandPair {
         assert!(x.len() == self.padded_len() && z.len() == self.padded_len());
         assert_eq!(y.len(), self.n);
         assert!(rows.start <= rows.end && rows.end <= self.n);
-        super::kernels::band_pair(
-            self.n,
-            self.p,
-            &self.a,
-            &self.b,
-            x,
-            z,
-            y,
-            (rows.start, rows.end),
-        );
+        let general = |y: &mut [f64], r0: usize, r1: usize| {
+            super::kernels::band_pair(self.n, self.p, &self.a, &self.b, x, z, y, (r0, r1));
+        };
+        let (mut at, end) = (rows.start, rows.end);
+        let mut lanes_a = Vec::with_capacity(2 * self.p + 1);
+        let mut lanes_b = Vec::with_capacity(2 * self.p + 1);
+        for run in &self.runs {
+            if run.end <= at || at >= end {
+                continue;
+            }
+            if run.start >= end {
+                break;
+            }
+            if at < run.start {
+                general(y, at, run.start);
+                at = run.start;
+            }
+            let stop = run.end.min(end);
+            // Lanes from row `at`: its parity in the run picks which value comes first.
+            let shift = (at - run.start) % 2;
+            let lanes = |c: &[f64; 2]| {
+                let (u, v) = (c[shift], c[1 - shift]);
+                [u, v, u, v]
+            };
+            lanes_a.clear();
+            lanes_a.extend(run.a.iter().map(lanes));
+            lanes_b.clear();
+            lanes_b.extend(run.b.iter().map(lanes));
+            let streams = super::kernels::PeriodicStreams {
+                a: &lanes_a,
+                b: &lanes_b,
+            };
+            super::kernels::band_pair_periodic(self.p, &streams, x, z, y, (at, stop));
+            at = stop;
+        }
+        if at < end {
+            general(y, at, end);
+        }
     }
+}
+
+/// The maximal runs (of at least [`MIN_PERIODIC_RUN`] rows) on which every coefficient stream
+/// of both matrices repeats with period 2, compared exactly (bit for bit).
+fn periodic_runs(n: usize, p: usize, a: &[f64], b: &[f64]) -> Vec<PeriodicRun> {
+    let stride = n + p;
+    // Stream s at row i: 0 the diagonal, 2k − 1 the lower diagonal k, 2k the upper one.
+    let stream = |m: &[f64], s: usize, i: usize| {
+        if s == 0 {
+            m[i]
+        } else {
+            let k = s.div_ceil(2);
+            m[k * stride + i + if s % 2 == 0 { k } else { 0 }]
+        }
+    };
+    let streams = 2 * p + 1;
+    let repeats = |i: usize| {
+        (0..streams).all(|s| {
+            stream(a, s, i).to_bits() == stream(a, s, i - 2).to_bits()
+                && stream(b, s, i).to_bits() == stream(b, s, i - 2).to_bits()
+        })
+    };
+    let mut runs = Vec::new();
+    let mut start = 0;
+    while start + 2 <= n {
+        // The run from `start`: rows start + 2.. while each repeats the row two before it.
+        let mut end = start + 2;
+        while end < n && repeats(end) {
+            end += 1;
+        }
+        if end - start >= MIN_PERIODIC_RUN {
+            let values = |m: &[f64]| {
+                (0..streams)
+                    .map(|s| [stream(m, s, start), stream(m, s, start + 1)])
+                    .collect()
+            };
+            runs.push(PeriodicRun {
+                start,
+                end,
+                a: values(a),
+                b: values(b),
+            });
+            start = end;
+        } else {
+            start += 1;
+        }
+    }
+    runs
 }
 
 /// The factorisation met a non-positive pivot.
@@ -572,6 +663,90 @@ mod tests {
             for i in 0..n {
                 if rows.contains(&i) {
                     assert_eq!(y[i].to_bits(), full[i].to_bits(), "row {i} of {rows:?}");
+                } else {
+                    assert!(y[i].is_nan(), "row {i} outside {rows:?} was written");
+                }
+            }
+        }
+    }
+
+    /// A beam-like pair: Hermite element matrices of two materials (rows 0..n0 and n0..),
+    /// assembled on node-interleaved DOFs, so the coefficients repeat with period 2 except
+    /// near the ends and the change of material.
+    fn two_material_pair(nodes: usize, n0: usize) -> (SymBandMatrix, SymBandMatrix) {
+        let n = 2 * nodes;
+        let (mut a, mut b) = (SymBandMatrix::zeros(n, 3), SymBandMatrix::zeros(n, 3));
+        let h = 0.25;
+        let ke = |ei: f64| {
+            let c = ei / (h * h * h);
+            [
+                [12.0 * c, 6.0 * h * c, -12.0 * c, 6.0 * h * c],
+                [6.0 * h * c, 4.0 * h * h * c, -6.0 * h * c, 2.0 * h * h * c],
+                [-12.0 * c, -6.0 * h * c, 12.0 * c, -6.0 * h * c],
+                [6.0 * h * c, 2.0 * h * h * c, -6.0 * h * c, 4.0 * h * h * c],
+            ]
+        };
+        for e in 0..nodes - 1 {
+            let (ka, kb) = if 2 * e < n0 {
+                (ke(1.0), ke(0.3))
+            } else {
+                (ke(1.7), ke(0.3))
+            };
+            for r in 0..4 {
+                for c in 0..=r {
+                    a.add(2 * e + r, 2 * e + c, ka[r][c]);
+                    b.add(2 * e + r, 2 * e + c, kb[r][c]);
+                }
+            }
+        }
+        (a, b)
+    }
+
+    #[test]
+    fn band_pair_on_periodic_runs_is_the_general_product_bit_for_bit() {
+        let (nodes, n0) = (300, 251);
+        let n = 2 * nodes;
+        let (a, b) = two_material_pair(nodes, n0);
+        let pair = BandPair::new(&a, &b);
+        // The two uniform stretches are found, each as one run.
+        assert_eq!(
+            pair.runs.len(),
+            2,
+            "{:?}",
+            pair.runs
+                .iter()
+                .map(|r| (r.start, r.end))
+                .collect::<Vec<_>>()
+        );
+        assert!(pair.runs[0].start <= 4 && pair.runs[1].end >= n - 4);
+        let pad = |v: Vec<f64>| [vec![0.0; 3], v, vec![0.0; 3]].concat();
+        let x = pad((0..n).map(|i| (i as f64 * 0.7).sin()).collect());
+        let z = pad((0..n).map(|i| (i as f64 * 0.2).cos() * 1e-3).collect());
+        let mut general = vec![0.0; n];
+        crate::solver::kernels::band_pair(n, 3, &pair.a, &pair.b, &x, &z, &mut general, (0, n));
+        let mut reference = vec![0.0; n];
+        let (mut ax, mut bz) = (vec![0.0; n], vec![0.0; n]);
+        a.mul_vec(&x[3..3 + n], &mut ax);
+        b.mul_vec(&z[3..3 + n], &mut bz);
+        for i in 0..n {
+            reference[i] = ax[i] + bz[i];
+        }
+        for rows in [
+            0..n,
+            1..n,
+            7..300,
+            251..253,
+            249..600,
+            3..4,
+            10..10,
+            33..599,
+        ] {
+            let mut y = vec![f64::NAN; n];
+            pair.apply_rows(&x, &z, &mut y, rows.clone());
+            for i in 0..n {
+                if rows.contains(&i) {
+                    assert_eq!(y[i].to_bits(), general[i].to_bits(), "row {i} of {rows:?}");
+                    assert!((y[i] - reference[i]).abs() <= 1e-12 * reference[i].abs().max(1.0));
                 } else {
                     assert!(y[i].is_nan(), "row {i} outside {rows:?} was written");
                 }

@@ -378,6 +378,87 @@ dispatch! {
     pub fn band_pair(n: usize, p: usize, da: &[f64], db: &[f64], x: &[f64], z: &[f64], y: &mut [f64], rows: (usize, usize)) -> () => band_pair_kernel
 }
 
+/// The coefficient streams of [`band_pair`] on a run of rows where they repeat with period 2
+/// (the node-interleaved `(w, θ)` rows of a uniform stretch of beam): stream 0 is the diagonal,
+/// stream `2k − 1` the lower diagonal `k` (`d_k[i]`), stream `2k` the upper one (`d_k[i + k]`),
+/// each as four lanes `[c(r), c(r+1), c(r), c(r+1)]` from the first row `r` of the call.
+pub struct PeriodicStreams<'a> {
+    /// The streams of the first matrix, `2p + 1` of them.
+    pub a: &'a [[f64; 4]],
+    /// The streams of the second matrix.
+    pub b: &'a [[f64; 4]],
+}
+
+#[inline(always)]
+fn band_pair_periodic_kernel<M: MulAdd>(
+    p: usize,
+    streams: &PeriodicStreams,
+    x: &[f64],
+    z: &[f64],
+    y: &mut [f64],
+    rows: (usize, usize),
+) {
+    // The arithmetic of each row is that of `band_pair_kernel`, operation for operation (so the
+    // values are the same bit for bit); the coefficients come from four-lane constants instead of
+    // eight streams from memory, which halves the bytes the product reads.
+    const BLOCK: usize = 256;
+    let (sa, sb) = (streams.a, streams.b);
+    let (r0, r1) = rows;
+    for b0 in (r0..r1).step_by(BLOCK) {
+        let b1 = (b0 + BLOCK).min(r1);
+        let yb = &mut y[b0..b1];
+        // `b0 − r0` is a multiple of 4, so lane `l` of a chunk is row parity `l % 2` of the run.
+        let (xs, zs) = (&x[b0 + p..b1 + p], &z[b0 + p..b1 + p]);
+        let (a0, c0) = (sa[0], sb[0]);
+        let n4 = yb.len() / 4 * 4;
+        for ((yc, xc), zc) in yb[..n4]
+            .chunks_exact_mut(4)
+            .zip(xs.chunks_exact(4))
+            .zip(zs.chunks_exact(4))
+        {
+            for l in 0..4 {
+                yc[l] = M::mul_add(a0[l], xc[l], c0[l] * zc[l]);
+            }
+        }
+        for (l, ((yi, xv), zv)) in yb[n4..]
+            .iter_mut()
+            .zip(&xs[n4..])
+            .zip(&zs[n4..])
+            .enumerate()
+        {
+            *yi = M::mul_add(a0[l], *xv, c0[l] * *zv);
+        }
+        for k in 1..=p {
+            let (la, lb) = (sa[2 * k - 1], sb[2 * k - 1]);
+            let (ua, ub) = (sa[2 * k], sb[2 * k]);
+            let (xl, zl) = (&x[b0 + p - k..b1 + p - k], &z[b0 + p - k..b1 + p - k]);
+            let (xh, zh) = (&x[b0 + p + k..b1 + p + k], &z[b0 + p + k..b1 + p + k]);
+            let lows = xl.chunks_exact(4).zip(zl.chunks_exact(4));
+            let highs = xh.chunks_exact(4).zip(zh.chunks_exact(4));
+            for (yc, ((xlc, zlc), (xhc, zhc))) in yb[..n4].chunks_exact_mut(4).zip(lows.zip(highs))
+            {
+                for l in 0..4 {
+                    let lower = M::mul_add(la[l], xlc[l], lb[l] * zlc[l]);
+                    let upper = M::mul_add(ua[l], xhc[l], ub[l] * zhc[l]);
+                    yc[l] += lower + upper;
+                }
+            }
+            for (l, yi) in yb[n4..].iter_mut().enumerate() {
+                let i = n4 + l;
+                let lower = M::mul_add(la[l], xl[i], lb[l] * zl[i]);
+                let upper = M::mul_add(ua[l], xh[i], ub[l] * zh[i]);
+                *yi += lower + upper;
+            }
+        }
+    }
+}
+
+dispatch! {
+    /// [`band_pair`] on rows `rows.0 .. rows.1` whose coefficients repeat with period 2
+    /// ([`PeriodicStreams`], lanes from row `rows.0`); the same values bit for bit.
+    pub fn band_pair_periodic(p: usize, streams: &PeriodicStreams, x: &[f64], z: &[f64], y: &mut [f64], rows: (usize, usize)) -> () => band_pair_periodic_kernel
+}
+
 #[inline(always)]
 fn ldlt_p3_kernel<M: MulAdd>(l: &[f64], lt: &[f64], inv_d: &[f64], b: &mut [f64]) {
     let n = b.len();

@@ -94,6 +94,17 @@ impl InverseBand {
         }
     }
 
+    /// `A⁻¹_rc` for the four consecutive columns `c0 .. c0 + 4`, when all four lie in the band
+    /// (as they do for wheels within reach of each other away from the band's edge).
+    #[inline]
+    pub fn row4(&self, r: usize, c0: usize) -> Option<&[f64; 4]> {
+        if c0 + self.k < r || c0 + 3 > r + self.k || c0 + 3 >= self.n {
+            return None;
+        }
+        let at = r * (2 * self.k + 1) + (c0 + self.k - r);
+        self.data[at..at + 4].try_into().ok()
+    }
+
     /// `(A⁻¹·v)_r` from the band of row `r`.
     #[inline]
     pub fn row_dot(&self, r: usize, v: &[f64]) -> f64 {

@@ -239,16 +239,31 @@ struct ActiveWheel {
     s_minus: f64,
 }
 
-/// `out = a·x` for a dense square matrix and slices.
+/// `out = a·x` for a dense square matrix and slices: each `out[r]` is the sum of `a[r][c]·x[c]`
+/// in the order of `c` from zero, accumulated column by column (the matrix is column-major, so
+/// the inner loop is unit-stride).
 #[inline]
 fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
     let n = a.nrows();
-    for (r, o) in out.iter_mut().enumerate().take(n) {
-        let mut acc = 0.0;
-        for (c, xc) in x.iter().enumerate().take(n) {
-            acc += a[(r, c)] * xc;
+    if n == 0 {
+        return;
+    }
+    let out = &mut out[..n];
+    out.fill(0.0);
+    for (col, xc) in a.as_slice().chunks_exact(n).zip(&x[..n]) {
+        for (o, v) in out.iter_mut().zip(col) {
+            *o += v * xc;
         }
-        *o = acc;
+    }
+}
+
+/// The four DOFs of a beam point when they are consecutive (an element away from the clamped
+/// ends), the first of them.
+#[inline]
+fn consecutive_dofs(dofs: &[Option<usize>; 4]) -> Option<usize> {
+    match *dofs {
+        [Some(a), Some(b), Some(c), Some(d)] if b == a + 1 && c == a + 2 && d == a + 3 => Some(a),
+        _ => None,
     }
 }
 
@@ -571,8 +586,11 @@ impl TrainTrack {
         // documentation, "The active region").
         let pad = m.history_product.pad();
         let n = s.q.len();
+        // The product below writes every row of the new window; of the old one, the rows
+        // outside it are cleared.
         let (old0, old1) = sc.window;
-        sc.rhs[old0..old1].fill(0.0);
+        sc.rhs[old0..old1.min(w0).max(old0)].fill(0.0);
+        sc.rhs[old0.max(w1).min(old1)..old1].fill(0.0);
         sc.window = (w0, w1);
         m.history_product
             .apply_rows(&sc.pa, &sc.pv, &mut sc.rhs, w0..w1);
@@ -686,13 +704,22 @@ impl TrainTrack {
             let (lo, hi) = sc.near[i];
             for j in lo..=hi {
                 let wj = &sc.wheels[j];
-                // g = A⁻¹[dofs_i, dofs_j]·h_j.
+                // g = A⁻¹[dofs_i, dofs_j]·h_j (the four entries of a row from the band at once
+                // when they are all in it: the same sums in the same order).
                 let mut g = [0.0; 4];
+                let nj = &wj.point.shape.n;
+                let cj = consecutive_dofs(&wj.point.dofs);
                 for (r, gr) in g.iter_mut().enumerate() {
                     let Some(dr) = wi.point.dofs[r] else { continue };
+                    if let Some(a) = cj.and_then(|c0| m.inverse.row4(dr, c0)) {
+                        for c in 0..4 {
+                            *gr += a[c] * nj[c];
+                        }
+                        continue;
+                    }
                     for c in 0..4 {
                         if let Some(dc) = wj.point.dofs[c] {
-                            *gr += m.inverse.get(dr, dc) * wj.point.shape.n[c];
+                            *gr += m.inverse.get(dr, dc) * nj[c];
                         }
                     }
                 }
