@@ -271,7 +271,7 @@ fn periodic_runs(n: usize, p: usize, a: &[f64], b: &[f64]) -> Vec<PeriodicRun> {
             m[i]
         } else {
             let k = s.div_ceil(2);
-            m[k * stride + i + if s % 2 == 0 { k } else { 0 }]
+            m[k * stride + i + if s.is_multiple_of(2) { k } else { 0 }]
         }
     };
     let streams = 2 * p + 1;
