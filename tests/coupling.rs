@@ -56,6 +56,9 @@ fn catenary_snapshot_equals_the_models_shape_synthesis() {
         .expect("the last step is a display step")
         .catenary
         .unwrap();
+    // The simulation hands the recorder the modal state; the shapes are evaluated from it.
+    assert!(matches!(snap, ctsim::simulation::CatenaryAt::Modal(_)));
+    let snap = snap.shape().into_owned();
     let scene = sim.scene();
     let sc = scene.catenary.unwrap();
     let model = sim.catenary().unwrap();

@@ -582,7 +582,14 @@ pub(crate) fn log_snapshot(
         out.push(&paths::pantograph_frame(p), time, &pose);
     }
     if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
-        log_catenary(out, time, c, config.catenary_exaggeration, step, snap)?;
+        log_catenary(
+            out,
+            time,
+            c,
+            config.catenary_exaggeration,
+            step,
+            &snap.shape(),
+        )?;
     }
     Ok(())
 }

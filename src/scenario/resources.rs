@@ -220,15 +220,17 @@ fn track_build_bytes_per_dof(k: u64) -> u64 {
     64 + 32 + 8 + 8 * (2 * k + 1) + 48
 }
 
-/// Bytes of one spatial snapshot: the rail deflection at every node, the unit poses and, with
-/// (A), the catenary's wires at the display samples and its droppers.
+/// Bytes of one spatial snapshot in flight: the rail deflection at every node, the unit poses
+/// and, with (A), the catenary's modal state (its N coordinates and the droppers' slack flags;
+/// the recorder evaluates the wire shapes from it, one snapshot at a time).
 fn snapshot_bytes(p: &SimulationParams, nodes: usize) -> u64 {
     let units = p.train_track.train.units;
     let mut bytes = size_of::<Snapshot>() + 8 * nodes + units * size_of::<UnitPose>();
     if let Some(c) = &p.catenary {
-        let samples = (c.params.length() / p.wire_sample_spacing).ceil() as usize + 1;
-        let droppers = c.params.spans * c.params.droppers.positions.len();
-        bytes += 3 * 8 * samples + droppers * (3 * 8 + 1);
+        let cp = &c.params;
+        let coordinates = cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span);
+        let droppers = cp.spans * cp.droppers.positions.len();
+        bytes += 8 * coordinates + droppers;
     }
     bytes as u64
 }

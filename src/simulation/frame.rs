@@ -20,7 +20,57 @@ pub struct Snapshot {
     /// Every unit's pose, leading unit first.
     pub units: Vec<UnitPose>,
     /// The catenary, when subsystem (A) runs.
-    pub catenary: Option<CatenarySnapshot>,
+    pub catenary: Option<CatenaryAt>,
+}
+
+/// The catenary at a snapshot: its wire shapes, or the modal state they are evaluated from.
+///
+/// The simulation emits the modal state ([`CatenaryAt::Modal`], a copy of the N modal
+/// coordinates) and the recorder evaluates the shapes on its own thread ([`CatenaryAt::shape`]):
+/// the sampling, one dot product of length N per sample point and dropper end, is then off the
+/// simulation thread (on a catenary of 2 400 coordinates it was a fifth of that thread's work).
+#[derive(Debug, Clone, PartialEq)]
+pub enum CatenaryAt {
+    /// The shapes, already evaluated (synthetic frames).
+    Shape(CatenarySnapshot),
+    /// The modal state, evaluated on demand.
+    Modal(ModalSnapshot),
+}
+
+impl CatenaryAt {
+    /// The wire shapes (evaluated here for [`CatenaryAt::Modal`]).
+    pub fn shape(&self) -> std::borrow::Cow<'_, CatenarySnapshot> {
+        match self {
+            Self::Shape(s) => std::borrow::Cow::Borrowed(s),
+            Self::Modal(m) => std::borrow::Cow::Owned(m.shapes.evaluate(&m.eta, &m.slack)),
+        }
+    }
+}
+
+/// The modal state of the catenary at a snapshot, with what turns it into wire shapes.
+#[derive(Debug, Clone)]
+pub struct ModalSnapshot {
+    /// The modal coordinates.
+    pub eta: Vec<f64>,
+    /// Whether each dropper is slack.
+    pub slack: Vec<bool>,
+    /// The sample rows and the static profiles of the run's catenary.
+    pub shapes: std::sync::Arc<super::WireShapes>,
+}
+
+/// Two modal snapshots are equal when their states are, bit for bit, and they give the same
+/// wire shapes (not evaluated when both share one sampling).
+impl PartialEq for ModalSnapshot {
+    fn eq(&self, other: &Self) -> bool {
+        let same_bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        same_bits(&self.eta, &other.eta)
+            && self.slack == other.slack
+            && (std::sync::Arc::ptr_eq(&self.shapes, &other.shapes)
+                || self.shapes.evaluate(&self.eta, &self.slack)
+                    == other.shapes.evaluate(&other.eta, &other.slack))
+    }
 }
 
 /// The catenary's shape at a snapshot. Heights are measured from the contact wire's

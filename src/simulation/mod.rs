@@ -15,8 +15,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 pub use frame::{
-    BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
-    Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
+    BaseMotion, CatenaryAt, CatenarySnapshot, Frame, ModalSnapshot, PantographState, Scene,
+    SceneCatenary, ScenePantograph, Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
 };
 pub use observer::{ObservedCatenary, Observer};
 pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
@@ -172,8 +172,55 @@ struct CatenaryRun {
     points: WirePoints,
     /// Their accelerations after the last step [m/s²].
     last_acceleration: Vec<f64>,
+    /// The sampling of the wire shapes at the snapshots.
+    shapes: Arc<WireShapes>,
+}
+
+/// What turns the catenary's modal state into the wire shapes of a snapshot
+/// ([`CatenaryAt::shape`]): the modal rows of the sample points and the static profiles.
+#[derive(Debug)]
+pub struct WireShapes {
+    model: Arc<CatenaryModel>,
+    /// Where the section starts along the track [m].
+    start: f64,
+    /// The sample points along the track [m].
     sample_x: Vec<f64>,
     sampler: WireSampler,
+}
+
+impl WireShapes {
+    /// The wire shapes at the modal coordinates `eta`, with the droppers' slack flags.
+    pub fn evaluate(&self, eta: &[f64], slack: &[bool]) -> CatenarySnapshot {
+        let st = self.model.statics();
+        let sp = &self.sampler;
+        let contact = sp.sample(&sp.contact, eta);
+        let messenger = sp.sample(&sp.messenger, eta);
+        let top = sp.sample(&sp.dropper_top, eta);
+        let bottom = sp.sample(&sp.dropper_bottom, eta);
+        CatenarySnapshot {
+            contact_wire: self
+                .sample_x
+                .iter()
+                .zip(&contact)
+                .map(|(&x, &w)| self.model.contact_reference_height(x - self.start) + w)
+                .collect(),
+            messenger: self
+                .sample_x
+                .iter()
+                .zip(&messenger)
+                .map(|(&x, w)| st.messenger_height(x - self.start) + w)
+                .collect(),
+            contact_wire_uplift: contact,
+            droppers: st
+                .dropper_x
+                .iter()
+                .zip(&st.dropper_contact_height)
+                .zip(top.iter().zip(&bottom))
+                .map(|((&x, &z), (t, b))| (x + self.start, st.messenger_height(x) + t, z + b))
+                .collect(),
+            slack: slack.to_vec(),
+        }
+    }
 }
 
 /// Modal rows of the points a snapshot samples, computed once: a snapshot then costs one dot
@@ -379,7 +426,12 @@ impl Simulation {
                     .map(|i| setup.start + length * i as f64 / samples as f64)
                     .collect();
                 let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
-                let sampler = WireSampler::new(model.model(), &local);
+                let shapes = Arc::new(WireShapes {
+                    model: Arc::clone(model.model()),
+                    start: setup.start,
+                    sampler: WireSampler::new(model.model(), &local),
+                    sample_x,
+                });
                 let n_arms = arms.len();
                 let points = WirePoints::new(
                     model.model(),
@@ -394,8 +446,7 @@ impl Simulation {
                     last_uplift: vec![0.0; n_arms],
                     points,
                     last_acceleration,
-                    sample_x,
-                    sampler,
+                    shapes,
                 })
             }
         };
@@ -563,9 +614,10 @@ impl Simulation {
                         .collect(),
                     uplift_x: c.arms.iter().map(|a| a.1).collect(),
                     acceleration_points: c.acceleration_points(),
-                    sample_x: c.sample_x.clone(),
+                    sample_x: c.shapes.sample_x.clone(),
                     messenger_support_height: statics.system_height,
                     messenger_static: c
+                        .shapes
                         .sample_x
                         .iter()
                         .map(|x| statics.messenger_height(x - c.start))
@@ -745,38 +797,12 @@ pub fn roof_forces(catenary: &CatenaryPantographs, base: &[BaseMotion]) -> Vec<f
 }
 
 /// The catenary's shape for a snapshot, heights from the contact wire's registration level.
-fn catenary_snapshot(c: &CatenaryRun) -> CatenarySnapshot {
-    let eta = c.model.modal_coordinates();
-    let st = c.model.model().statics();
-    let sp = &c.sampler;
-    let contact = sp.sample(&sp.contact, eta);
-    let messenger = sp.sample(&sp.messenger, eta);
-    let top = sp.sample(&sp.dropper_top, eta);
-    let bottom = sp.sample(&sp.dropper_bottom, eta);
-    let reference = c.model.model();
-    CatenarySnapshot {
-        contact_wire: c
-            .sample_x
-            .iter()
-            .zip(&contact)
-            .map(|(&x, &w)| reference.contact_reference_height(x - c.start) + w)
-            .collect(),
-        messenger: c
-            .sample_x
-            .iter()
-            .zip(&messenger)
-            .map(|(&x, w)| st.messenger_height(x - c.start) + w)
-            .collect(),
-        contact_wire_uplift: contact,
-        droppers: st
-            .dropper_x
-            .iter()
-            .zip(&st.dropper_contact_height)
-            .zip(top.iter().zip(&bottom))
-            .map(|((&x, &z), (t, b))| (x + c.start, st.messenger_height(x) + t, z + b))
-            .collect(),
+fn catenary_snapshot(c: &CatenaryRun) -> CatenaryAt {
+    CatenaryAt::Modal(ModalSnapshot {
+        eta: c.model.modal_coordinates().to_vec(),
         slack: c.model.slack_droppers().to_vec(),
-    }
+        shapes: Arc::clone(&c.shapes),
+    })
 }
 
 /// How a [`run`] ended: one value that says why, with the error when there is one.

@@ -14,8 +14,8 @@ use ctsim::report::{
     Summary,
 };
 use ctsim::simulation::{
-    BaseMotion, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary, ScenePantograph,
-    Snapshot, UnitPose, WheelRail,
+    BaseMotion, CatenaryAt, CatenarySnapshot, Frame, PantographState, Scene, SceneCatenary,
+    ScenePantograph, Snapshot, UnitPose, WheelRail,
 };
 use ctsim::train_track::params::FoundationSegment;
 
@@ -220,7 +220,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                 .map(|&x| 0.05 * (-(x - front).powi(2) / 50.0).exp())
                 .collect();
             let droppers = dropper_x(c.length);
-            CatenarySnapshot {
+            CatenaryAt::Shape(CatenarySnapshot {
                 contact_wire: uplift.clone(),
                 messenger: c
                     .sample_x
@@ -236,7 +236,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
                     .iter()
                     .map(|&x| (x, messenger_static(x), 0.0))
                     .collect(),
-            }
+            })
         }),
     });
     let (wire_acceleration, pantograph_acceleration) = match &scene.catenary {
