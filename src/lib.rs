@@ -59,5 +59,6 @@ pub mod scenario;
 pub mod simulation;
 pub mod solver;
 pub mod study;
+pub mod sweep;
 pub mod train_track;
 pub mod validation;

@@ -36,7 +36,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::catenary::ModelCache;
 use crate::recording::{RecorderConfig, Sink};
@@ -158,7 +158,7 @@ pub fn default_jobs(cases: usize) -> usize {
 }
 
 /// How a case ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseStatus {
     /// It ran to its end condition.
@@ -359,7 +359,7 @@ pub fn run_case(
 }
 
 /// The role of a case in the study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Role {
     /// Both subsystems run.
@@ -416,7 +416,7 @@ pub fn pair_references(cases: &[Option<&SimulationParams>]) -> Vec<Option<usize>
 
 /// One row of the comparison table: one pantograph of one case. `None` is an empty CSV cell
 /// and a JSON `null`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyRow {
     /// Scenario name.
     pub scenario: String,
@@ -644,36 +644,7 @@ pub fn table(results: &[CaseResult], config: &StudyConfig) -> Vec<StudyRow> {
         for row in case_rows {
             let mut row = row.clone();
             if let Some(j) = pairs[i] {
-                row.reference = Some(results[j].name.clone());
-                if let Some(r) = base_rows[j]
-                    .iter()
-                    .find(|r| r.pantograph == row.pantograph && r.pantograph.is_some())
-                {
-                    row.d_cf_mean_n = diff(row.cf_mean_n, r.cf_mean_n);
-                    row.d_cf_std_n = diff(row.cf_std_n, r.cf_std_n);
-                    row.cf_std_ratio = ratio(row.cf_std_n, r.cf_std_n);
-                    row.d_cf_max_n = diff(row.cf_max_n, r.cf_max_n);
-                    row.d_cf_min_n = diff(row.cf_min_n, r.cf_min_n);
-                    row.d_cf_contact_loss_percent =
-                        diff(row.cf_contact_loss_percent, r.cf_contact_loss_percent);
-                    row.d_zone_std_n = diff(row.zone_std_n, r.zone_std_n);
-                    row.d_zone_min_n = diff(row.zone_min_n, r.zone_min_n);
-                    row.d_uplift_mm = diff(row.uplift_mm, r.uplift_mm);
-                    row.uplift_ratio = ratio(row.uplift_mm, r.uplift_mm);
-                    for &band in &ACCELERATION_BANDS_HZ {
-                        for place in ACCELERATION_PLACES {
-                            for measure in ACCELERATION_MEASURES {
-                                let value = acceleration_column(place, measure, band, false);
-                                let get = |row: &StudyRow| {
-                                    row.accelerations.get(&value).copied().flatten()
-                                };
-                                let q = ratio(get(&row), get(r));
-                                row.accelerations
-                                    .insert(acceleration_column(place, measure, band, true), q);
-                            }
-                        }
-                    }
-                }
+                compare_with_reference(&mut row, &results[j].name, &base_rows[j]);
             }
             rows.push(row);
         }
@@ -681,8 +652,45 @@ pub fn table(results: &[CaseResult], config: &StudyConfig) -> Vec<StudyRow> {
     rows
 }
 
-/// The rows of one case, without the comparison.
-fn case_rows(r: &CaseResult, config: &StudyConfig) -> Vec<StudyRow> {
+/// Fills the comparison columns of `row` (one pantograph of a coupled case) against its
+/// reference `reference` whose rows (without comparison) are `reference_rows`: the `d_*`
+/// differences coupled − reference and the `*_ratio` ratios coupled / reference of the
+/// reference's row of the same pantograph. [`table`] and the sweeps' tables
+/// ([`crate::sweep`], whose cases and references may run on different machines) both use it.
+pub fn compare_with_reference(row: &mut StudyRow, reference: &str, reference_rows: &[StudyRow]) {
+    row.reference = Some(reference.to_string());
+    let Some(r) = reference_rows
+        .iter()
+        .find(|r| r.pantograph == row.pantograph && r.pantograph.is_some())
+    else {
+        return;
+    };
+    row.d_cf_mean_n = diff(row.cf_mean_n, r.cf_mean_n);
+    row.d_cf_std_n = diff(row.cf_std_n, r.cf_std_n);
+    row.cf_std_ratio = ratio(row.cf_std_n, r.cf_std_n);
+    row.d_cf_max_n = diff(row.cf_max_n, r.cf_max_n);
+    row.d_cf_min_n = diff(row.cf_min_n, r.cf_min_n);
+    row.d_cf_contact_loss_percent = diff(row.cf_contact_loss_percent, r.cf_contact_loss_percent);
+    row.d_zone_std_n = diff(row.zone_std_n, r.zone_std_n);
+    row.d_zone_min_n = diff(row.zone_min_n, r.zone_min_n);
+    row.d_uplift_mm = diff(row.uplift_mm, r.uplift_mm);
+    row.uplift_ratio = ratio(row.uplift_mm, r.uplift_mm);
+    for &band in &ACCELERATION_BANDS_HZ {
+        for place in ACCELERATION_PLACES {
+            for measure in ACCELERATION_MEASURES {
+                let value = acceleration_column(place, measure, band, false);
+                let get = |row: &StudyRow| row.accelerations.get(&value).copied().flatten();
+                let q = ratio(get(row), get(r));
+                row.accelerations
+                    .insert(acceleration_column(place, measure, band, true), q);
+            }
+        }
+    }
+}
+
+/// The rows of one case, without the comparison (one per pantograph; one row without
+/// numbers for a case that did not run).
+pub fn case_rows(r: &CaseResult, config: &StudyConfig) -> Vec<StudyRow> {
     let p = r.params.as_ref();
     let empty = StudyRow {
         scenario: r.name.clone(),
@@ -901,22 +909,31 @@ fn printed_loss_events(row: &StudyRow) -> Vec<LossEvent> {
 /// The study as CSV: the header [`COLUMNS`], then one line per row; numbers in full
 /// precision, empty cells for missing values, loss events as `from-to;from-to` [m].
 pub fn to_csv(rows: &[StudyRow]) -> String {
-    let mut out = COLUMNS.join(",");
+    to_csv_with(&[], rows.iter().map(|r| (Vec::new(), r)))
+}
+
+/// [`to_csv`] with leading columns: `header` names them, each row brings its cells for them
+/// (the sweeps' case index and axis values, [`crate::sweep`]).
+pub fn to_csv_with<'a>(
+    header: &[String],
+    rows: impl IntoIterator<Item = (Vec<String>, &'a StudyRow)>,
+) -> String {
+    let mut head: Vec<String> = header.iter().map(|h| csv_field(h)).collect();
+    head.extend(COLUMNS.iter().map(|c| c.to_string()));
+    let mut out = head.join(",");
     out.push('\n');
-    for row in rows {
+    for (lead, row) in rows {
         let v = serde_json::to_value(row).expect("a row serialises");
-        let cells: Vec<String> = COLUMNS
-            .iter()
-            .map(|&c| match c {
-                "cf_loss_events" => events_text(&row.cf_loss_events),
-                "zone_loss_events" => events_text(&row.zone_loss_events),
-                _ => match &v[c] {
-                    serde_json::Value::Null => String::new(),
-                    serde_json::Value::String(s) => csv_field(s),
-                    other => csv_field(&other.to_string()),
-                },
-            })
-            .collect();
+        let mut cells: Vec<String> = lead.iter().map(|c| csv_field(c)).collect();
+        cells.extend(COLUMNS.iter().map(|&c| match c {
+            "cf_loss_events" => events_text(&row.cf_loss_events),
+            "zone_loss_events" => events_text(&row.zone_loss_events),
+            _ => match &v[c] {
+                serde_json::Value::Null => String::new(),
+                serde_json::Value::String(s) => csv_field(s),
+                other => csv_field(&other.to_string()),
+            },
+        }));
         out.push_str(&cells.join(","));
         out.push('\n');
     }

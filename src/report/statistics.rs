@@ -127,7 +127,7 @@ pub fn lowpass_zero_phase(signal: &[f64], cutoff_hz: f64, sample_rate_hz: f64) -
 }
 
 /// A contact loss as an interval of positions [m].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct LossEvent {
     /// Where the loss starts [m].
     pub from_m: f64,
