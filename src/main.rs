@@ -1,5 +1,5 @@
 //! The `ctsim` binary: parse the command line, run the command, map the error to an exit code
-//! (0 success, 2 bad input (a scenario error, an unreadable recording), 1 any other failure).
+//! (0 success, 2 bad input (a scenario or sweep error, an unreadable recording), 1 any other failure).
 
 mod cli;
 
@@ -17,7 +17,13 @@ fn main() -> ExitCode {
         Command::Run(a) => cli::commands::run_command(a),
         Command::List => cli::commands::list_command(),
         Command::Check(a) => cli::commands::check_command(a),
-        Command::Study(a) => cli::commands::study_command(a),
+        Command::Study(a) => match &a.command {
+            Some(cli::args::StudyCommand::Merge(m)) => cli::sweep::merge_command(m),
+            None if a.sweep.is_some() => cli::sweep::study_sweep_command(a),
+            None => cli::commands::study_command(a),
+        },
+        Command::Sweep(cli::args::SweepCommand::Check(a)) => cli::sweep::check_command(a),
+        Command::Sweep(cli::args::SweepCommand::Slurm(a)) => cli::sweep::slurm_command(a),
         Command::Validate(a) => cli::commands::validate_command(a),
         Command::Info(a) => cli::bug_report::info_command(a),
         Command::Compare(a) => cli::bug_report::compare_command(a),
@@ -27,6 +33,7 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("error: {e:#}");
             if e.downcast_ref::<ScenarioError>().is_some()
+                || e.downcast_ref::<ctsim::sweep::SweepError>().is_some()
                 || e.downcast_ref::<ctsim::recording::reader::ReadError>()
                     .is_some()
             {

@@ -1077,9 +1077,11 @@ pub fn costs(sweep: &Sweep, recording: bool) -> Vec<f64> {
         .collect()
 }
 
-/// The indices (1-based) of the cases of `shard`.
-pub fn shard_cases(sweep: &Sweep, shard: Shard, recording: bool) -> Vec<usize> {
-    let a = assign(&costs(sweep, recording), shard.n);
+/// The indices (1-based) of the cases of `shard`. The costs are those of runs with their
+/// recordings whether or not the shard records, so every shard of a sweep computes the same
+/// assignment.
+pub fn shard_cases(sweep: &Sweep, shard: Shard) -> Vec<usize> {
+    let a = assign(&costs(sweep, true), shard.n);
     sweep
         .cases
         .iter()
@@ -1191,6 +1193,8 @@ pub struct Results {
     pub label: String,
     /// The indices of the cases it was given.
     pub assigned: Vec<usize>,
+    /// Whether the cases were recorded (a re-run does the same).
+    pub recordings: bool,
     /// The cases it ran.
     pub case: Vec<CaseRecord>,
 }
@@ -1911,7 +1915,7 @@ mod tests {
         .unwrap();
         for n in 1..=7 {
             let mut all: Vec<usize> = (1..=n)
-                .flat_map(|k| shard_cases(&s, Shard { k, n }, false))
+                .flat_map(|k| shard_cases(&s, Shard { k, n }))
                 .collect();
             all.sort_unstable();
             assert_eq!(all, (1..=s.cases.len()).collect::<Vec<_>>(), "n = {n}");
@@ -1982,6 +1986,7 @@ mod tests {
                 sweep: m.clone(),
                 label: label.into(),
                 assigned: recs.iter().map(|r| r.index).collect(),
+                recordings: false,
                 case: recs,
             },
         )

@@ -36,6 +36,10 @@ pub enum Command {
     /// base, same speed); with no SCENARIO, the paper's study. Writes `<name>.rrd` per scenario
     /// and `study.csv`, `study.json` into the output folder.
     Study(StudyArgs),
+    /// Parameter sweeps: check a sweep file (its cases and their estimated cost), or write
+    /// the Slurm job array that runs it in shards and merges their tables.
+    #[command(subcommand)]
+    Sweep(SweepCommand),
     /// Run the EN 50318:2002 reference cases (250 and 300 km/h) and print each quantity
     /// against its range (a report: exit code 0 even when rows fail).
     Validate(ValidateArgs),
@@ -85,11 +89,28 @@ fn parse_tolerance(s: &str) -> Result<f64, String> {
 
 /// `ctsim study`
 #[derive(Debug, Clone, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct StudyArgs {
+    /// `ctsim study merge DIR...`: combine the tables of a sweep's shards.
+    #[command(subcommand)]
+    pub command: Option<StudyCommand>,
     /// Scenario files or built-in names; none: every built-in `paper_*` scenario with a
     /// catenary (the coupled cases and their references).
-    #[arg(value_name = "SCENARIO")]
+    #[arg(value_name = "SCENARIO", conflicts_with = "sweep")]
     pub scenarios: Vec<String>,
+    /// Run the cases of this sweep file (README "Sweeps") instead of scenarios: the cases'
+    /// recordings `<sweep>-<case>.rrd`, the table `study.csv`, `study.json` (with --shard or
+    /// --cases: `results-<shard|cases>.csv`, and `results-*.toml` for `ctsim study merge`).
+    #[arg(long, value_name = "FILE")]
+    pub sweep: Option<PathBuf>,
+    /// Run only shard K of N of the sweep (1 ≤ K ≤ N; the cases balanced by estimated cost,
+    /// the same assignment on every machine).
+    #[arg(long, value_name = "K/N", requires = "sweep", conflicts_with = "cases")]
+    pub shard: Option<String>,
+    /// Run only these cases of the sweep, by index: `3,7-9,12` (what `ctsim study merge`
+    /// prints for the missing and failed ones).
+    #[arg(long, value_name = "LIST", requires = "sweep")]
+    pub cases: Option<String>,
     /// Worker threads (default: the available parallelism, at most 8 and at most the number
     /// of scenarios); each runs one simulation at a time, plus its recorder thread.
     #[arg(long, short, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
@@ -106,6 +127,99 @@ pub struct StudyArgs {
     /// The memory limit.
     #[command(flatten)]
     pub limit: LimitArgs,
+}
+
+/// The subcommands of `ctsim study`.
+#[derive(Debug, Clone, Subcommand)]
+pub enum StudyCommand {
+    /// Combine the results of a sweep's shards (the `results-*.toml` files in each DIR) into
+    /// one `study.csv` and `study.json`; check that every case is there exactly once and name
+    /// the missing, failed and duplicate ones with the command that runs them again (exit
+    /// code 1 when there are any).
+    Merge(MergeArgs),
+}
+
+/// `ctsim study merge`
+#[derive(Debug, Clone, Args)]
+pub struct MergeArgs {
+    /// Folders holding the shards' `results-*.toml` files (or such files).
+    #[arg(value_name = "DIR", required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where `study.csv` and `study.json` go (default: the first DIR).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print nothing but the problems.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `ctsim sweep ...`
+#[derive(Debug, Clone, Subcommand)]
+pub enum SweepCommand {
+    /// Expand a sweep file, validate every case as `ctsim check` does (an invalid case names
+    /// its axis values) and print the case count and the estimated cost (exit code 2 when a
+    /// case is invalid or over the memory limit).
+    Check(SweepCheckArgs),
+    /// Write an sbatch job-array script that runs the sweep in N shards (one array task per
+    /// shard) and a merge job that depends on it, and print how to submit them.
+    Slurm(SweepSlurmArgs),
+}
+
+/// `ctsim sweep check`
+#[derive(Debug, Clone, Args)]
+pub struct SweepCheckArgs {
+    /// The sweep file.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Estimate the cases without their recordings (as `ctsim study --no-recording`).
+    #[arg(long)]
+    pub no_recording: bool,
+    /// List every invalid case (default: the first 20).
+    #[arg(long)]
+    pub all: bool,
+    /// The memory limit.
+    #[command(flatten)]
+    pub limit: LimitArgs,
+}
+
+/// `ctsim sweep slurm`
+#[derive(Debug, Clone, Args)]
+pub struct SweepSlurmArgs {
+    /// The sweep file.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Number of shards: array tasks 1..=N.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=ctsim::sweep::MAX_SHARDS as u64))]
+    pub shards: u64,
+    /// The shared folder of the scripts, the Slurm logs, the recordings and the tables
+    /// (default: a folder named after the sweep in the current folder).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// `#SBATCH --partition`.
+    #[arg(long, value_name = "NAME")]
+    pub partition: Option<String>,
+    /// `#SBATCH --time` of each array task (default: twice the largest shard's estimate on
+    /// its CPUs, at least 10 minutes).
+    #[arg(long, value_name = "TIME")]
+    pub time: Option<String>,
+    /// `#SBATCH --cpus-per-task`: each task runs that many cases side by side (`--jobs`).
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub cpus_per_task: u64,
+    /// `#SBATCH --mem` of each array task (e.g. 4G).
+    #[arg(long, value_name = "SIZE")]
+    pub mem: Option<String>,
+    /// `#SBATCH --account`.
+    #[arg(long, value_name = "NAME")]
+    pub account: Option<String>,
+    /// Further `#SBATCH` options for both jobs, e.g. --sbatch=--qos=short (repeatable).
+    #[arg(long = "sbatch", value_name = "OPTION")]
+    pub sbatch: Vec<String>,
+    /// Run the cases without recordings (the tables only).
+    #[arg(long)]
+    pub no_recording: bool,
+    /// The ctsim the jobs run (default: this one).
+    #[arg(long, value_name = "PATH")]
+    pub ctsim: Option<PathBuf>,
 }
 
 /// The memory limit of the commands that build models.

@@ -60,7 +60,7 @@ pub fn check_command(args: &CheckArgs) -> anyhow::Result<ExitCode> {
 
 /// Prints `error: {message}` and gives exit code 2 (bad input: a scenario too large for the
 /// limit, an output path that cannot be written).
-fn refuse(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
+pub(crate) fn refuse(message: impl std::fmt::Display) -> anyhow::Result<ExitCode> {
     eprintln!("error: {message}");
     Ok(ExitCode::from(2))
 }
@@ -71,7 +71,7 @@ fn cores() -> usize {
 }
 
 /// Refuses (exit code 2) the run of `s` when its estimated peak memory exceeds the limit.
-fn check_memory(
+pub(crate) fn check_memory(
     s: &Scenario,
     recording: bool,
     limit: &MemoryLimit,
@@ -517,7 +517,7 @@ fn write_resources(o: &mut String, e: &ResourceEstimate, limit: &MemoryLimit) ->
 }
 
 /// A duration for people: µs, ms, s, min, h.
-fn seconds(t: f64) -> String {
+pub(crate) fn seconds(t: f64) -> String {
     if t < 1e-3 {
         format!("{:.1} µs", t * 1e6)
     } else if t < 1.0 {
@@ -820,7 +820,11 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
 
 /// The most workers, up to `asked`, whose largest cases side by side fit the limit (at least
 /// one: each case alone was checked).
-fn jobs_within(asked: usize, estimates: &mut [ResourceEstimate], limit: &MemoryLimit) -> usize {
+pub(crate) fn jobs_within(
+    asked: usize,
+    estimates: &mut [ResourceEstimate],
+    limit: &MemoryLimit,
+) -> usize {
     estimates.sort_by_key(|e| std::cmp::Reverse(e.peak_bytes()));
     (1..=asked.max(1))
         .rev()
