@@ -415,6 +415,60 @@ mod tests {
     }
 
     #[test]
+    fn study_takes_a_sweep_with_a_shard_or_cases_and_merges() {
+        let parse = |args: &[&str]| {
+            Cli::try_parse_from(std::iter::once("ctsim").chain(args.iter().copied()))
+        };
+        let Command::Study(a) = parse(&["study", "--sweep", "s.toml", "--shard", "2/3"])
+            .unwrap()
+            .command
+        else {
+            panic!()
+        };
+        assert_eq!(a.sweep, Some(PathBuf::from("s.toml")));
+        assert_eq!(a.shard.as_deref(), Some("2/3"));
+        assert!(a.command.is_none() && a.scenarios.is_empty());
+        let Command::Study(a) = parse(&["study", "merge", "a", "b", "--out", "m"])
+            .unwrap()
+            .command
+        else {
+            panic!()
+        };
+        let Some(StudyCommand::Merge(m)) = a.command else {
+            panic!()
+        };
+        assert_eq!(m.dirs, [PathBuf::from("a"), PathBuf::from("b")]);
+        assert_eq!(m.out, Some(PathBuf::from("m")));
+        // A shard or a case list needs a sweep; not both; not with scenarios.
+        assert!(parse(&["study", "--shard", "1/2"]).is_err());
+        assert!(parse(&["study", "--cases", "1"]).is_err());
+        assert!(parse(&["study", "--sweep", "s", "--shard", "1/2", "--cases", "1"]).is_err());
+        assert!(parse(&["study", "x.toml", "--sweep", "s"]).is_err());
+        assert!(parse(&["study", "merge"]).is_err());
+        let Command::Sweep(SweepCommand::Slurm(s)) = parse(&[
+            "sweep",
+            "slurm",
+            "s.toml",
+            "--shards",
+            "4",
+            "--partition",
+            "p",
+        ])
+        .unwrap()
+        .command
+        else {
+            panic!()
+        };
+        assert_eq!(
+            (s.shards, s.cpus_per_task, s.partition.as_deref()),
+            (4, 1, Some("p"))
+        );
+        assert!(parse(&["sweep", "slurm", "s.toml", "--shards", "0"]).is_err());
+        assert!(parse(&["sweep", "slurm", "s.toml"]).is_err());
+        assert!(parse(&["sweep", "check", "s.toml", "--memory-limit-gb", "1"]).is_ok());
+    }
+
+    #[test]
     fn validate_takes_an_optional_speed() {
         let cli = Cli::try_parse_from(["ctsim", "validate", "--speed-kmh", "300"]).unwrap();
         assert!(matches!(

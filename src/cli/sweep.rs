@@ -127,8 +127,22 @@ pub fn check_command(args: &SweepCheckArgs) -> anyhow::Result<ExitCode> {
             "warnings     {} case(s) carry warnings (they run; `ctsim check` explains them), e.g.",
             warned.len()
         );
-        for (c, sc) in warned.iter().take(3) {
-            let _ = writeln!(o, "  case {}: {}", c.index, sc.warnings[0]);
+        // One example of each kind of warning.
+        let mut kinds = Vec::new();
+        for (c, sc) in &warned {
+            for w in &sc.warnings {
+                let kind = std::mem::discriminant(w);
+                if !kinds.contains(&kind) {
+                    kinds.push(kind);
+                    let n = warned
+                        .iter()
+                        .filter(|(_, s)| {
+                            s.warnings.iter().any(|v| std::mem::discriminant(v) == kind)
+                        })
+                        .count();
+                    let _ = writeln!(o, "  {n} like case {}: {w}", c.index);
+                }
+            }
         }
     }
     // The cost, from the estimates `ctsim check` prints.
