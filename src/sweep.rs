@@ -1017,7 +1017,7 @@ impl Shard {
             key: flag.to_string(),
             value: s.to_string(),
             reason: reason.to_string(),
-            allowed: format!("K/N with 1 ≤ K ≤ N ≤ {MAX_SHARDS} (e.g. 2/8; Slurm: $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT with --array=1-N)"),
+            allowed: format!("K/N with 1 ≤ K ≤ N ≤ {MAX_SHARDS} (e.g. 2/8; in a Slurm array --array=1-N: $SLURM_ARRAY_TASK_ID/N)"),
         }
         };
         let (k, n) = s.split_once('/').ok_or_else(|| bad("not K/N"))?;

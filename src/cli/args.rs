@@ -198,8 +198,8 @@ pub struct SweepSlurmArgs {
     /// `#SBATCH --partition`.
     #[arg(long, value_name = "NAME")]
     pub partition: Option<String>,
-    /// `#SBATCH --time` of each array task (default: twice the largest shard's estimate on
-    /// its CPUs, at least 10 minutes).
+    /// `#SBATCH --time` of each array task (default: three times the largest shard's
+    /// estimate on its CPUs, at least 10 minutes).
     #[arg(long, value_name = "TIME")]
     pub time: Option<String>,
     /// `#SBATCH --cpus-per-task`: each task runs that many cases side by side (`--jobs`).

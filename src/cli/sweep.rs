@@ -594,12 +594,13 @@ pub fn slurm_command(args: &SweepSlurmArgs) -> anyhow::Result<ExitCode> {
     }
     let largest = load.iter().copied().fold(0.0, f64::max);
     let cpus = args.cpus_per_task as usize;
-    // Cases run side by side on the task's CPUs; a coupled case keeps about two cores busy
-    // on its own, so the estimate on one core is kept as the bound.
+    // The cases run side by side on the task's CPUs. The estimate is the stepping on an idle
+    // core; measured on a loaded machine a case took up to 1.8 times it (README "A cluster
+    // run"), so three times it, and at least 10 minutes.
     let time = args
         .time
         .clone()
-        .unwrap_or_else(|| slurm_time((2.0 * largest / cpus as f64).max(600.0)));
+        .unwrap_or_else(|| slurm_time((3.0 * largest / cpus as f64).max(600.0)));
     let q = |p: &Path| shell_word(&p.display().to_string());
     let mut common = String::new();
     if let Some(p) = &args.partition {
