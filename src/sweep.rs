@@ -1288,7 +1288,7 @@ pub fn table(manifest: &Manifest, records: &BTreeMap<usize, CaseRecord>) -> Vec<
         };
         let reference = c
             .reference
-            .and_then(|j| Some((manifest.cases.get(j - 1)?, records.get(&j)?)));
+            .and_then(|j| Some((manifest.cases.get(j.checked_sub(1)?)?, records.get(&j)?)));
         for row in &rec.row {
             let mut row = row.clone();
             if let Some((entry, r)) = reference {
