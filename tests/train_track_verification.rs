@@ -5,6 +5,7 @@
 use ctsim::constants::GRAVITY;
 use ctsim::solver::SymBandMatrix;
 use ctsim::train_track::beam::{assemble, TrackMesh};
+use ctsim::train_track::irregularity::RailProfile;
 use ctsim::train_track::params::*;
 use ctsim::train_track::vehicle::UnitModel;
 use ctsim::train_track::{TrainTrack, TrainTrackModel};
@@ -26,6 +27,7 @@ fn beam_track(rail: RailBeam, length: f64, h: f64, k: f64, c: f64, ends: BeamEnd
             damping: c,
         }],
         ends,
+        profile: RailProfile::default(),
     }
 }
 

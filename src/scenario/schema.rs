@@ -109,6 +109,10 @@ tables! {
         pub suspension: Key<String>,
         /// Factor on the secondary spring of the primary-only vehicle.
         pub primary_only_stiffness_factor: Key<f64>,
+        /// `"full_contact"` (the paper) or `"hertz"`.
+        pub wheel_rail: Key<String>,
+        /// Wheel radius of the Hertz contact \[m\] (only with `wheel_rail = "hertz"`).
+        pub wheel_radius_m: Key<f64>,
         /// The unit.
         pub vehicle: VehicleSection,
     }

@@ -19,6 +19,9 @@ use crate::catenary::{
 };
 use crate::error::ScenarioError;
 use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
+use crate::train_track::hertz::{HertzContact, DEFAULT_WHEEL_RADIUS};
+use crate::train_track::irregularity::RailProfile;
+use crate::train_track::params::WheelRailContact;
 use crate::train_track::params::{
     BeamEnds, FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
     TrainTrackParams, VehicleParams, BASIC_FOUNDATION_DAMPING, BASIC_FOUNDATION_STIFFNESS,
@@ -391,6 +394,7 @@ fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
         // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
         // verification cases only.
         ends: BeamEnds::Clamped,
+        profile: RailProfile::default(),
     })
 }
 
@@ -532,6 +536,22 @@ fn train(
                 .real(PRIMARY_ONLY_STIFFNESS_FACTOR, Interval::closed(1.0, 1e6))?,
         },
     };
+    let wheel_rail = match t
+        .wheel_rail
+        .word("full_contact", &["full_contact", "hertz"])?
+    {
+        "full_contact" => {
+            if t.wheel_radius_m.is_written() {
+                let reason = format!("needs `{} = \"hertz\"`", t.wheel_rail.path());
+                return Err(t.wheel_radius_m.conflict(None, reason));
+            }
+            WheelRailContact::FullContact
+        }
+        _ => WheelRailContact::Hertz(HertzContact::from_wheel_radius(
+            t.wheel_radius_m
+                .real(DEFAULT_WHEEL_RADIUS, Interval::closed(0.2, 0.7))?,
+        )),
+    };
     let vehicle = vehicle(&t.vehicle)?;
     let pantographs = pantograph_mounts(pantographs, units, &vehicle)?;
     Ok(TrainParams {
@@ -542,6 +562,7 @@ fn train(
         // The paper: the leading wheelset at the section entry at t = 0.
         leading_axle_start: 0.0,
         pantographs,
+        wheel_rail,
     })
 }
 

@@ -49,7 +49,9 @@
 
 pub mod beam;
 pub mod geometry;
+pub mod hertz;
 pub mod inverse_band;
+pub mod irregularity;
 pub mod output;
 pub mod params;
 pub mod vehicle;
@@ -84,6 +86,22 @@ pub enum TrainTrackError {
     SingularInterface {
         /// Simulated time [s].
         time: f64,
+    },
+    /// The Newton iteration of the Hertz contact forces did not converge.
+    #[error(
+        "the Hertz wheel–rail contact did not converge at t = {time:.6} s: after {iterations} \
+         Newton iterations the largest correction of a compression is {correction:.3e} m \
+         (tolerance {tolerance:.3e} m); try a smaller time step"
+    )]
+    HertzNotConverged {
+        /// Simulated time [s].
+        time: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// The last correction [m].
+        correction: f64,
+        /// The tolerance [m].
+        tolerance: f64,
     },
     /// The state became NaN or infinite.
     #[error("non-finite state in subsystem (B) train–track at t = {time:.6} s (step {step})")]
@@ -135,6 +153,8 @@ pub struct TrainTrackModel {
     /// `W_ik = a_iᵀ·A_v⁻¹·a_k`.
     unit_interface: DMatrix<f64>,
     geometry: TrainGeometry,
+    /// The Hertz contact's constant part, with `WheelRailContact::Hertz`.
+    hertz: Option<hertz::HertzModel>,
 }
 
 /// The state of subsystem (B) at one instant: plain data.
@@ -163,6 +183,8 @@ pub struct TrainTrackState {
     pub contact_force: Vec<f64>,
     /// Rail deflection under every wheelset (0 on rigid ground), positive downwards [m].
     pub wheel_deflection: Vec<f64>,
+    /// The wheelsets' own state with Hertz contact (none in full contact).
+    pub hertz: Option<hertz::HertzState>,
 }
 
 /// How the beam's equations are solved in a step (see the module documentation, "The active
@@ -223,6 +245,8 @@ struct Scratch {
     support: (usize, usize),
     /// The rows of the last solve: outside them `rhs` is zero.
     window: (usize, usize),
+    /// The Hertz step's buffers.
+    hertz: hertz::HertzScratch,
 }
 
 /// A wheelset on the section during one step.
@@ -312,6 +336,10 @@ impl TrainTrackModel {
             }
         });
         let geometry = TrainGeometry::new(&params.train, unit.axle_offsets.clone());
+        let hertz = match params.train.wheel_rail {
+            params::WheelRailContact::FullContact => None,
+            params::WheelRailContact::Hertz(c) => Some(hertz::HertzModel::new(c, &unit, &newmark)?),
+        };
         Ok(Self {
             params: params.clone(),
             mesh,
@@ -326,6 +354,7 @@ impl TrainTrackModel {
             unit_effective_inv,
             unit_interface,
             geometry,
+            hertz,
         })
     }
 
@@ -392,6 +421,10 @@ impl TrainTrackModel {
             ydd: vec![0.0; nv],
             contact_force: vec![self.unit.static_load; nw],
             wheel_deflection: vec![0.0; nw],
+            hertz: self
+                .hertz
+                .as_ref()
+                .map(|h| hertz::HertzState::at_rest(nw, h.delta0)),
         }
     }
 }
@@ -437,6 +470,7 @@ impl TrainTrack {
                 rows: Vec::with_capacity(wheels),
                 support: nonzero_range(&[&state.q, &state.qd, &state.qdd]),
                 window: (0, 0),
+                hertz: hertz::HertzScratch::default(),
             },
             model,
             state,
@@ -550,6 +584,10 @@ impl TrainTrack {
         // Time from the step count, so it does not drift by repeated addition.
         let t1 = (self.state.step + 1) as f64 * self.model.newmark.dt;
         let (w0, w1, full) = self.solve_window(t1);
+        // Hertz contact: the wheelsets free, their forces by Newton's method (hertz.rs).
+        if self.model.hertz.is_some() {
+            return self.step_hertz(t1, (w0, w1, full));
+        }
         let m = &self.model;
         let nm = m.newmark;
         let s = &mut self.state;
@@ -602,10 +640,22 @@ impl TrainTrack {
 
         // Wheelsets on the section at t_{n+1}.
         sc.wheels.clear();
+        let profile = &m.params.track.profile;
         for u in 0..units {
             let xc = m.body_centre(u, t1);
             for (axle, off) in unit.axle_offsets.iter().enumerate() {
-                let Some(point) = m.mesh.point(xc + off) else {
+                let x = xc + off;
+                let Some(point) = m.mesh.point(x) else {
+                    // Rail profile on the rigid ground: the wheel follows it, z = −r, z' = −v·r'
+                    // (irregularity.rs).
+                    if !profile.is_empty() {
+                        let r = profile.at(x);
+                        let drive = -(k1 * r.elevation + c1 * v * r.slope);
+                        let vr = u * nd..(u + 1) * nd;
+                        for (bk, ak) in sc.b[vr].iter_mut().zip(unit.attach[axle].iter()) {
+                            *bk += ak * drive;
+                        }
+                    }
                     continue;
                 };
                 let sh = &point.shape;
@@ -634,6 +684,15 @@ impl TrainTrack {
                 let ell_x0: f64 = (0..4).map(|k| ell[k] * x0[k]).sum();
                 let m_x0: f64 = (0..4).map(|k| mv[k] * x0[k]).sum();
                 let drive = m_x0 - c1 * h_pv;
+                // Rail profile: the wheel follows the rail plus the profile, z = hᵀq − r, with
+                // the convective terms −v·r' and −v²·r'' (irregularity.rs).
+                let (s_i, drive) = if profile.is_empty() {
+                    (s_i, drive)
+                } else {
+                    let r = profile.at(x);
+                    let follow = k1 * r.elevation + c1 * v * r.slope;
+                    (s_i + mw * v * v * r.curvature + follow, drive - follow)
+                };
                 for (bk, ak) in sc.b[vr].iter_mut().zip(a_i) {
                     *bk += ak * drive;
                 }
@@ -811,6 +870,12 @@ impl TrainTrack {
                 s.contact_force[u * nwu + axle] = unit.static_load
                     + k1 * dot(a_i, &s.y[vr.clone()])
                     + c1 * dot(a_i, &s.yd[vr.clone()]);
+                if !profile.is_empty() {
+                    let x = m.body_centre(u, t1) + unit.axle_offsets[axle];
+                    let r = profile.at(x);
+                    s.contact_force[u * nwu + axle] +=
+                        mw * v * v * r.curvature + k1 * r.elevation + c1 * v * r.slope;
+                }
                 s.wheel_deflection[u * nwu + axle] = 0.0;
             }
         }
@@ -886,14 +951,26 @@ impl TrainTrack {
         (0..self.model.params.train.units)
             .map(|u| {
                 let y = &s.y[u * nd..(u + 1) * nd];
-                let w = &s.wheel_deflection[u * nw..(u + 1) * nw];
+                // The wheelsets follow the rail in full contact; with Hertz contact they are
+                // free.
+                // free. In full contact the wheel also follows the rail's profile.
+                let xc = self.model.body_centre(u, s.time);
+                let profile = &self.model.params.track.profile;
+                let bounce = |a: usize| match &s.hertz {
+                    Some(h) => -h.z[u * nw + a],
+                    None if profile.is_empty() => -s.wheel_deflection[u * nw + a],
+                    None => {
+                        let x = xc + self.model.unit.axle_offsets[a];
+                        profile.at(x).elevation - s.wheel_deflection[u * nw + a]
+                    }
+                };
                 UnitPose {
-                    x: self.model.body_centre(u, s.time),
+                    x: xc,
                     body_bounce: -y[0],
                     body_pitch: y[1],
                     bogie_bounce: [-y[2], -y[4]],
                     bogie_pitch: [y[3], y[5]],
-                    wheelset_bounce: [-w[0], -w[1], -w[2], -w[3]],
+                    wheelset_bounce: [bounce(0), bounce(1), bounce(2), bounce(3)],
                 }
             })
             .collect()

@@ -4,6 +4,8 @@
 //! its Table 1 for the vehicle, §3.1 for the track; the Shinkansen geometry is the standard one
 //! (the paper's geometry table is lost in our copy, see `docs/model.md` §2).
 
+use super::hertz::HertzContact;
+use super::irregularity::RailProfile;
 use crate::constants::GRAVITY;
 
 /// The Euler–Bernoulli beam that stands for both rails together (the paper, §3.1).
@@ -72,6 +74,8 @@ pub struct TrackParams {
     pub segments: Vec<FoundationSegment>,
     /// End supports; the paper: clamped.
     pub ends: BeamEnds,
+    /// The vertical rail profile under the wheels (irregularities); the paper: none.
+    pub profile: RailProfile,
 }
 
 /// The paper's two kinds of stiffness discontinuity at mid-section.
@@ -113,6 +117,7 @@ impl TrackParams {
                 },
             ],
             ends: BeamEnds::Clamped,
+            profile: RailProfile::default(),
         }
     }
 }
@@ -221,6 +226,18 @@ pub struct TrainParams {
     pub leading_axle_start: f64,
     /// Pantographs (at most two).
     pub pantographs: Vec<PantographMount>,
+    /// The wheel–rail contact model; the paper: full contact.
+    pub wheel_rail: WheelRailContact,
+}
+
+/// How the wheelsets meet the rail.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum WheelRailContact {
+    /// The paper: the wheelsets follow the rail (and its profile), never leaving it.
+    #[default]
+    FullContact,
+    /// Hertz springs, the wheelsets free DOFs, contact may be lost ([`super::hertz`]).
+    Hertz(HertzContact),
 }
 
 /// Everything subsystem (B) needs.
@@ -250,6 +267,7 @@ impl TrainParams {
                 unit: 0,
                 offset_from_body_centre: offset,
             }],
+            wheel_rail: WheelRailContact::FullContact,
         }
     }
 }
