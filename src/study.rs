@@ -1279,6 +1279,7 @@ mod tests {
                 ],
                 dropper_iteration: None,
                 accelerations: Some(accelerations(std_n / 40.0)),
+                wheel_rail: None,
             }),
             measures: vec![PantographMeasures {
                 transient: BaseSummary::default(),

@@ -251,6 +251,7 @@ mod tests {
             steady_arms: vec![],
             dropper_iteration: None,
             accelerations: None,
+            wheel_rail: None,
         }
     }
 

@@ -114,6 +114,19 @@ pub struct DropperIteration {
     pub limit: usize,
 }
 
+/// The Hertz wheel–rail contact over the run (`[train] wheel_rail = "hertz"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct WheelRailSummary {
+    /// Loss-of-contact events: transitions of any wheelset from contact to no contact.
+    pub losses: u64,
+    /// Wheelsets out of contact at the end of the run.
+    pub out_of_contact_at_end: usize,
+    /// Most Newton iterations of one step.
+    pub max_newton_iterations: usize,
+    /// The limit of Newton iterations per step (reaching it stops the run).
+    pub newton_limit: usize,
+}
+
 /// The summary of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -141,6 +154,9 @@ pub struct Summary {
     /// The accelerations of subsystem (A), when it runs and the evaluation window was reached.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub accelerations: Option<AccelerationSummary>,
+    /// The Hertz wheel–rail contact, when the scenario chooses it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheel_rail: Option<WheelRailSummary>,
 }
 
 impl Summary {
@@ -177,6 +193,15 @@ impl Summary {
         }
         self.write_contact_force(&mut o);
         self.write_accelerations(&mut o);
+        if let Some(w) = &self.wheel_rail {
+            let _ = writeln!(o);
+            let _ = writeln!(
+                o,
+                "wheel–rail      Hertz contact: {} loss-of-contact event(s), {} wheelset(s) out \
+                 of contact at the end; Newton at most {} of {} iterations per step",
+                w.losses, w.out_of_contact_at_end, w.max_newton_iterations, w.newton_limit
+            );
+        }
         if let Some(d) = &self.dropper_iteration {
             let _ = writeln!(o);
             let _ = writeln!(
@@ -350,6 +375,7 @@ mod tests {
             steady_arms: vec![],
             dropper_iteration: None,
             accelerations: None,
+            wheel_rail: None,
         }
     }
 

@@ -24,6 +24,7 @@ macro_rules! builtins {
 
 builtins!(
     "default",
+    "default_irregular",
     "paper_b_type1_v60_two_stage",
     "paper_b_type1_v60_primary_only",
     "paper_b_type1_v100_two_stage",

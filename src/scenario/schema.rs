@@ -75,6 +75,34 @@ tables! {
         pub foundation: Key<Vec<FoundationEntry>>,
         /// The rail beam.
         pub rail: RailSection,
+        /// The vertical rail profile (irregularities); none by default.
+        pub irregularity: IrregularitySection,
+    }
+
+    /// `[track.irregularity]`
+    pub struct IrregularitySection {
+        /// Random profile from a named spectrum: `"none"` or `"german_high_speed_low"`.
+        pub psd: Key<String>,
+        /// Seed of the random phases.
+        pub seed: Key<i64>,
+        /// Shortest wavelength of the random profile \[m\].
+        pub shortest_wavelength_m: Key<f64>,
+        /// Longest wavelength of the random profile \[m\].
+        pub longest_wavelength_m: Key<f64>,
+        /// Number of harmonics of the random profile.
+        pub harmonics: Key<i64>,
+        /// Cosine dips (`[[track.irregularity.dip]]`).
+        pub dip: Key<Vec<DipEntry>>,
+    }
+
+    /// `[[track.irregularity.dip]]`
+    pub struct DipEntry {
+        /// Start of the dip along the track \[m\].
+        pub start_m: Key<f64>,
+        /// Length \[m\].
+        pub length_m: Key<f64>,
+        /// Depth at the middle, positive downwards \[m\].
+        pub depth_m: Key<f64>,
     }
 
     /// `[[track.foundation]]`

@@ -8,9 +8,9 @@ use std::fmt::Display;
 
 use super::key::Locate;
 use super::schema::{
-    CatenaryPantographSection, CatenarySection, DroppersSection, FoundationEntry, Key,
-    PantographEntry, Place, RailSection, RunSection, ScenarioFile, SteadyArmSection, Table,
-    TrackSection, TrainSection, VehicleSection,
+    CatenaryPantographSection, CatenarySection, DroppersSection, FoundationEntry,
+    IrregularitySection, Key, PantographEntry, Place, RailSection, RunSection, ScenarioFile,
+    SteadyArmSection, Table, TrackSection, TrainSection, VehicleSection,
 };
 use crate::catenary::en50318::evaluation_window;
 use crate::catenary::{
@@ -20,7 +20,7 @@ use crate::catenary::{
 use crate::error::ScenarioError;
 use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
 use crate::train_track::hertz::{HertzContact, DEFAULT_WHEEL_RADIUS};
-use crate::train_track::irregularity::RailProfile;
+use crate::train_track::irregularity::{Dip, PsdProfile, RailProfile, Spectrum};
 use crate::train_track::params::WheelRailContact;
 use crate::train_track::params::{
     BeamEnds, FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
@@ -394,8 +394,73 @@ fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
         // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
         // verification cases only.
         ends: BeamEnds::Clamped,
-        profile: RailProfile::default(),
+        profile: irregularity(&t.irregularity)?,
     })
+}
+
+/// Default seed of the random rail profile.
+pub const DEFAULT_IRREGULARITY_SEED: i64 = 1;
+/// Default wavelength band of the random rail profile \[m\]: 1–120 m, the band of the
+/// German spectra's use for high-speed lines (docs/model.md §2b).
+pub const DEFAULT_WAVELENGTHS: (f64, f64) = (1.0, 120.0);
+/// Default number of harmonics of the random rail profile: 2000 spaced by ΔΩ ≈ 3e-3 rad/m over
+/// the default band, so the profile repeats only after 2π/ΔΩ ≈ 2 km.
+pub const DEFAULT_HARMONICS: i64 = 2000;
+/// Most harmonics of the random rail profile: its table holds 32 points per shortest wavelength
+/// over one period, 4 values each (20 000 harmonics: 2²⁰ points, 32 MB).
+pub const MAX_HARMONICS: i64 = 20_000;
+
+fn irregularity(t: &IrregularitySection) -> Result<RailProfile, ScenarioError> {
+    let mut profile = RailProfile::default();
+    let psd = t.psd.word("none", &["none", "german_high_speed_low"])?;
+    let random_keys = [
+        &*t.seed,
+        &*t.shortest_wavelength_m,
+        &*t.longest_wavelength_m,
+        &*t.harmonics,
+    ];
+    if psd == "none" {
+        if let Some(key) = first_written(&random_keys) {
+            let reason = format!("needs `{} = \"german_high_speed_low\"`", t.psd.path());
+            return Err(key.conflict(None, reason));
+        }
+    } else {
+        let seed = t.seed.int(DEFAULT_IRREGULARITY_SEED, 0, i64::MAX)? as u64;
+        let longest = t
+            .longest_wavelength_m
+            .real(DEFAULT_WAVELENGTHS.1, Interval::open_closed(0.0, 1000.0))?;
+        let shortest = t
+            .shortest_wavelength_m
+            .real(DEFAULT_WAVELENGTHS.0, Interval::closed(0.1, 1000.0))?;
+        t.shortest_wavelength_m.within(
+            shortest,
+            Interval::open(0.0, longest),
+            t.longest_wavelength_m.line(),
+        )?;
+        let harmonics = t.harmonics.int(DEFAULT_HARMONICS, 1, MAX_HARMONICS)? as usize;
+        profile.random = Some(PsdProfile::new(
+            Spectrum::GermanHighSpeedLow,
+            seed,
+            shortest,
+            longest,
+            harmonics,
+        ));
+    }
+    for d in t.dip.value().into_iter().flatten() {
+        // Every key of a dip is required: none has a natural default.
+        for key in [&d.start_m, &d.length_m, &d.depth_m] {
+            if !key.is_written() {
+                let reason = "is missing: a dip needs its start_m, length_m and depth_m";
+                return Err(key.conflict(t.dip.line(), reason));
+            }
+        }
+        profile.dips.push(Dip {
+            start: d.start_m.real(0.0, Interval::closed(-1e4, 1e4))?,
+            length: d.length_m.real(0.0, Interval::open_closed(0.0, 100.0))?,
+            depth: d.depth_m.real(0.0, Interval::closed(-0.05, 0.05))?,
+        });
+    }
+    Ok(profile)
 }
 
 fn rail(r: &RailSection) -> Result<RailBeam, ScenarioError> {

@@ -25,7 +25,7 @@ use crate::catenary::{
     points, CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
     PantographParams, PantographPlacement, WirePoints,
 };
-use crate::report::{DropperIteration, PantographSummary, StopReason, Summary};
+use crate::report::{DropperIteration, PantographSummary, StopReason, Summary, WheelRailSummary};
 use crate::train_track::beam::TrackMesh;
 use crate::train_track::params::TrainTrackParams;
 use crate::train_track::{TrainGeometry, TrainTrack, TrainTrackError};
@@ -229,6 +229,8 @@ struct TrackStep {
     base: Vec<BaseMotion>,
     wheel_rail: Vec<WheelRail>,
     snapshot: Option<TrackSnapshot>,
+    /// The Hertz contact's counts so far (none in full contact).
+    hertz: Option<WheelRailSummary>,
 }
 
 impl TrackStep {
@@ -240,6 +242,12 @@ impl TrackStep {
             base: (0..pantographs).map(|p| tt.base_motion(p)).collect(),
             wheel_rail: carriers.iter().flat_map(|&u| tt.wheel_rail(u)).collect(),
             snapshot: snapshot.then(|| tt.snapshot()),
+            hertz: tt.state().hertz.as_ref().map(|h| WheelRailSummary {
+                losses: h.losses,
+                out_of_contact_at_end: h.out_of_contact(),
+                max_newton_iterations: h.max_iterations,
+                newton_limit: crate::train_track::hertz::NEWTON_MAX_ITERATIONS,
+            }),
         }
     }
 
@@ -250,6 +258,7 @@ impl TrackStep {
             base: vec![BaseMotion::default(); pantographs],
             wheel_rail: Vec::new(),
             snapshot: None,
+            hertz: None,
         }
     }
 }
@@ -710,6 +719,7 @@ impl Simulation {
                 limit: crate::catenary::model::MAX_ITERATIONS,
             }),
             accelerations: o.accelerations(),
+            wheel_rail: self.track.hertz,
         }
     }
 }

@@ -177,6 +177,8 @@ pub struct HertzState {
     pub losses: u64,
     /// Newton iterations of the last step.
     pub iterations: usize,
+    /// Most Newton iterations of one step so far.
+    pub max_iterations: usize,
 }
 
 impl HertzState {
@@ -188,6 +190,7 @@ impl HertzState {
             compression: vec![delta0; wheels],
             losses: 0,
             iterations: 0,
+            max_iterations: 0,
         }
     }
 
@@ -483,6 +486,7 @@ impl TrainTrack {
             sum += w.force[i];
         }
         hs.iterations = iterations;
+        hs.max_iterations = hs.max_iterations.max(iterations);
         if !sum.is_finite() {
             return Err(TrainTrackError::NonFinite {
                 time: s.time,

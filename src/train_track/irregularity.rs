@@ -126,12 +126,16 @@ impl Spectrum {
 }
 
 /// A random profile with the one-sided PSD of `spectrum` between the wavelengths
-/// `shortest`..`longest`: `r(x) = Σ_k √(2·S(Ω_k)·ΔΩ)·cos(Ω_k·x + φ_k)` over `harmonics` equally
-/// spaced spatial frequencies `Ω_k` of the band (each at the middle of its sub-band of width
-/// ΔΩ), with phases `φ_k` uniform on [0, 2π) from [`SplitMix64`] seeded by `seed`. The sum of
-/// harmonics is the spectral-representation method (Shinozuka & Jan 1972); the same seed gives
-/// the same profile bit for bit on every platform (the generator and the sums are plain IEEE
-/// arithmetic).
+/// `shortest`..`longest`: `r(x) = Σ_k √(2·S(Ω_k)·ΔΩ)·cos(Ω_k·x + φ_k)` over `count` spatial
+/// frequencies `Ω_k = k·ΔΩ`, ΔΩ = (Ω_max − Ω_min)/count, each the middle of a sub-band of width
+/// ΔΩ, the sub-bands covering the band (to within ΔΩ/2, the grid's rounding), with phases `φ_k`
+/// uniform on [0, 2π) from [`SplitMix64`] seeded by `seed` (the spectral-representation method,
+/// Shinozuka & Jan 1972). On that frequency grid the profile is periodic, of period
+/// `L = 2π/ΔΩ` (2 km for 2000 harmonics over 1–120 m), so it is tabulated once over one period by
+/// inverse FFTs (the profile and its first three derivatives at `N` points, at least 32 per
+/// shortest wavelength) and evaluated by cubic Hermite interpolation between the table's points
+/// (relative error ≤ (2π/32)⁴/384 ≈ 4e-6 at the shortest wavelength). The same seed gives the
+/// same profile bit for bit with the same build on the same machine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PsdProfile {
     /// The spectrum.
@@ -144,27 +148,55 @@ pub struct PsdProfile {
     pub longest: f64,
     /// `(Ω_k, amplitude, phase)` of every harmonic.
     harmonics: Vec<(f64, f64, f64)>,
+    /// Table spacing [m].
+    spacing: f64,
+    /// The profile and its first three derivatives at the table's points, one period.
+    table: [Vec<f64>; 4],
 }
 
 impl PsdProfile {
-    /// Generates the harmonics.
+    /// Generates the harmonics and tabulates the profile.
     pub fn new(spectrum: Spectrum, seed: u64, shortest: f64, longest: f64, count: usize) -> Self {
+        use rustfft::num_complex::Complex;
         let (lo, hi) = (2.0 * PI / longest, 2.0 * PI / shortest);
         let d = (hi - lo) / count as f64;
+        // Each Ω_k stands for the sub-band Ω_k ± ΔΩ/2: the first one starts at the band's lower
+        // end (to within ΔΩ/2, the grid's rounding).
+        let k0 = ((lo / d + 0.5).round() as usize).max(1);
         let mut rng = SplitMix64::new(seed);
-        let harmonics = (0..count)
+        let harmonics: Vec<(f64, f64, f64)> = (0..count)
             .map(|k| {
-                let om = lo + (k as f64 + 0.5) * d;
+                let om = (k0 + k) as f64 * d;
                 let amp = (2.0 * spectrum.psd(om) * d).sqrt();
                 (om, amp, 2.0 * PI * rng.next_f64())
             })
             .collect();
+        let period = 2.0 * PI / d;
+        let top = k0 + count;
+        let n = (32.0 * period / shortest)
+            .max(2.0 * top as f64 + 2.0)
+            .ceil() as usize;
+        let n = n.next_power_of_two();
+        let spacing = period / n as f64;
+        let fft = rustfft::FftPlanner::<f64>::new().plan_fft_inverse(n);
+        let table = std::array::from_fn(|order| {
+            let mut buf = vec![Complex::new(0.0, 0.0); n];
+            for (k, &(om, amp, ph)) in harmonics.iter().enumerate() {
+                // (iΩ)^order·A·e^{iφ}.
+                buf[k0 + k] =
+                    Complex::from_polar(amp, ph) * Complex::new(0.0, om).powu(order as u32);
+            }
+            fft.process(&mut buf);
+            buf.iter().map(|c| c.re).collect()
+        });
         Self {
             spectrum,
             seed,
             shortest,
             longest,
             harmonics,
+            spacing,
+            table,
         }
     }
 
@@ -173,7 +205,13 @@ impl PsdProfile {
         self.harmonics.len()
     }
 
-    fn at(&self, x: f64) -> ProfilePoint {
+    /// The profile's period [m].
+    pub fn period(&self) -> f64 {
+        self.spacing * self.table[0].len() as f64
+    }
+
+    /// The profile at `x` by summing the harmonics directly (the reference of the table).
+    pub fn exact(&self, x: f64) -> ProfilePoint {
         let mut p = ProfilePoint::default();
         for &(om, a, ph) in &self.harmonics {
             let (s, c) = (om * x + ph).sin_cos();
@@ -182,6 +220,31 @@ impl PsdProfile {
             p.curvature -= a * om * om * c;
         }
         p
+    }
+
+    fn at(&self, x: f64) -> ProfilePoint {
+        let n = self.table[0].len();
+        let u = (x / self.spacing).rem_euclid(n as f64);
+        let j = (u.floor() as usize).min(n - 1);
+        let t = u - j as f64;
+        let j1 = (j + 1) % n;
+        let h = self.spacing;
+        // Cubic Hermite of the values `f` with the slopes `g` between j and j1.
+        let (t2, t3) = (t * t, t * t * t);
+        let (h00, h10, h01, h11) = (
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            t3 - 2.0 * t2 + t,
+            -2.0 * t3 + 3.0 * t2,
+            t3 - t2,
+        );
+        let herm =
+            |f: &[f64], g: &[f64]| h00 * f[j] + h10 * h * g[j] + h01 * f[j1] + h11 * h * g[j1];
+        let [r, r1, r2, r3] = &self.table;
+        ProfilePoint {
+            elevation: herm(r, r1),
+            slope: herm(r1, r2),
+            curvature: herm(r2, r3),
+        }
     }
 }
 
@@ -383,10 +446,26 @@ mod tests {
         );
         let c = PsdProfile::new(Spectrum::GermanHighSpeedLow, 8, 1.0, 120.0, 2000);
         assert_ne!(a.at(123.4).elevation, c.at(123.4).elevation);
-        // The sum of the harmonics' variances is the midpoint rule for ∫ S dΩ over the band;
-        // against a 20 000-point midpoint rule of the same integral.
+        // The sum of the harmonics' variances is the midpoint rule for ∫ S dΩ over the band
+        // the sub-bands cover; against a 20 000-point midpoint rule of the same integral.
         let var: f64 = a.harmonics.iter().map(|h| h.1 * h.1 / 2.0).sum();
         let (lo, hi) = (2.0 * PI / 120.0, 2.0 * PI);
+        let d = (hi - lo) / 2000.0;
+        assert!((a.harmonics[0].0 - d / 2.0 - lo).abs() <= d / 2.0);
+        let (lo, hi) = (a.harmonics[0].0 - d / 2.0, a.harmonics[1999].0 + d / 2.0);
+        // The table against the direct sum, and the period.
+        let scale = var.sqrt();
+        for x in [0.0, 0.37, 123.4, -55.5, 1999.9] {
+            let (t, e) = (a.at(x), a.exact(x));
+            assert!((t.elevation - e.elevation).abs() < 1e-5 * scale, "{x}");
+            assert!((t.slope - e.slope).abs() < 1e-4 * scale * hi, "{x}");
+            assert!(
+                (t.curvature - e.curvature).abs() < 1e-3 * scale * hi * hi,
+                "{x}"
+            );
+            let p = a.at(x + a.period());
+            assert!((p.elevation - t.elevation).abs() < 1e-9 * scale, "{x}");
+        }
         let n = 20_000;
         let d = (hi - lo) / n as f64;
         let exact: f64 = (0..n)

@@ -372,6 +372,7 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
                     .collect(),
             }
         }),
+        wheel_rail: None,
     }
 }
 
