@@ -43,7 +43,7 @@ use nalgebra::DMatrix;
 
 use super::beam::BeamPoint;
 use super::{local_dot, mat_vec, solve_banded_in_place, trim_support, BeamSolve, TrainTrack};
-use super::{TrainTrackError, UnitModel};
+use super::{TrainTrackError, TrainTrackModel, TrainTrackState, UnitModel};
 use crate::solver::banded::dot;
 use crate::solver::{kernels, Newmark};
 
@@ -197,6 +197,40 @@ impl HertzState {
     /// Wheelsets out of contact now.
     pub fn out_of_contact(&self) -> usize {
         self.compression.iter().filter(|d| **d <= 0.0).count()
+    }
+}
+
+/// At t = 0 with a rail profile, the free wheelsets start on it as they would in full contact:
+/// `z = −r`, `z' = −v·r'` at the static compression (the rail is undeflected at rest), with the
+/// accelerations of the equations of motion (the sprung bodies at rest, pulled by the primary
+/// springs). Starting them level instead would drop every wheelset onto a sloping profile at
+/// the speed `v·r'` (0.1 m/s for a 1 mrad slope at 100 m/s), an impact the lightly damped
+/// wheelset on its Hertz spring answers with a train of bounces.
+pub(super) fn follow_profile_at_start(model: &TrainTrackModel, state: &mut TrainTrackState) {
+    let unit = &model.unit;
+    let profile = &model.params.track.profile;
+    let v = model.params.train.speed;
+    let (nd, nw) = (unit.dofs(), unit.wheelsets());
+    let Some(h) = state.hertz.as_mut() else {
+        return;
+    };
+    let mass_inv = unit.mass.clone().try_inverse();
+    for u in 0..model.params.train.units {
+        let xc = model.body_centre(u, 0.0);
+        let mut drive = nalgebra::DVector::zeros(nd);
+        for (axle, off) in unit.axle_offsets.iter().enumerate() {
+            let r = profile.at(xc + off);
+            let i = u * nw + axle;
+            h.z[i] = -r.elevation;
+            h.zd[i] = -v * r.slope;
+            let spring = unit.primary_stiffness * h.z[i] + unit.primary_damping * h.zd[i];
+            h.zdd[i] = -spring / unit.wheelset_mass;
+            drive += &unit.attach[axle] * spring;
+        }
+        if let Some(mi) = &mass_inv {
+            let ydd = mi * drive;
+            state.ydd[u * nd..(u + 1) * nd].copy_from_slice(ydd.as_slice());
+        }
     }
 }
 

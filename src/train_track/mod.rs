@@ -410,7 +410,7 @@ impl TrainTrackModel {
         let units = self.params.train.units;
         let nv = units * self.unit.dofs();
         let nw = units * self.unit.wheelsets();
-        TrainTrackState {
+        let mut state = TrainTrackState {
             step: 0,
             time: 0.0,
             q: vec![0.0; n],
@@ -425,7 +425,11 @@ impl TrainTrackModel {
                 .hertz
                 .as_ref()
                 .map(|h| hertz::HertzState::at_rest(nw, h.delta0)),
+        };
+        if self.hertz.is_some() && !self.params.track.profile.is_empty() {
+            hertz::follow_profile_at_start(self, &mut state);
         }
+        state
     }
 }
 
