@@ -9,8 +9,10 @@ use std::collections::BTreeSet;
 use ctsim::error::ScenarioError;
 use ctsim::scenario::{self, Source, Warning, BUILTINS};
 use ctsim::simulation::EndCondition;
+use ctsim::train_track::hertz::HertzContact;
+use ctsim::train_track::irregularity::Dip;
 use ctsim::train_track::params::{
-    DiscontinuityType, PantographMount, Suspension, TrackParams, VehicleParams,
+    DiscontinuityType, PantographMount, Suspension, TrackParams, VehicleParams, WheelRailContact,
 };
 
 fn parse(text: &str) -> Result<scenario::Scenario, ScenarioError> {
@@ -568,4 +570,79 @@ mod properties {
             prop_assert!(is_out_of_range);
         }
     }
+}
+
+#[test]
+fn wheel_rail_contact_is_validated_with_its_key_and_words() {
+    let e = err("[train]\nwheel_rail = \"hertzian\"\n");
+    let text = e.to_string();
+    assert!(
+        text.contains("train.wheel_rail")
+            && text.contains("\"full_contact\"")
+            && text.contains("\"hertz\"")
+            && text.contains(":2:"),
+        "{text}"
+    );
+    // The wheel radius belongs to the Hertz contact, and has a range.
+    let e = err("[train]\nwheel_radius_m = 0.45\n");
+    assert!(
+        matches!(&e, ScenarioError::Conflict { line: 2, .. }),
+        "{e:?}"
+    );
+    let e = err("[train]\nwheel_rail = \"hertz\"\nwheel_radius_m = 5.0\n");
+    assert!(e.to_string().contains("train.wheel_radius_m"), "{e}");
+    let s = parse("[train]\nwheel_rail = \"hertz\"\nwheel_radius_m = 0.45\n").unwrap();
+    let WheelRailContact::Hertz(c) = s.params.train_track.train.wheel_rail else {
+        panic!("not Hertz");
+    };
+    assert_eq!(c, HertzContact::from_wheel_radius(0.45));
+    let s = parse("[train]\n").unwrap();
+    assert_eq!(
+        s.params.train_track.train.wheel_rail,
+        WheelRailContact::FullContact
+    );
+}
+
+#[test]
+fn rail_irregularity_is_validated_with_its_keys() {
+    // A key of the random profile without a spectrum.
+    let e = err("[track.irregularity]\nseed = 3\n");
+    assert!(
+        matches!(&e, ScenarioError::Conflict { line: 2, .. }) && e.to_string().contains("psd"),
+        "{e}"
+    );
+    let e = err("[track.irregularity]\npsd = \"fra6\"\n");
+    assert!(e.to_string().contains("german_high_speed_low"), "{e}");
+    // The band's ends in order.
+    let e = err(
+        "[track.irregularity]\npsd = \"german_high_speed_low\"\nshortest_wavelength_m = 50\n\
+         longest_wavelength_m = 20\n",
+    );
+    assert!(e.to_string().contains("shortest_wavelength_m"), "{e}");
+    // A dip needs all three keys.
+    let e = err("[[track.irregularity.dip]]\nstart_m = 10.0\nlength_m = 1.0\n");
+    assert!(e.to_string().contains("depth_m"), "{e}");
+    let s = parse(
+        "[track.irregularity]\npsd = \"german_high_speed_low\"\nseed = 7\n\
+         [[track.irregularity.dip]]\nstart_m = 10.0\nlength_m = 2.0\ndepth_m = 0.002\n",
+    )
+    .unwrap();
+    let p = &s.params.train_track.track.profile;
+    assert_eq!(p.random.as_ref().map(|r| r.seed), Some(7));
+    assert_eq!(p.dips.len(), 1);
+    assert_eq!(
+        p.dips[0],
+        Dip {
+            start: 10.0,
+            length: 2.0,
+            depth: 0.002
+        }
+    );
+    assert!(parse("[track]\n")
+        .unwrap()
+        .params
+        .train_track
+        .track
+        .profile
+        .is_empty());
 }
