@@ -1,4 +1,4 @@
-//! Verification of the Hertz wheel–rail contact (docs/model.md §2a, §5).
+//! Verification of the Hertz wheel–rail contact (docs/model.md §2.5, §5).
 //!
 //! Each test names its reference, what it checks, the tolerance and why.
 

@@ -1,4 +1,4 @@
-//! Verification of the rail profile (docs/model.md §2b, §5): the random profile's spectrum, and
+//! Verification of the rail profile (docs/model.md §2.6, §5): the random profile's spectrum, and
 //! the vehicle's response to a harmonic profile against its analytic frequency response.
 
 use std::f64::consts::PI;

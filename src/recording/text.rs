@@ -69,6 +69,13 @@ pub fn summary_markdown(summary: &Summary) -> String {
             d.max_iterations, d.limit, d.unconverged_steps
         ));
     }
+    if let Some(w) = &summary.wheel_rail {
+        md.push_str(&format!(
+            "| wheel–rail (Hertz) | {} loss-of-contact event(s), {} wheelset(s) out of contact \
+             at the end; Newton at most {} of {} iterations per step |\n",
+            w.losses, w.out_of_contact_at_end, w.max_newton_iterations, w.newton_limit
+        ));
+    }
     if !summary.pantographs.is_empty() {
         md.push_str(
             "\n## Pantograph base\n\n\

@@ -401,7 +401,7 @@ fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
 /// Default seed of the random rail profile.
 pub const DEFAULT_IRREGULARITY_SEED: i64 = 1;
 /// Default wavelength band of the random rail profile \[m\]: 1–120 m, the band of the
-/// German spectra's use for high-speed lines (docs/model.md §2b).
+/// German spectra's use for high-speed lines (docs/model.md §2.6).
 pub const DEFAULT_WAVELENGTHS: (f64, f64) = (1.0, 120.0);
 /// Default number of harmonics of the random rail profile: 2000 spaced by ΔΩ ≈ 3e-3 rad/m over
 /// the default band, so the profile repeats only after 2π/ΔΩ ≈ 2 km.

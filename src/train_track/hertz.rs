@@ -1,4 +1,4 @@
-//! Hertz wheel–rail contact with loss of contact (docs/model.md §2a), the paper's announced
+//! Hertz wheel–rail contact with loss of contact (docs/model.md §2.5), the paper's announced
 //! extension ("the Hertz contact spring between wheelsets and rails that will allow accounting
 //! for the loss of contact").
 //!
@@ -7,7 +7,7 @@
 //! Each wheel is a non-linear spring `F = C_H·δ^{3/2}` for a compression `δ > 0` and `F = 0`
 //! otherwise, with `C_H = G^{−3/2}` and the contact constant of a worn (LM) tread
 //! `G = 3.86·R^{−0.115}·10⁻⁸ m/N^{2/3}`, R the wheel radius [m] (Zhai, *Vehicle–Track Coupled
-//! Dynamics*, Springer 2020, §2.4; Zhai, Wang & Cai 2009, *Vehicle System Dynamics* 47(11)).
+//! Dynamics*, Springer 2020; Zhai, Wang & Cai 2009, *Vehicle System Dynamics* 47(11)).
 //! The beam stands for both rails and a wheelset has two wheels, so the wheelset–beam force is
 //! `N = 2·C_H·δ^{3/2}`. The compression is measured from the undeformed contact:
 //! `δ = δ₀ + z_w − hᵀq + r(x)`, with `δ₀ = (P/(2·C_H))^{2/3}` the static compression under the
@@ -65,7 +65,7 @@ pub struct HertzContact {
 }
 
 impl HertzContact {
-    /// `C_H = G^{−3/2}`, `G = 3.86·R^{−0.115}·10⁻⁸ m/N^{2/3}` (worn tread; Zhai 2020, §2.4).
+    /// `C_H = G^{−3/2}`, `G = 3.86·R^{−0.115}·10⁻⁸ m/N^{2/3}` (worn tread; Zhai 2020).
     pub fn from_wheel_radius(radius: f64) -> Self {
         let g = 3.86e-8 * radius.powf(-0.115);
         Self {

@@ -3,11 +3,12 @@
 //! `r''(x)` along the track (x from the section entry, the same x as the beam's; the profile
 //! extends onto the rigid ground before and after the section).
 //!
-//! Three kinds of profile, summed (docs/model.md §2b):
+//! The kinds of profile, summed (docs/model.md §2.6):
 //! - a random profile from a named PSD ([`PsdProfile`]), a sum of harmonics with random phases;
-//! - a sampled profile read from a CSV file ([`SampledProfile`]), interpolated by a natural cubic
-//!   spline (so `r'` and `r''` exist);
-//! - discrete defects ([`Dip`]): a cosine dip of a given depth and length.
+//! - a sampled profile ([`SampledProfile`]), interpolated by a natural cubic spline (so `r'`
+//!   and `r''` exist); not yet readable from a scenario;
+//! - discrete defects: a cosine dip of a given depth and length ([`Dip`]), a dipped rail joint
+//!   ([`DippedJoint`], not in the scenario format).
 //!
 //! How the profile acts: in full contact the wheel follows the deflected rail plus the profile,
 //! `z_w = hᵀq − r(x)` (z positive downwards), so the moving wheel's velocity and acceleration gain
@@ -102,7 +103,7 @@ pub enum Spectrum {
     /// The German high-speed spectrum of vertical profile, low-disturbance variant:
     /// `S(Ω) = A_v·Ω_c² / ((Ω² + Ω_r²)·(Ω² + Ω_c²))` [m²/(rad/m)], Ω the spatial angular
     /// frequency [rad/m], A_v = 4.032e-7 m·rad, Ω_c = 0.8246 rad/m, Ω_r = 0.0206 rad/m
-    /// (docs/model.md §2b).
+    /// (docs/model.md §2.6).
     GermanHighSpeedLow,
 }
 
