@@ -758,3 +758,50 @@ fn the_default_recording_leaves_the_accelerations_out() {
         d.entities
     );
 }
+
+/// With Hertz contact a wheelset of a pantograph's unit that leaves the rail (force 0) logs the
+/// loss events of the README's contract; in full contact the same frames log none (the force of
+/// full contact is a constraint's, not a contact's).
+#[test]
+fn hertz_wheel_rail_losses_are_events() {
+    for hertz in [true, false] {
+        let mut scene = common::scene(
+            if hertz {
+                "hertz_losses"
+            } else {
+                "full_contact_no_losses"
+            },
+            common::SMALL,
+        );
+        scene.wheel_rail_hertz = hertz;
+        let path = rrd_path(&scene.name);
+        let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
+        let (tx, rx) = recorder_channel();
+        let recorder = spawn_recorder(
+            rec,
+            scene.clone(),
+            common::SCENARIO_TOML.to_owned(),
+            RecorderConfig::default(),
+            rx,
+        )
+        .expect("recorder starts");
+        for step in 0..40 {
+            let mut frame = common::frame(&scene, step);
+            if (10..20).contains(&step) {
+                frame.wheel_rail[1].contact_force = 0.0;
+            }
+            tx.send(RecorderMsg::Frame(frame)).expect("recorder alive");
+        }
+        tx.send(RecorderMsg::Finish(common::summary(&scene, 40)))
+            .expect("recorder alive");
+        drop(tx);
+        recorder.join().expect("recorder succeeds");
+        let d = decode(&path);
+        assert_eq!(
+            d.entities.contains("events/wheel_rail_contact_loss"),
+            hertz,
+            "{:?}",
+            d.entities
+        );
+    }
+}

@@ -519,6 +519,8 @@ mod tests {
             track_length: 300.0,
             rail_x: vec![0.0, 300.0],
             segments: vec![],
+            rail_profile: vec![],
+            wheel_rail_hertz: false,
             units: 8,
             car_length: 25.0,
             bogie_half_spacing: 8.75,

@@ -62,6 +62,9 @@ pub const SUPPORTS: &str = "world/catenary/supports";
 /// The contact-loss events of every pantograph (`TextLog`, level WARN when a loss starts,
 /// INFO when contact is regained).
 pub const EVENTS_CONTACT_LOSS: &str = "events/contact_loss";
+/// The wheel–rail loss-of-contact events of the wheelsets of the units that carry pantographs,
+/// with Hertz contact (`TextLog`, WARN when a loss starts, INFO when contact is regained).
+pub const EVENTS_WHEEL_RAIL_LOSS: &str = "events/wheel_rail_contact_loss";
 
 /// Property (under `/__properties`) holding the key inputs.
 pub const PROPERTY_INPUTS: &str = "inputs";

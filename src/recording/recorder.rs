@@ -203,6 +203,7 @@ pub fn record(
         frames: 0,
         snapshots: 0,
         losses: Vec::new(),
+        wheel_losses: Vec::new(),
     };
     let outcome = recorder.run(scenario_text, rx);
     let result = match outcome {
@@ -317,6 +318,8 @@ struct Recorder<'a> {
     snapshots: u64,
     /// Per pantograph: where the current contact loss started (x [m]), if one is going on.
     losses: Vec<Option<f64>>,
+    /// Per recorded wheelset (Hertz contact): where its current loss of contact started.
+    wheel_losses: Vec<Option<f64>>,
 }
 
 impl Recorder<'_> {
@@ -470,6 +473,9 @@ impl Recorder<'_> {
             )?);
         }
         self.contact_losses(frame);
+        if self.scene.wheel_rail_hertz {
+            self.wheel_rail_losses(frame);
+        }
         if let Some(series) = self.series.as_mut() {
             series.push(&self.rec, frame)?;
         }
@@ -557,6 +563,55 @@ impl Recorder<'_> {
                 &paths::contact_loss_marks(p),
                 time,
                 &Scalars::single(c.contact_force.min(0.0)),
+            );
+        }
+    }
+
+    /// With Hertz contact, logs a wheel–rail loss of contact of a recorded wheelset (those of
+    /// the units that carry pantographs) when its force drops to 0 (WARN) and when it comes
+    /// back (INFO). The summary counts the losses of every wheelset.
+    fn wheel_rail_losses(&mut self, frame: &Frame) {
+        if self.wheel_losses.len() < frame.wheel_rail.len() {
+            self.wheel_losses.resize(frame.wheel_rail.len(), None);
+        }
+        let mut time = None;
+        for (i, w) in frame.wheel_rail.iter().enumerate() {
+            let lost = w.contact_force <= 0.0;
+            let name = format!("unit {} axle {}", w.unit + 1, w.axle + 1);
+            let message = match (self.wheel_losses[i], lost) {
+                (None, true) => {
+                    self.wheel_losses[i] = Some(w.x);
+                    (
+                        TextLogLevel::WARN,
+                        format!(
+                            "{name}: wheel–rail contact lost at x = {} m (t = {} s)",
+                            text::format_number(w.x),
+                            text::format_number(frame.time)
+                        ),
+                    )
+                }
+                (Some(from), false) => {
+                    self.wheel_losses[i] = None;
+                    (
+                        TextLogLevel::INFO,
+                        format!(
+                            "{name}: wheel–rail contact regained at x = {} m (t = {} s); loss \
+                             from {} m to {} m",
+                            text::format_number(w.x),
+                            text::format_number(frame.time),
+                            text::format_number(from),
+                            text::format_number(w.x)
+                        ),
+                    )
+                }
+                _ => continue,
+            };
+            let time =
+                time.get_or_insert_with(|| time_point(frame.step, frame.time, frame.position));
+            self.block.push(
+                paths::EVENTS_WHEEL_RAIL_LOSS,
+                time,
+                &TextLog::new(message.1).with_level(message.0),
             );
         }
     }

@@ -697,14 +697,17 @@ fn log_unit_pose(
 /// two points instead of hundreds.
 const RAIL_FLAT_TOLERANCE: f32 = 1e-4;
 
-/// The drawn rail: the beam nodes at their deflection (down) × `f`, each run of nodes flat to
+/// The drawn rail: the beam nodes at their deflection (down) × `f`, with the rail profile
+/// (`[track.irregularity]`, up) at the same exaggeration, each run of nodes flat to
 /// [`RAIL_FLAT_TOLERANCE`] drawn through its two ends only.
 fn rail_strip(scene: &Scene, deflection: &[f64], f: f64) -> Vec<[f32; 3]> {
+    let profile = |i: usize| scene.rail_profile.get(i).copied().unwrap_or(0.0);
     let points: Vec<[f32; 3]> = scene
         .rail_x
         .iter()
         .zip(deflection)
-        .map(|(&x, &w)| p3(x, 0.0, -w * f))
+        .enumerate()
+        .map(|(i, (&x, &w))| p3(x, 0.0, (profile(i) - w) * f))
         .collect();
     flat_runs_to_ends(&points, RAIL_FLAT_TOLERANCE)
 }

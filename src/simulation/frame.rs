@@ -119,6 +119,11 @@ pub struct Scene {
     pub rail_x: Vec<f64>,
     /// Foundation segments.
     pub segments: Vec<FoundationSegment>,
+    /// Elevation of the rail profile at every node of `rail_x`, positive upwards [m]; empty
+    /// for a perfect rail (no `[track.irregularity]`).
+    pub rail_profile: Vec<f64>,
+    /// Whether the wheel–rail contact is Hertz's (loss of contact possible), not full contact.
+    pub wheel_rail_hertz: bool,
     /// Number of units.
     pub units: usize,
     /// Car length [m].

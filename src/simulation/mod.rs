@@ -546,6 +546,18 @@ impl Simulation {
             track_length: p.track.length,
             rail_x: self.rail_x.clone(),
             segments: p.track.segments.clone(),
+            rail_profile: if p.track.profile.is_empty() {
+                Vec::new()
+            } else {
+                self.rail_x
+                    .iter()
+                    .map(|&x| p.track.profile.at(x).elevation)
+                    .collect()
+            },
+            wheel_rail_hertz: matches!(
+                p.train.wheel_rail,
+                crate::train_track::params::WheelRailContact::Hertz(_)
+            ),
             units: p.train.units,
             car_length: p.train.vehicle.car_length,
             bogie_half_spacing: p.train.vehicle.bogie_half_spacing,

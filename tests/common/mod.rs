@@ -64,6 +64,8 @@ pub fn scene(name: &str, size: Size) -> Scene {
                 damping: 2.8667e5,
             },
         ],
+        rail_profile: Vec::new(),
+        wheel_rail_hertz: false,
         units: size.units,
         car_length: 25.0,
         bogie_half_spacing: 8.75,
