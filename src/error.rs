@@ -77,6 +77,18 @@ pub enum ScenarioError {
         /// Why it cannot stand here, e.g. "cannot be given together with `train.speed_kmh`".
         reason: String,
     },
+    /// The rail-profile file a key names cannot be read or is malformed.
+    #[error("{file}:{line}: `{key}` {detail}")]
+    ProfileFile {
+        /// File name, `builtin:<name>` or the flag.
+        file: String,
+        /// 1-based line of the key.
+        line: usize,
+        /// The dotted key.
+        key: String,
+        /// `= <value as written>: <profile path>[:<line>[:<column>]]: <what is wrong>`.
+        detail: String,
+    },
 }
 
 fn allowed_list(allowed: &[String]) -> String {
@@ -95,7 +107,8 @@ impl ScenarioError {
             Self::Parse { line, .. }
             | Self::UnknownKey { line, .. }
             | Self::OutOfRange { line, .. }
-            | Self::Conflict { line, .. } => Some(*line),
+            | Self::Conflict { line, .. }
+            | Self::ProfileFile { line, .. } => Some(*line),
         }
     }
 }

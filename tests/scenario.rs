@@ -646,3 +646,40 @@ fn rail_irregularity_is_validated_with_its_keys() {
         .profile
         .is_empty());
 }
+
+/// `[track.irregularity] csv`: a relative path is read from the scenario file's folder; a bad
+/// file is refused naming the scenario's key and line, and the profile file's line and column.
+#[test]
+fn csv_rail_profile_is_read_beside_the_scenario_and_bad_files_are_located() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ctsim-csv-profile");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("measured.toml");
+    std::fs::write(
+        &scenario,
+        "[track]\n\n[track.irregularity]\ncsv = \"profile.csv\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("profile.csv"),
+        "position_m,elevation_m\n0,0\n10,0.001\n20,0\n",
+    )
+    .unwrap();
+    let s = scenario::load_file(&scenario).unwrap();
+    let p = &s.params.train_track.track.profile;
+    assert!(p.sampled.is_some() && p.random.is_none());
+    assert!((p.at(10.0).elevation - 0.001).abs() < 1e-15);
+    std::fs::write(dir.join("profile.csv"), "0,0\n10,0.001\n20,1e\n").unwrap();
+    let e = scenario::load_file(&scenario).unwrap_err().to_string();
+    assert!(
+        e.contains("measured.toml:4:")
+            && e.contains("track.irregularity.csv")
+            && e.contains("profile.csv:3:4:"),
+        "{e}"
+    );
+    std::fs::remove_file(dir.join("profile.csv")).unwrap();
+    let e = scenario::load_file(&scenario).unwrap_err().to_string();
+    assert!(
+        e.contains("profile.csv") && e.contains("measured.toml:4:"),
+        "{e}"
+    );
+}

@@ -113,7 +113,13 @@ pub fn load_builtin(b: &'static Builtin) -> Result<Scenario, ScenarioError> {
 pub fn parse(text: &str, source: Source, default_name: &str) -> Result<Scenario, ScenarioError> {
     let label = source.label();
     let file = schema::ScenarioFile::from_toml(text).map_err(|e| in_file(e, &label))?;
-    let params = validate::to_params(&file, default_name).map_err(|e| in_file(e, &label))?;
+    // A relative profile file is read from the scenario file's folder (a recording's: the
+    // recording's folder; a built-in's: the working folder).
+    let base = match &source {
+        Source::File(p) | Source::Recording(p) => p.parent(),
+        Source::Builtin(_) => None,
+    };
+    let params = validate::to_params(&file, default_name, base).map_err(|e| in_file(e, &label))?;
     let description = file.description.value().cloned().unwrap_or_default();
     let warnings = derive(&params).warnings;
     Ok(Scenario {
@@ -149,7 +155,8 @@ fn in_file(mut e: ScenarioError, origin: &str) -> ScenarioError {
     if let ScenarioError::Parse { file, .. }
     | ScenarioError::UnknownKey { file, .. }
     | ScenarioError::OutOfRange { file, .. }
-    | ScenarioError::Conflict { file, .. } = &mut e
+    | ScenarioError::Conflict { file, .. }
+    | ScenarioError::ProfileFile { file, .. } = &mut e
     {
         *file = origin.to_string();
     }

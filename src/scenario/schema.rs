@@ -91,6 +91,9 @@ tables! {
         pub longest_wavelength_m: Key<f64>,
         /// Number of harmonics of the random profile.
         pub harmonics: Key<i64>,
+        /// A measured profile: a CSV file of `position_m, elevation_m` (a relative path is
+        /// read from the scenario file's folder).
+        pub csv: Key<String>,
         /// Cosine dips (`[[track.irregularity.dip]]`).
         pub dip: Key<Vec<DipEntry>>,
     }

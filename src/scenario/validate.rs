@@ -20,7 +20,7 @@ use crate::catenary::{
 use crate::error::ScenarioError;
 use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
 use crate::train_track::hertz::{HertzContact, DEFAULT_WHEEL_RADIUS};
-use crate::train_track::irregularity::{Dip, PsdProfile, RailProfile, Spectrum};
+use crate::train_track::irregularity::{Dip, PsdProfile, RailProfile, SampledProfile, Spectrum};
 use crate::train_track::params::WheelRailContact;
 use crate::train_track::params::{
     BeamEnds, FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
@@ -234,6 +234,7 @@ fn first_written<'k>(keys: &[&'k Place]) -> Option<&'k Place> {
 pub(super) fn to_params(
     file: &ScenarioFile,
     default_name: &str,
+    base: Option<&std::path::Path>,
 ) -> Result<SimulationParams, ScenarioError> {
     let name = match file.name.value() {
         None => default_name.to_string(),
@@ -256,7 +257,7 @@ pub(super) fn to_params(
     }
 
     let (dt, end, display_rate) = run(&file.run)?;
-    let track = track(&file.track)?;
+    let track = track(&file.track, base)?;
     let train = train(&file.train, &file.pantograph)?;
 
     let c = &file.catenary;
@@ -355,7 +356,7 @@ fn run(r: &RunSection) -> Result<(f64, EndCondition, f64), ScenarioError> {
     Ok((dt, end, display_rate))
 }
 
-fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
+fn track(t: &TrackSection, base: Option<&std::path::Path>) -> Result<TrackParams, ScenarioError> {
     let length = t
         .length_m
         .real(300.0, Interval::open_closed(0.0, MAX_LENGTH))?;
@@ -394,7 +395,7 @@ fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
         // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
         // verification cases only.
         ends: BeamEnds::Clamped,
-        profile: irregularity(&t.irregularity)?,
+        profile: irregularity(&t.irregularity, base)?,
     })
 }
 
@@ -410,8 +411,36 @@ pub const DEFAULT_HARMONICS: i64 = 2000;
 /// over one period, 4 values each (20 000 harmonics: 2²⁰ points, 32 MB).
 pub const MAX_HARMONICS: i64 = 20_000;
 
-fn irregularity(t: &IrregularitySection) -> Result<RailProfile, ScenarioError> {
+fn irregularity(
+    t: &IrregularitySection,
+    base: Option<&std::path::Path>,
+) -> Result<RailProfile, ScenarioError> {
     let mut profile = RailProfile::default();
+    if let Some(name) = t.csv.value() {
+        let csv = base.map_or_else(|| std::path::PathBuf::from(name), |b| b.join(name));
+        let refuse = |csv_line: Option<usize>, column: Option<usize>, message: String| {
+            let at = match (csv_line, column) {
+                (Some(l), Some(c)) => format!(":{l}:{c}"),
+                (Some(l), None) => format!(":{l}"),
+                _ => String::new(),
+            };
+            ScenarioError::ProfileFile {
+                file: String::new(),
+                line: t.csv.line().unwrap_or(1),
+                key: t.csv.path().to_string(),
+                detail: format!(
+                    "= {}: {}{at}: {message}",
+                    t.csv.raw().unwrap_or_default(),
+                    csv.display()
+                ),
+            }
+        };
+        let text = std::fs::read_to_string(&csv).map_err(|e| refuse(None, None, e.to_string()))?;
+        profile.sampled = Some(
+            SampledProfile::from_csv(&text)
+                .map_err(|e| refuse(Some(e.line), e.column, e.message))?,
+        );
+    }
     let psd = t.psd.word("none", &["none", "german_high_speed_low"])?;
     let random_keys = [
         &*t.seed,
@@ -432,9 +461,11 @@ fn irregularity(t: &IrregularitySection) -> Result<RailProfile, ScenarioError> {
         let shortest = t
             .shortest_wavelength_m
             .real(DEFAULT_WAVELENGTHS.0, Interval::closed(0.1, 1000.0))?;
+        // At least an octave: the table of the profile holds 32 points per shortest wavelength
+        // over the period 2π/ΔΩ, which grows without bound as the band narrows.
         t.shortest_wavelength_m.within(
             shortest,
-            Interval::open(0.0, longest),
+            Interval::open_closed(0.0, longest / 2.0),
             t.longest_wavelength_m.line(),
         )?;
         let harmonics = t.harmonics.int(DEFAULT_HARMONICS, 1, MAX_HARMONICS)? as usize;
@@ -1027,7 +1058,7 @@ mod tests {
 
     fn refusal(text: &str) -> ScenarioError {
         let file = ScenarioFile::from_toml(text).unwrap();
-        to_params(&file, "t").unwrap_err()
+        to_params(&file, "t", None).unwrap_err()
     }
 
     #[test]

@@ -5,8 +5,8 @@
 //!
 //! The kinds of profile, summed (docs/model.md §2.6):
 //! - a random profile from a named PSD ([`PsdProfile`]), a sum of harmonics with random phases;
-//! - a sampled profile ([`SampledProfile`]), interpolated by a natural cubic spline (so `r'`
-//!   and `r''` exist); not yet readable from a scenario;
+//! - a sampled profile ([`SampledProfile`]) read from a CSV file of (position, elevation),
+//!   interpolated by a natural cubic spline (so `r'` and `r''` exist);
 //! - discrete defects: a cosine dip of a given depth and length ([`Dip`]), a dipped rail joint
 //!   ([`DippedJoint`], not in the scenario format).
 //!
@@ -156,7 +156,9 @@ pub struct PsdProfile {
 }
 
 impl PsdProfile {
-    /// Generates the harmonics and tabulates the profile.
+    /// Generates the harmonics and tabulates the profile. The band should span at least an
+    /// octave (`longest ≥ 2·shortest`, as the scenario's validation requires): the table holds
+    /// about `32·count·Ω_max/(Ω_max − Ω_min)` points.
     pub fn new(spectrum: Spectrum, seed: u64, shortest: f64, longest: f64, count: usize) -> Self {
         use rustfft::num_complex::Complex;
         let (lo, hi) = (2.0 * PI / longest, 2.0 * PI / shortest);
@@ -307,6 +309,110 @@ impl SampledProfile {
     }
 }
 
+/// What is wrong with a profile file, and where (1-based line; column of the field, 1-based
+/// characters, when one field is at fault).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ProfileFileError {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column of the field at fault.
+    pub column: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Largest elevation a profile file may hold [m] (a rail defect of 5 cm is far beyond any
+/// maintenance limit; larger values are taken for a unit mistake, e.g. millimetres).
+pub const MAX_PROFILE_ELEVATION: f64 = 0.05;
+
+impl SampledProfile {
+    /// Reads a profile from CSV text: two comma-separated columns, the position along the track
+    /// [m] and the rail's elevation [m, up]; empty lines and lines starting with `#` are
+    /// skipped, and so is a header on the first other line when its first field is not a
+    /// number. At least two rows, positions strictly increasing, elevations within
+    /// ±[`MAX_PROFILE_ELEVATION`].
+    pub fn from_csv(text: &str) -> Result<Self, ProfileFileError> {
+        let (mut x, mut r) = (Vec::new(), Vec::new());
+        let mut first = true;
+        for (i, raw) in text.lines().enumerate() {
+            let line = i + 1;
+            let trimmed = raw.trim();
+            if trimmed.is_empty() || trimmed.starts_with('#') {
+                continue;
+            }
+            let fields: Vec<(usize, &str)> = {
+                let mut out = Vec::new();
+                let mut start = 0;
+                for part in raw.split(',') {
+                    let lead = part.len() - part.trim_start().len();
+                    out.push((raw[..start + lead].chars().count() + 1, part.trim()));
+                    start += part.len() + 1;
+                }
+                out
+            };
+            let header = first && fields[0].1.parse::<f64>().is_err();
+            first = false;
+            if header {
+                continue;
+            }
+            if fields.len() != 2 {
+                return Err(ProfileFileError {
+                    line,
+                    column: None,
+                    message: format!(
+                        "{} field(s); expected 2: position_m, elevation_m",
+                        fields.len()
+                    ),
+                });
+            }
+            let value = |k: usize, what: &str| {
+                let (column, text) = fields[k];
+                match text.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(v),
+                    _ => Err(ProfileFileError {
+                        line,
+                        column: Some(column),
+                        message: format!("{what} `{text}` is not a finite number"),
+                    }),
+                }
+            };
+            let xi = value(0, "position")?;
+            let ri = value(1, "elevation")?;
+            if let Some(&last) = x.last() {
+                if xi <= last {
+                    return Err(ProfileFileError {
+                        line,
+                        column: Some(fields[0].0),
+                        message: format!(
+                            "position {xi} m does not increase (the previous is {last} m)"
+                        ),
+                    });
+                }
+            }
+            if ri.abs() > MAX_PROFILE_ELEVATION {
+                return Err(ProfileFileError {
+                    line,
+                    column: Some(fields[1].0),
+                    message: format!(
+                        "elevation {ri} m is outside ±{MAX_PROFILE_ELEVATION} m (metres, not \
+                         millimetres)"
+                    ),
+                });
+            }
+            x.push(xi);
+            r.push(ri);
+        }
+        if x.len() < 2 {
+            return Err(ProfileFileError {
+                line: text.lines().count().max(1),
+                column: None,
+                message: format!("{} row(s); a profile needs at least 2", x.len()),
+            });
+        }
+        Ok(Self::new(x, r))
+    }
+}
+
 /// The whole vertical profile: the sum of its parts; empty by default (a perfect rail).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RailProfile {
@@ -435,6 +541,29 @@ mod tests {
         assert!((p.elevation - 4.321f64.sin()).abs() < 1e-6);
         assert!((p.slope - 4.321f64.cos()).abs() < 1e-4);
         assert!((p.curvature + 4.321f64.sin()).abs() < 1e-2);
+    }
+
+    #[test]
+    fn csv_profile_is_read_and_bad_files_are_refused_with_line_and_column() {
+        let s = SampledProfile::from_csv(
+            "# measured\nposition_m,elevation_m\n0.0, 0.001\n\n1.0,0.002\n2.0 ,-0.001\n",
+        )
+        .unwrap();
+        assert_eq!(s.x, vec![0.0, 1.0, 2.0]);
+        assert_eq!(s.r, vec![0.001, 0.002, -0.001]);
+        let err = |t: &str| SampledProfile::from_csv(t).unwrap_err();
+        let e = err("0,0\n1,abc\n");
+        assert_eq!((e.line, e.column), (2, Some(3)), "{e:?}");
+        let e = err("0,0\n1,0\n 1 ,0\n");
+        assert_eq!((e.line, e.column), (3, Some(2)), "{e:?}");
+        let e = err("0,0\n1,0,5\n");
+        assert_eq!((e.line, e.column), (2, None), "{e:?}");
+        let e = err("0,0\n1,3.0\n");
+        assert!(e.message.contains("millimetres"), "{e:?}");
+        let e = err("x,r\n0,0\n");
+        assert!(e.message.contains("at least 2"), "{e:?}");
+        let e = err("0,0\n1,inf\n");
+        assert_eq!(e.column, Some(3), "{e:?}");
     }
 
     #[test]
