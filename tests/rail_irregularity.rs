@@ -103,24 +103,32 @@ fn random_profile_has_the_target_spectrum() {
 }
 
 /// A unit running at v on the rigid ground ahead of the section (where the wheels follow the
-/// rail profile exactly), over a harmonic profile `r = A·cos(Ω·x)` (a sampled sine, spline
+/// rail profile exactly), and on a very stiff track (k_f = 1e12 N/m²: the wheel–beam path of
+/// the step, with its convective terms of the profile), over a harmonic profile `r = A·cos(Ω·x)` (a sampled sine, spline
 /// interpolated): after the transient has decayed, the body bounce, the bogie bounce and the
 /// contact-force amplitudes are those of the vehicle's analytic frequency response at
 /// ω = Ω·v, a direct complex solve of `(−ω²M + iωC + K)·Y = Σ_i a_i·(k₁ + iωc₁)·Z_i` with the
 /// wheel inputs `Z_i = −A·e^{iΩx_i}` (full contact), and of the 10-DOF system with the Hertz
 /// spring linearised about the static compression, `k_H = (3/2)·2C_H·δ₀^{1/2}`, for Hertz
 /// contact. Tolerance 0.3 %: the peak picked from samples every 1e-4 s (≤ 0.02 %), Newmark's
-/// frequency error (ω·dt)²/12 (≤ 1e-5); observed: full contact within 0.01 %, Hertz within
-/// 0.04 % for the bogie and the force, 0.25 % for the body bounce (the largest deviation, not
-/// explained by the above: the Hertz spring's non-linearity is far smaller, its compression
-/// varying by under 1 % of δ₀).
+/// frequency error (ω·dt)²/12 (≤ 1e-5), the stiff track's own deflection (75 nm static);
+/// observed: on the rigid ground within 0.03 %, on the stiff track the force within 0.01 % and
+/// the body bounce within 0.16 % (the smallest of the three amplitudes, with what is left of
+/// the beam's start under the suddenly applied static loads).
 #[test]
 fn harmonic_profile_response_matches_the_frequency_response() {
     let v = 50.0;
     let amp = 1e-3;
-    for (wavelength, hertz) in [(40.0, false), (8.0, false), (40.0, true), (8.0, true)] {
+    for (wavelength, hertz, on_track) in [
+        (40.0, false, false),
+        (8.0, false, false),
+        (40.0, true, false),
+        (8.0, true, false),
+        (8.0, false, true),
+        (8.0, true, true),
+    ] {
         let om = 2.0 * PI / wavelength;
-        let start = -2000.0;
+        let start = if on_track { 30.0 } else { -2000.0 };
         let duration = 12.0;
         let x: Vec<f64> = (0..=((v * duration + 100.0) / 0.05) as usize)
             .map(|i| start - 50.0 + i as f64 * 0.05)
@@ -129,6 +137,17 @@ fn harmonic_profile_response_matches_the_frequency_response() {
         let mut p = TrainTrackParams::paper(DiscontinuityType::Type1, v, Suspension::TwoStage);
         p.train.units = 1;
         p.train.leading_axle_start = start;
+        if on_track {
+            // A very stiff track: EI and k_f × 1e4 keep the paper's characteristic length
+            // 1/β = 0.83 m (resolved by the 0.25 m elements, so the moving-mass terms of the
+            // step stay exact) and deflect 75 nm under a wheelset, against the 1 mm profile;
+            // c_f × 1e3 damps the beam's own vibration.
+            p.track.length = 800.0;
+            p.track.segments.truncate(1);
+            p.track.segments[0].stiffness *= 1e4;
+            p.track.segments[0].damping *= 1e3;
+            p.track.rail.bending_stiffness *= 1e4;
+        }
         p.track.profile.sampled = Some(SampledProfile::new(x, r));
         let contact = HertzContact::from_wheel_radius(DEFAULT_WHEEL_RADIUS);
         if hertz {
@@ -201,10 +220,15 @@ fn harmonic_profile_response_matches_the_frequency_response() {
             }
         }
         println!(
-            "λ {wavelength} m ({:.2} Hz), {}: body {yb:.4e} vs {body:.4e}, bogie {yg:.4e} vs \
-             {bogie:.4e}, force {nf:.4e} vs {force:.4e} N",
+            "λ {wavelength} m ({:.2} Hz), {}, {}: body {yb:.4e} vs {body:.4e}, bogie {yg:.4e} \
+             vs {bogie:.4e}, force {nf:.4e} vs {force:.4e} N",
             w / (2.0 * PI),
-            if hertz { "Hertz" } else { "full contact" }
+            if hertz { "Hertz" } else { "full contact" },
+            if on_track {
+                "stiff track"
+            } else {
+                "rigid ground"
+            }
         );
 
         for (got, want) in [(yb, body), (yg, bogie), (nf, force)] {
