@@ -456,6 +456,31 @@ mod tests {
     }
 
     #[test]
+    fn hertz_contact_is_in_the_table_and_the_json_only_when_chosen() {
+        let mut s = summary();
+        assert!(!s.table().contains("wheel–rail"));
+        assert!(serde_json::to_value(&s)
+            .unwrap()
+            .get("wheel_rail")
+            .is_none());
+        s.wheel_rail = Some(WheelRailSummary {
+            losses: 6,
+            out_of_contact_at_end: 1,
+            max_newton_iterations: 4,
+            newton_limit: 50,
+        });
+        let t = s.table();
+        assert!(
+            t.contains("Hertz contact: 6 loss-of-contact event(s), 1 wheelset(s)")
+                && t.contains("at most 4 of 50"),
+            "{t}"
+        );
+        let v = serde_json::to_value(&s).unwrap();
+        assert_eq!(v["wheel_rail"]["losses"], 6);
+        assert_eq!(v["wheel_rail"]["newton_limit"], 50);
+    }
+
+    #[test]
     fn table_shows_the_accelerations_per_band() {
         let band = |band_hz, peak_m_s2, rms_m_s2| BandStatistics {
             band_hz,
