@@ -1296,6 +1296,7 @@ mod tests {
                 ],
                 dropper_iteration: None,
                 accelerations: Some(accelerations(std_n / 40.0)),
+                wheel_rail: None,
             }),
             measures: vec![PantographMeasures {
                 transient: BaseSummary::default(),

@@ -75,6 +75,37 @@ tables! {
         pub foundation: Key<Vec<FoundationEntry>>,
         /// The rail beam.
         pub rail: RailSection,
+        /// The vertical rail profile (irregularities); none by default.
+        pub irregularity: IrregularitySection,
+    }
+
+    /// `[track.irregularity]`
+    pub struct IrregularitySection {
+        /// Random profile from a named spectrum: `"none"` or `"german_high_speed_low"`.
+        pub psd: Key<String>,
+        /// Seed of the random phases.
+        pub seed: Key<i64>,
+        /// Shortest wavelength of the random profile \[m\].
+        pub shortest_wavelength_m: Key<f64>,
+        /// Longest wavelength of the random profile \[m\].
+        pub longest_wavelength_m: Key<f64>,
+        /// Number of harmonics of the random profile.
+        pub harmonics: Key<i64>,
+        /// A measured profile: a CSV file of `position_m, elevation_m` (a relative path is
+        /// read from the scenario file's folder).
+        pub csv: Key<String>,
+        /// Cosine dips (`[[track.irregularity.dip]]`).
+        pub dip: Key<Vec<DipEntry>>,
+    }
+
+    /// `[[track.irregularity.dip]]`
+    pub struct DipEntry {
+        /// Start of the dip along the track \[m\].
+        pub start_m: Key<f64>,
+        /// Length \[m\].
+        pub length_m: Key<f64>,
+        /// Depth at the middle, positive downwards \[m\].
+        pub depth_m: Key<f64>,
     }
 
     /// `[[track.foundation]]`
@@ -109,6 +140,10 @@ tables! {
         pub suspension: Key<String>,
         /// Factor on the secondary spring of the primary-only vehicle.
         pub primary_only_stiffness_factor: Key<f64>,
+        /// `"full_contact"` (the paper) or `"hertz"`.
+        pub wheel_rail: Key<String>,
+        /// Wheel radius of the Hertz contact \[m\] (only with `wheel_rail = "hertz"`).
+        pub wheel_radius_m: Key<f64>,
         /// The unit.
         pub vehicle: VehicleSection,
     }

@@ -8,9 +8,9 @@ use std::fmt::Display;
 
 use super::key::Locate;
 use super::schema::{
-    CatenaryPantographSection, CatenarySection, DroppersSection, FoundationEntry, Key,
-    PantographEntry, Place, RailSection, RunSection, ScenarioFile, SteadyArmSection, Table,
-    TrackSection, TrainSection, VehicleSection,
+    CatenaryPantographSection, CatenarySection, DroppersSection, FoundationEntry,
+    IrregularitySection, Key, PantographEntry, Place, RailSection, RunSection, ScenarioFile,
+    SteadyArmSection, Table, TrackSection, TrainSection, VehicleSection,
 };
 use crate::catenary::en50318::evaluation_window;
 use crate::catenary::{
@@ -19,6 +19,9 @@ use crate::catenary::{
 };
 use crate::error::ScenarioError;
 use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
+use crate::train_track::hertz::{HertzContact, DEFAULT_WHEEL_RADIUS};
+use crate::train_track::irregularity::{Dip, PsdProfile, RailProfile, SampledProfile, Spectrum};
+use crate::train_track::params::WheelRailContact;
 use crate::train_track::params::{
     BeamEnds, FoundationSegment, PantographMount, RailBeam, Suspension, TrackParams, TrainParams,
     TrainTrackParams, VehicleParams, BASIC_FOUNDATION_DAMPING, BASIC_FOUNDATION_STIFFNESS,
@@ -231,6 +234,7 @@ fn first_written<'k>(keys: &[&'k Place]) -> Option<&'k Place> {
 pub(super) fn to_params(
     file: &ScenarioFile,
     default_name: &str,
+    base: Option<&std::path::Path>,
 ) -> Result<SimulationParams, ScenarioError> {
     let name = match file.name.value() {
         None => default_name.to_string(),
@@ -253,7 +257,7 @@ pub(super) fn to_params(
     }
 
     let (dt, end, display_rate) = run(&file.run)?;
-    let track = track(&file.track)?;
+    let track = track(&file.track, base)?;
     let train = train(&file.train, &file.pantograph)?;
 
     let c = &file.catenary;
@@ -352,7 +356,7 @@ fn run(r: &RunSection) -> Result<(f64, EndCondition, f64), ScenarioError> {
     Ok((dt, end, display_rate))
 }
 
-fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
+fn track(t: &TrackSection, base: Option<&std::path::Path>) -> Result<TrackParams, ScenarioError> {
     let length = t
         .length_m
         .real(300.0, Interval::open_closed(0.0, MAX_LENGTH))?;
@@ -391,7 +395,103 @@ fn track(t: &TrackSection) -> Result<TrackParams, ScenarioError> {
         // The paper's GFEM track is clamped at both ends; simply supported ends exist for the
         // verification cases only.
         ends: BeamEnds::Clamped,
+        profile: irregularity(&t.irregularity, base)?,
     })
+}
+
+/// Default seed of the random rail profile.
+pub const DEFAULT_IRREGULARITY_SEED: i64 = 1;
+/// Default wavelength band of the random rail profile \[m\]: 1–120 m, the band of the
+/// German spectra's use for high-speed lines (docs/model.md §2.6).
+pub const DEFAULT_WAVELENGTHS: (f64, f64) = (1.0, 120.0);
+/// Default number of harmonics of the random rail profile: 2000 spaced by ΔΩ ≈ 3e-3 rad/m over
+/// the default band, so the profile repeats only after 2π/ΔΩ ≈ 2 km.
+pub const DEFAULT_HARMONICS: i64 = 2000;
+/// Most harmonics of the random rail profile: its table holds 32 points per shortest wavelength
+/// over one period, 4 values each (20 000 harmonics: 2²⁰ points, 32 MB).
+pub const MAX_HARMONICS: i64 = 20_000;
+
+fn irregularity(
+    t: &IrregularitySection,
+    base: Option<&std::path::Path>,
+) -> Result<RailProfile, ScenarioError> {
+    let mut profile = RailProfile::default();
+    if let Some(name) = t.csv.value() {
+        let csv = base.map_or_else(|| std::path::PathBuf::from(name), |b| b.join(name));
+        let refuse = |csv_line: Option<usize>, column: Option<usize>, message: String| {
+            let at = match (csv_line, column) {
+                (Some(l), Some(c)) => format!(":{l}:{c}"),
+                (Some(l), None) => format!(":{l}"),
+                _ => String::new(),
+            };
+            ScenarioError::ProfileFile {
+                file: String::new(),
+                line: t.csv.line().unwrap_or(1),
+                key: t.csv.path().to_string(),
+                detail: format!(
+                    "= {}: {}{at}: {message}",
+                    t.csv.raw().unwrap_or_default(),
+                    csv.display()
+                ),
+            }
+        };
+        let text = std::fs::read_to_string(&csv).map_err(|e| refuse(None, None, e.to_string()))?;
+        profile.sampled = Some(
+            SampledProfile::from_csv(&text)
+                .map_err(|e| refuse(Some(e.line), e.column, e.message))?,
+        );
+    }
+    let psd = t.psd.word("none", &["none", "german_high_speed_low"])?;
+    let random_keys = [
+        &*t.seed,
+        &*t.shortest_wavelength_m,
+        &*t.longest_wavelength_m,
+        &*t.harmonics,
+    ];
+    if psd == "none" {
+        if let Some(key) = first_written(&random_keys) {
+            let reason = format!("needs `{} = \"german_high_speed_low\"`", t.psd.path());
+            return Err(key.conflict(None, reason));
+        }
+    } else {
+        let seed = t.seed.int(DEFAULT_IRREGULARITY_SEED, 0, i64::MAX)? as u64;
+        let longest = t
+            .longest_wavelength_m
+            .real(DEFAULT_WAVELENGTHS.1, Interval::open_closed(0.0, 1000.0))?;
+        let shortest = t
+            .shortest_wavelength_m
+            .real(DEFAULT_WAVELENGTHS.0, Interval::closed(0.1, 1000.0))?;
+        // At least an octave: the table of the profile holds 32 points per shortest wavelength
+        // over the period 2π/ΔΩ, which grows without bound as the band narrows.
+        t.shortest_wavelength_m.within(
+            shortest,
+            Interval::open_closed(0.0, longest / 2.0),
+            t.longest_wavelength_m.line(),
+        )?;
+        let harmonics = t.harmonics.int(DEFAULT_HARMONICS, 1, MAX_HARMONICS)? as usize;
+        profile.random = Some(PsdProfile::new(
+            Spectrum::GermanHighSpeedLow,
+            seed,
+            shortest,
+            longest,
+            harmonics,
+        ));
+    }
+    for d in t.dip.value().into_iter().flatten() {
+        // Every key of a dip is required: none has a natural default.
+        for key in [&d.start_m, &d.length_m, &d.depth_m] {
+            if !key.is_written() {
+                let reason = "is missing: a dip needs its start_m, length_m and depth_m";
+                return Err(key.conflict(t.dip.line(), reason));
+            }
+        }
+        profile.dips.push(Dip {
+            start: d.start_m.real(0.0, Interval::closed(-1e4, 1e4))?,
+            length: d.length_m.real(0.0, Interval::open_closed(0.0, 100.0))?,
+            depth: d.depth_m.real(0.0, Interval::closed(-0.05, 0.05))?,
+        });
+    }
+    Ok(profile)
 }
 
 fn rail(r: &RailSection) -> Result<RailBeam, ScenarioError> {
@@ -532,6 +632,22 @@ fn train(
                 .real(PRIMARY_ONLY_STIFFNESS_FACTOR, Interval::closed(1.0, 1e6))?,
         },
     };
+    let wheel_rail = match t
+        .wheel_rail
+        .word("full_contact", &["full_contact", "hertz"])?
+    {
+        "full_contact" => {
+            if t.wheel_radius_m.is_written() {
+                let reason = format!("needs `{} = \"hertz\"`", t.wheel_rail.path());
+                return Err(t.wheel_radius_m.conflict(None, reason));
+            }
+            WheelRailContact::FullContact
+        }
+        _ => WheelRailContact::Hertz(HertzContact::from_wheel_radius(
+            t.wheel_radius_m
+                .real(DEFAULT_WHEEL_RADIUS, Interval::closed(0.2, 0.7))?,
+        )),
+    };
     let vehicle = vehicle(&t.vehicle)?;
     let pantographs = pantograph_mounts(pantographs, units, &vehicle)?;
     Ok(TrainParams {
@@ -542,6 +658,7 @@ fn train(
         // The paper: the leading wheelset at the section entry at t = 0.
         leading_axle_start: 0.0,
         pantographs,
+        wheel_rail,
     })
 }
 
@@ -941,7 +1058,7 @@ mod tests {
 
     fn refusal(text: &str) -> ScenarioError {
         let file = ScenarioFile::from_toml(text).unwrap();
-        to_params(&file, "t").unwrap_err()
+        to_params(&file, "t", None).unwrap_err()
     }
 
     #[test]
