@@ -81,15 +81,16 @@ pub const TRACK_BUILD_S_PER_DOF: f64 = 0.34 / 79_998.0;
 /// [`WINDOW_GUARD`] at both ends).
 pub const TRACK_BUILD_WINDOW: usize = 128;
 
-/// The track step: 31.6 µs with 8 units at 100 m/s on the paper's 300 m track (34–35 µs on 1, 3
+/// The track step: 26.7 µs with 8 units at 100 m/s on the paper's 300 m track (31 µs on 1, 3
 /// and 10 km: only the active region around the train is solved), growing with the beam DOFs under
 /// the train: 8 units of 25 m on 0.25 m elements are 1600 (README, "Performance",
 /// `cargo bench --bench scaling -- track_step`) [s per DOF under the train].
-pub const TRACK_STEP_S_PER_DOF: f64 = 31.6e-6 / 1600.0;
+pub const TRACK_STEP_S_PER_DOF: f64 = 26.7e-6 / 1600.0;
 
-/// The recorder's processor time per step on the default scenario, all its threads (README,
-/// "Performance", `cargo bench --bench coupled -- recorder_run`) [s].
-pub const RECORDER_STEP_S: f64 = 5.2e-6;
+/// The recorder's processor time per step on the default scenario, all its threads, the
+/// snapshots' wire shapes included (README, "Performance", `cargo bench --bench coupled --
+/// recorder_run`) [s].
+pub const RECORDER_STEP_S: f64 = 6.1e-6;
 
 /// The estimate of one run. Memory in bytes: what stays for the run, and what the builds need
 /// besides (freed before the run's queues fill).
@@ -438,8 +439,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (112 MB peak resident set;
-    /// 1.22 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (108 MB peak resident set;
+    /// 1.14 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -449,8 +450,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((112e6..1.5 * 112e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((1.22 / 1.5..1.22 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((108e6..1.5 * 108e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((1.14 / 1.5..1.14 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));
