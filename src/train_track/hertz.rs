@@ -42,7 +42,7 @@
 use nalgebra::DMatrix;
 
 use super::beam::BeamPoint;
-use super::{local_dot, mat_vec, solve_banded_in_place, trim_support, BeamSolve, TrainTrack};
+use super::{local_dot, mat_vec, solve_banded_in_place, TrainTrack};
 use super::{TrainTrackError, TrainTrackModel, TrainTrackState, UnitModel};
 use crate::solver::banded::dot;
 use crate::solver::{kernels, Newmark};
@@ -282,8 +282,6 @@ impl TrainTrack {
         let profile = &m.params.track.profile;
 
         // The beam's right-hand side on the window, as in full contact.
-        let pad = m.history_product.pad();
-        let n = s.q.len();
         let (old0, old1) = sc.window;
         sc.rhs[old0..old1].fill(0.0);
         sc.window = (w0, w1);
@@ -459,27 +457,18 @@ impl TrainTrack {
                 }
             }
         }
-        if full {
-            m.effective.solve_in_place(&mut sc.rhs);
-        } else {
-            m.factor.solve_window_in_place(w0, &mut sc.rhs[w0..w1]);
-        }
-        nm.update_vector(
-            &mut s.q[w0..w1],
-            &mut s.qd[w0..w1],
-            &mut s.qdd[w0..w1],
-            &sc.rhs[w0..w1],
-            &mut sc.pa[pad + w0..pad + w1],
-            &mut sc.pv[pad + w0..pad + w1],
+        let mut sum = super::finish_beam(
+            m,
+            self.beam_solve,
+            (w0, w1, full),
+            [&mut s.q, &mut s.qd, &mut s.qdd],
+            super::BeamScratch {
+                rhs: &mut sc.rhs,
+                pa: &mut sc.pa,
+                pv: &mut sc.pv,
+                support: &mut sc.support,
+            },
         );
-        let mut sum = kernels::sum(&s.qd[w0..w1]) + kernels::sum(&s.qdd[w0..w1]);
-        if self.beam_solve == BeamSolve::ActiveRegion {
-            sc.support = trim_support(
-                (w0, w1),
-                [&mut s.q, &mut s.qd, &mut s.qdd],
-                [&mut sc.pa[pad..pad + n], &mut sc.pv[pad..pad + n]],
-            );
-        }
 
         // Units: u = A_u⁻¹·b_u − Σ_k (A_u⁻¹)_{·,z_k}·N_k.
         for u in 0..units {

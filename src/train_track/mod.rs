@@ -852,33 +852,13 @@ impl TrainTrack {
                 }
             }
         }
-        if full {
-            m.effective.solve_in_place(&mut sc.rhs);
-        } else {
-            m.factor.solve_window_in_place(w0, &mut sc.rhs[w0..w1]);
-        }
-
-        // Newmark updates, and the histories of the new state for the next step (outside the
-        // window the state is zero and stays zero).
-        nm.update_vector(
-            &mut s.q[w0..w1],
-            &mut s.qd[w0..w1],
-            &mut s.qdd[w0..w1],
-            &sc.rhs[w0..w1],
-            &mut sc.pa[pad + w0..pad + w1],
-            &mut sc.pv[pad + w0..pad + w1],
+        let mut sum = finish_beam(
+            m,
+            self.beam_solve,
+            (w0, w1, full),
+            [&mut s.q, &mut s.qd, &mut s.qdd],
+            sc.beam(),
         );
-        // The sum of every new beam velocity and acceleration checks the whole beam state, the
-        // separator of the split solve included (a NaN there need not reach the halves); a NaN
-        // in a displacement reaches both.
-        let mut sum = kernels::sum(&s.qd[w0..w1]) + kernels::sum(&s.qdd[w0..w1]);
-        if self.beam_solve == BeamSolve::ActiveRegion {
-            sc.support = trim_support(
-                (w0, w1),
-                [&mut s.q, &mut s.qd, &mut s.qdd],
-                [&mut sc.pa[pad..pad + n], &mut sc.pv[pad..pad + n]],
-            );
-        }
         for u in 0..units {
             let r = u * nd..(u + 1) * nd;
             mat_vec(&m.unit_effective_inv, &sc.b[r.clone()], &mut sc.tmp_a);
@@ -1023,6 +1003,70 @@ pub const ACTIVE_TRUNCATION: f64 = 1e-18;
 
 /// The first and one past the last index of `range` where `live` holds (an empty range at
 /// `range.start` if nowhere).
+/// The beam's part of a step once the right-hand side on the window holds the wheel forces
+/// (both contact models): the solve, the Newmark update with the histories of the new state for
+/// the next step (outside the window the state is zero and stays zero) and, for the active
+/// region, the trimmed support. Returns the sum of every new beam velocity and acceleration,
+/// which checks the whole beam state, the separator of the split solve included (a NaN there
+/// need not reach the halves); a NaN in a displacement reaches both.
+fn finish_beam(
+    m: &TrainTrackModel,
+    beam_solve: BeamSolve,
+    (w0, w1, full): (usize, usize, bool),
+    [q, qd, qdd]: [&mut Vec<f64>; 3],
+    beam: BeamScratch,
+) -> f64 {
+    let BeamScratch {
+        rhs,
+        pa,
+        pv,
+        support,
+    } = beam;
+    let pad = m.history_product.pad();
+    let n = q.len();
+    if full {
+        m.effective.solve_in_place(rhs);
+    } else {
+        m.factor.solve_window_in_place(w0, &mut rhs[w0..w1]);
+    }
+    m.newmark.update_vector(
+        &mut q[w0..w1],
+        &mut qd[w0..w1],
+        &mut qdd[w0..w1],
+        &rhs[w0..w1],
+        &mut pa[pad + w0..pad + w1],
+        &mut pv[pad + w0..pad + w1],
+    );
+    let sum = kernels::sum(&qd[w0..w1]) + kernels::sum(&qdd[w0..w1]);
+    if beam_solve == BeamSolve::ActiveRegion {
+        *support = trim_support(
+            (w0, w1),
+            [q, qd, qdd],
+            [&mut pa[pad..pad + n], &mut pv[pad..pad + n]],
+        );
+    }
+    sum
+}
+
+/// The scratch vectors of [`finish_beam`], borrowed apart from the others of [`Scratch`].
+struct BeamScratch<'a> {
+    rhs: &'a mut [f64],
+    pa: &'a mut [f64],
+    pv: &'a mut [f64],
+    support: &'a mut (usize, usize),
+}
+
+impl Scratch {
+    fn beam(&mut self) -> BeamScratch<'_> {
+        BeamScratch {
+            rhs: &mut self.rhs,
+            pa: &mut self.pa,
+            pv: &mut self.pv,
+            support: &mut self.support,
+        }
+    }
+}
+
 fn live_range(range: std::ops::Range<usize>, live: impl Fn(usize) -> bool) -> (usize, usize) {
     match range.clone().find(|&i| live(i)) {
         Some(a) => (
