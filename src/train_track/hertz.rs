@@ -273,6 +273,8 @@ impl TrainTrack {
         let Some(hs) = s.hertz.as_mut() else {
             unreachable!("a Hertz model with a full-contact state")
         };
+        // The beam's right-hand side on the window, as in full contact.
+        sc.history_rhs(m, (w0, w1));
         let w = &mut sc.hertz;
         let unit = &m.unit;
         let (nd, nwu) = (unit.dofs(), unit.wheelsets());
@@ -280,13 +282,6 @@ impl TrainTrack {
         let units = m.params.train.units;
         let na = units * nwu;
         let profile = &m.params.track.profile;
-
-        // The beam's right-hand side on the window, as in full contact.
-        let (old0, old1) = sc.window;
-        sc.rhs[old0..old1].fill(0.0);
-        sc.window = (w0, w1);
-        m.history_product
-            .apply_rows(&sc.pa, &sc.pv, &mut sc.rhs, w0..w1);
 
         // Units: b_u = M_u·p_a + C_u·p_v + (roof forces, P), and the free response A_u⁻¹·b_u.
         w.b.resize(units * nf, 0.0);
@@ -366,36 +361,15 @@ impl TrainTrack {
                     if 2 * pi.element.abs_diff(pj.element) > reach {
                         continue;
                     }
-                    let mut g = 0.0;
-                    for r in 0..4 {
-                        let Some(dr) = pi.dofs[r] else { continue };
-                        for c in 0..4 {
-                            if let Some(dc) = pj.dofs[c] {
-                                g += pi.shape.n[r] * m.inverse.get(dr, dc) * pj.shape.n[c];
-                            }
-                        }
-                    }
-                    w.h[i * na + j] += g;
+                    let col = super::compliance_block(&m.inverse, pi, pj);
+                    w.h[i * na + j] += (0..4).map(|r| pi.shape.n[r] * col[r]).sum::<f64>();
                     lo = lo.min(j);
                     hi = hi.max(j);
                 }
             }
             w.rows.push((lo, hi));
         }
-        let lower = w
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| i - r.0)
-            .max()
-            .unwrap_or(0);
-        let upper = w
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| r.1 - i)
-            .max()
-            .unwrap_or(0);
+        let (lower, upper) = super::band_widths(&w.rows);
 
         // Newton's method on δ − δ⁰ + H·N(δ) = 0 from the last step's compressions.
         let c = hz.contact;

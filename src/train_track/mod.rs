@@ -281,6 +281,39 @@ fn mat_vec(a: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// `A⁻¹[dofs_i, dofs_j]·h_j`: the block of the inverse band between two beam points times the
+/// second one's shape functions (the compliance of point i's DOFs to a unit force at point j;
+/// zero outside the band). Four entries of a row are read at once when they all lie in the band.
+#[inline]
+fn compliance_block(inverse: &InverseBand, pi: &BeamPoint, pj: &BeamPoint) -> [f64; 4] {
+    let mut g = [0.0; 4];
+    let nj = &pj.shape.n;
+    let cj = consecutive_dofs(&pj.dofs);
+    for (r, gr) in g.iter_mut().enumerate() {
+        let Some(dr) = pi.dofs[r] else { continue };
+        if let Some(a) = cj.and_then(|c0| inverse.row4(dr, c0)) {
+            for c in 0..4 {
+                *gr += a[c] * nj[c];
+            }
+            continue;
+        }
+        for c in 0..4 {
+            if let Some(dc) = pj.dofs[c] {
+                *gr += inverse.get(dr, dc) * nj[c];
+            }
+        }
+    }
+    g
+}
+
+/// The numbers of sub- and super-diagonals of a banded system whose row i has its possibly
+/// non-zero columns in `rows[i]`.
+fn band_widths(rows: &[(usize, usize)]) -> (usize, usize) {
+    rows.iter()
+        .enumerate()
+        .fold((0, 0), |(l, u), (i, r)| (l.max(i - r.0), u.max(r.1 - i)))
+}
+
 /// The four DOFs of a beam point when they are consecutive (an element away from the clamped
 /// ends), the first of them.
 #[inline]
@@ -628,14 +661,7 @@ impl TrainTrack {
         // documentation, "The active region").
         let pad = m.history_product.pad();
         let n = s.q.len();
-        // The product below writes every row of the new window; of the old one, the rows
-        // outside it are cleared.
-        let (old0, old1) = sc.window;
-        sc.rhs[old0..old1.min(w0).max(old0)].fill(0.0);
-        sc.rhs[old0.max(w1).min(old1)..old1].fill(0.0);
-        sc.window = (w0, w1);
-        m.history_product
-            .apply_rows(&sc.pa, &sc.pv, &mut sc.rhs, w0..w1);
+        sc.history_rhs(m, (w0, w1));
         let (beam_pa, beam_pv) = (&sc.pa[pad..pad + n], &sc.pv[pad..pad + n]);
 
         // Vehicles: b_u = M_v·p_a + C_v·p_v (the wheel drives are added below).
@@ -767,25 +793,7 @@ impl TrainTrack {
             let (lo, hi) = sc.near[i];
             for j in lo..=hi {
                 let wj = &sc.wheels[j];
-                // g = A⁻¹[dofs_i, dofs_j]·h_j (the four entries of a row from the band at once
-                // when they are all in it: the same sums in the same order).
-                let mut g = [0.0; 4];
-                let nj = &wj.point.shape.n;
-                let cj = consecutive_dofs(&wj.point.dofs);
-                for (r, gr) in g.iter_mut().enumerate() {
-                    let Some(dr) = wi.point.dofs[r] else { continue };
-                    if let Some(a) = cj.and_then(|c0| m.inverse.row4(dr, c0)) {
-                        for c in 0..4 {
-                            *gr += a[c] * nj[c];
-                        }
-                        continue;
-                    }
-                    for c in 0..4 {
-                        if let Some(dc) = wj.point.dofs[c] {
-                            *gr += m.inverse.get(dr, dc) * nj[c];
-                        }
-                    }
-                }
+                let g = compliance_block(&m.inverse, &wi.point, &wj.point);
                 sc.matrix[i * na + j] += (0..4).map(|k| wi.ell[k] * g[k]).sum::<f64>();
                 sc.t_mat[i * na + j] = (0..4).map(|k| wi.m[k] * g[k]).sum();
             }
@@ -816,20 +824,7 @@ impl TrainTrack {
                 start = end;
             }
         }
-        let lower = sc
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| i - r.0)
-            .max()
-            .unwrap_or(0);
-        let upper = sc
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| r.1 - i)
-            .max()
-            .unwrap_or(0);
+        let (lower, upper) = band_widths(&sc.rows);
         if !solve_banded_in_place(&mut sc.matrix, &mut sc.forces, na, lower, upper) {
             return Err(TrainTrackError::SingularInterface { time: t1 });
         }
@@ -1057,6 +1052,18 @@ struct BeamScratch<'a> {
 }
 
 impl Scratch {
+    /// The beam's right-hand side of a step on the window `w0..w1`, `r_b = M·p_a + C·p_v` (the
+    /// histories of the state at t_n); the rows of the old window outside the new one are
+    /// cleared (the product writes every row of the new one), so `rhs` is zero outside it.
+    fn history_rhs(&mut self, m: &TrainTrackModel, (w0, w1): (usize, usize)) {
+        let (old0, old1) = self.window;
+        self.rhs[old0..old1.min(w0).max(old0)].fill(0.0);
+        self.rhs[old0.max(w1).min(old1)..old1].fill(0.0);
+        self.window = (w0, w1);
+        m.history_product
+            .apply_rows(&self.pa, &self.pv, &mut self.rhs, w0..w1);
+    }
+
     fn beam(&mut self) -> BeamScratch<'_> {
         BeamScratch {
             rhs: &mut self.rhs,
