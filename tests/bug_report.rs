@@ -14,22 +14,14 @@
 //!   `compare` and `run`.
 
 mod common;
+use common::ctsim;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn dir(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ctsim-bug-report-{name}"));
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn ctsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("ctsim runs")
 }
 
 fn text(b: &[u8]) -> String {

@@ -1,15 +1,10 @@
 //! The `ctsim` binary as a user runs it: `list`, `check`, `--help`, and exit code 2 with a
 //! message naming the file, line and key for bad input (README, "Command line").
 
-use std::process::{Command, Output};
+mod common;
+use common::ctsim;
 
-fn ctsim(args: &[&str], dir: &std::path::Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("runs")
-}
+use std::process::Command;
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()

@@ -6,17 +6,12 @@
 //! `.ci/slurm-up` starts. That test skips, saying so, only when Slurm does not answer (`sinfo`
 //! fails).
 
+mod common;
+use common::ctsim;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
-
-fn ctsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctsim"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("ctsim runs")
-}
 
 fn text(o: &Output) -> (String, String) {
     (

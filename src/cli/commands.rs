@@ -22,6 +22,7 @@ use ctsim::report::statistics::FILTER_HZ;
 use ctsim::runner::{self, RunOptions};
 use ctsim::scenario::{self, Derived, ResourceEstimate, Scenario, BUILTINS};
 use ctsim::simulation::{EndCondition, RunOutcome, SimulationParams};
+use ctsim::study;
 use ctsim::train_track::params::Suspension;
 use ctsim::validation::{self, ValidationError};
 
@@ -254,13 +255,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
     }
     // Installed before the model is built, so a Ctrl-C at any time ends the run cleanly: the
     // handler only asks the simulation to stop after its current step.
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
-            eprintln!("warning: Ctrl-C will not finalise the recording: {e}");
-        }
-    }
+    let stop = stop_on_ctrl_c("the recording");
     let show_progress = !args.quiet && !args.no_progress && std::io::stderr().is_terminal();
     let mut recorder = RecorderConfig::default();
     if args.accelerations {
@@ -685,7 +680,7 @@ pub fn format_check(
 /// the table with its error. Exit codes: 2 when a scenario could not be loaded, else 1 when a
 /// case failed, stopped on a numerical error or was interrupted, else 0.
 pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
-    use ctsim::study::{self, CaseInput, CaseStatus, StudyOptions};
+    use ctsim::study::{CaseInput, CaseStatus, StudyOptions};
     let names = if args.scenarios.is_empty() {
         paper_study_scenarios()
     } else {
@@ -739,29 +734,12 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     if let Err(e) = outputs::check_folder("--out", &args.out, files.iter().map(String::as_str)) {
         return refuse(e);
     }
-    let asked = args
-        .jobs
-        .map_or_else(|| study::default_jobs(cases.len()), |j| j as usize);
-    let jobs = jobs_within(asked, &mut estimates, &limit);
-    if jobs < asked {
-        eprintln!(
-            "warning: {jobs} worker thread(s) instead of {asked}: the largest {asked} cases side \
-             by side would exceed the memory limit of {}",
-            limit.describe()
-        );
-    }
     let options = StudyOptions {
-        jobs,
+        jobs: study_jobs(args.jobs, cases.len(), &mut estimates, &limit),
         out_dir: (!args.no_recording).then(|| args.out.clone()),
         ..StudyOptions::default()
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
-            eprintln!("warning: Ctrl-C will not finalise the recordings: {e}");
-        }
-    }
+    let stop = stop_on_ctrl_c("the recordings");
     if !args.quiet {
         eprintln!(
             "study: {} scenario(s) on {} worker thread(s)",
@@ -816,6 +794,38 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The stop flag that Ctrl-C raises: installed before anything is built, so a Ctrl-C at any
+/// time ends the runs cleanly (the handler only asks them to stop after their current step and
+/// finalise `what`).
+pub(crate) fn stop_on_ctrl_c(what: &str) -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: Ctrl-C will not finalise {what}: {e}");
+    }
+    stop
+}
+
+/// The worker threads of a study of `cases` cases: `--jobs` or the default, lowered (with a
+/// warning) to what the memory limit allows for the largest cases side by side.
+pub(crate) fn study_jobs(
+    requested: Option<u64>,
+    cases: usize,
+    estimates: &mut [ResourceEstimate],
+    limit: &MemoryLimit,
+) -> usize {
+    let asked = requested.map_or_else(|| study::default_jobs(cases), |j| j as usize);
+    let jobs = jobs_within(asked, estimates, limit);
+    if jobs < asked {
+        eprintln!(
+            "warning: {jobs} worker thread(s) instead of {asked}: the largest {asked} cases side \
+             by side would exceed the memory limit of {}",
+            limit.describe()
+        );
+    }
+    jobs
 }
 
 /// The most workers, up to `asked`, whose largest cases side by side fit the limit (at least

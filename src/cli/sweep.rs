@@ -6,13 +6,12 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::Context as _;
 
 use super::args::{MergeArgs, StudyArgs, SweepCheckArgs, SweepSlurmArgs};
-use super::commands::{check_memory, jobs_within, refuse, seconds};
+use super::commands::{check_memory, refuse, seconds, stop_on_ctrl_c, study_jobs};
 use super::limits::{self, MemoryLimit};
 use super::outputs;
 use ctsim::scenario;
@@ -285,29 +284,12 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     if let Err(e) = outputs::check_folder("--out", &args.out, files.iter().map(String::as_str)) {
         return refuse(e);
     }
-    let asked = args
-        .jobs
-        .map_or_else(|| study::default_jobs(inputs.len()), |j| j as usize);
-    let jobs = jobs_within(asked, &mut estimates, &limit);
-    if jobs < asked {
-        eprintln!(
-            "warning: {jobs} worker thread(s) instead of {asked}: the largest {asked} cases side \
-             by side would exceed the memory limit of {}",
-            limit.describe()
-        );
-    }
     let options = StudyOptions {
-        jobs,
+        jobs: study_jobs(args.jobs, inputs.len(), &mut estimates, &limit),
         out_dir: recording.then(|| args.out.clone()),
         ..StudyOptions::default()
     };
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        if let Err(e) = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed)) {
-            eprintln!("warning: Ctrl-C will not finalise the recordings: {e}");
-        }
-    }
+    let stop = stop_on_ctrl_c("the recordings");
     if !args.quiet {
         eprintln!(
             "sweep {}: {} of its {} runs ({label}) on {} worker thread(s)",

@@ -6,6 +6,17 @@
 pub mod decode;
 pub mod reference;
 
+/// Runs the `ctsim` binary in `dir` with `args`, as a user would (test binaries only: the
+/// examples that include this module have no binary to run).
+#[cfg(test)]
+pub fn ctsim(args: &[&str], dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ctsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("ctsim runs")
+}
+
 use ctsim::catenary::{PointPlace, WireName, WirePoint};
 use ctsim::report::statistics::{Evaluation, LossEvent};
 use ctsim::report::{
