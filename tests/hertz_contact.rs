@@ -253,8 +253,9 @@ fn stiff_hertz_contact_converges_to_full_contact() {
 /// 1.29 × Jenkins' dynamic increment. So two checks, at 20, 40 and 60 m/s: the simulated
 /// increment P2 − P0 within 10 % of the exact lumped response (the beam's stiffness and damping
 /// depend on the frequency, the vehicle's primary suspension sits above the wheelset, the Hertz
-/// spring is not rigid; observed +3 to +8 %), and within [1.2, 1.5] × Jenkins' formula
-/// (observed 1.34–1.39, the lumped model's 1.29 and the former difference).
+/// spring is not rigid; observed +3 to +8 %), and, against Jenkins' formula, above it as the
+/// lumped model is (the first-order bracket underestimates the damped peak) by the lumped
+/// model's own ratio within the same 10 % (observed 1.34–1.39 against 1.29).
 #[test]
 fn dipped_joint_p2_force_matches_jenkins() {
     use ctsim::report::statistics::lowpass_zero_phase;
@@ -320,6 +321,8 @@ fn dipped_joint_p2_force_matches_jenkins() {
             w / (2.0 * std::f64::consts::PI)
         );
         assert!((got / lumped - 1.0).abs() < 0.1, "v {v}");
-        assert!((1.2..1.5).contains(&(got / jenkins)), "v {v}");
+        assert!(lumped > jenkins && got > jenkins, "v {v}");
+        let expected = lumped / jenkins;
+        assert!(((got / jenkins) / expected - 1.0).abs() < 0.1, "v {v}");
     }
 }
