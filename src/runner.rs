@@ -75,7 +75,7 @@ pub fn run(
     options: &RunOptions,
     on_progress: impl FnMut(u64),
 ) -> Result<RunReport, RunError> {
-    let sim = Simulation::new(params).map_err(|error| RunError::Build {
+    let sim = Simulation::for_run(params).map_err(|error| RunError::Build {
         name: params.name.clone(),
         error,
     })?;
@@ -116,10 +116,19 @@ pub fn execute(
     .map_err(RunError::Open)?;
     let progress: Progress = Arc::new(AtomicU64::new(0));
     let mut frames = recording::FrameBatcher::new(tx.clone());
-    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| frames.push(frame))?;
-    while !handle.is_finished() {
+    // The simulation thread owns `done` (in its frame callback) and drops it when the run
+    // ends, which wakes this thread at once rather than at its next progress report.
+    let (done, finished) = crossbeam_channel::bounded::<()>(0);
+    let handle = simulation::spawn(sim, stop, progress.clone(), move |frame| {
+        let _owned = &done;
+        frames.push(frame)
+    })?;
+    loop {
         on_progress(progress.load(Ordering::Relaxed));
-        std::thread::sleep(PROGRESS_INTERVAL);
+        match finished.recv_timeout(PROGRESS_INTERVAL) {
+            Err(crossbeam_channel::RecvTimeoutError::Timeout) => {}
+            _ => break,
+        }
     }
     let (sim, outcome, wall) = handle.join().map_err(|_| RunError::Panicked)?;
     let summary = sim.summary(outcome.stop_reason(), wall.as_secs_f64());

@@ -45,8 +45,10 @@ use crate::catenary::PantographState;
 use crate::recording::{CHANNEL_CAPACITY, FRAME_BATCH};
 use crate::report::statistics::{BandStream, ContactForceStream, ACCELERATION_BANDS_HZ, FILTER_HZ};
 use crate::simulation::{
-    Frame, SimulationParams, Snapshot, UnitPose, WheelRail, TRACK_AHEAD, TRACK_BATCH,
+    Frame, SimulationParams, Snapshot, UnitPose, WheelRail, HEAD_START_BYTES, TRACK_AHEAD,
+    TRACK_BATCH,
 };
+
 use crate::train_track::beam::TrackMesh;
 use crate::train_track::inverse_band::{TRUNCATION, WINDOW_GUARD};
 use crate::train_track::vehicle::WHEELSETS;
@@ -114,6 +116,9 @@ pub struct ResourceEstimate {
     /// Frames and snapshots the recorder's channel holds when full, with a sink that stalls
     /// (0 without a recording).
     pub recording_bytes: u64,
+    /// The outputs of (B) a head start may queue while the catenary model is built
+    /// ([`HEAD_START_BYTES`]; 0 when (B) does not run ahead of (A)).
+    pub head_start_bytes: u64,
     /// The process before the models ([`PROCESS_BYTES`]).
     pub process_bytes: u64,
     /// Time steps.
@@ -122,6 +127,9 @@ pub struct ResourceEstimate {
     pub build_s: f64,
     /// Estimated wall time per step, the threads sharing the cores [s].
     pub step_s: f64,
+    /// The part of the catenary build that (B) steps through on the other core (a head
+    /// start, [`crate::simulation::Simulation::for_run`]) [s].
+    pub overlapped_build_s: f64,
 }
 
 impl ResourceEstimate {
@@ -131,15 +139,17 @@ impl ResourceEstimate {
         self.process_bytes
             + self.track_bytes
             + self.catenary_bytes
+            + self.head_start_bytes
             + self
                 .track_build_bytes
                 .max(self.catenary_bytes)
                 .max(self.kept_bytes + self.recording_bytes)
     }
 
-    /// The estimated wall time of the run: the builds and the steps [s].
+    /// The estimated wall time of the run: the builds and the steps, less the part of the
+    /// catenary build that (B)'s steps overlap [s].
     pub fn wall_s(&self) -> f64 {
-        self.build_s + self.steps as f64 * self.step_s
+        self.build_s + self.steps as f64 * self.step_s - self.overlapped_build_s
     }
 }
 
@@ -338,6 +348,27 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
     ];
     let busiest = threads.iter().copied().fold(0.0, f64::max);
     let step_s = busiest.max(threads.iter().sum::<f64>() / cores.max(1) as f64);
+    // A head start: (B) steps on the other core while the catenary model is built (mostly on
+    // one core), up to the time the rest of the run could wait for it: the steps cost the
+    // slower of (B) and the others, so (B) can run ahead by the difference of the two.
+    let head_start = p.track_dynamics && p.catenary.is_some() && !p.two_way_coupling;
+    let steps = p.steps_for(p.duration());
+    let overlapped_build_s = if head_start && cores >= 2 {
+        let others = threads[1..].iter().copied().fold(0.0, f64::max);
+        catenary_build_s.min(steps as f64 * (step_s - others).max(0.0))
+    } else {
+        0.0
+    };
+    let head_start_bytes = if head_start {
+        let every = p.snapshot_every().max(1);
+        // An output's fixed part is smaller than a frame's.
+        let per_step = size_of::<Frame>() as u64
+            + (pantographs.min(tt.train.units) * WHEELSETS * size_of::<WheelRail>()) as u64
+            + snapshot_bytes(p, nodes) / every;
+        HEAD_START_BYTES.min(steps * per_step)
+    } else {
+        0
+    };
     let track_build_s = if p.track_dynamics {
         let window = |p: &SimulationParams| (2 * solve_window(p) + 1) as f64;
         TRACK_BUILD_S_PER_DOF * n as f64 * window(p) / window(&reference_track(p))
@@ -357,10 +388,12 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         } else {
             0
         },
+        head_start_bytes,
         process_bytes: PROCESS_BYTES,
-        steps: p.steps_for(p.duration()),
+        steps,
         build_s: catenary_build_s + track_build_s,
         step_s,
+        overlapped_build_s,
     }
 }
 
@@ -439,8 +472,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (108 MB peak resident set;
-    /// 1.14 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (127 MB peak resident set;
+    /// 0.95 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -450,8 +483,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((108e6..1.5 * 108e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((1.14 / 1.5..1.14 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((127e6..1.5 * 127e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((0.95 / 1.5..0.95 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));

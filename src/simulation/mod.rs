@@ -19,7 +19,7 @@ pub use frame::{
     SceneCatenary, ScenePantograph, Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
 };
 pub use observer::{ObservedCatenary, Observer};
-pub use pipeline::{TRACK_AHEAD, TRACK_BATCH};
+pub use pipeline::{HEAD_START_BYTES, HEAD_START_MAX_STEPS, TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
     points, CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
@@ -335,6 +335,8 @@ pub struct Simulation {
     observer: Observer,
     /// Whether [`run`] steps (B) on a worker thread when both subsystems run.
     pipelined: bool,
+    /// (B) already stepping on its worker thread ([`Self::for_run`]).
+    head_start: pipeline::HeadStart,
 }
 
 impl Simulation {
@@ -344,12 +346,19 @@ impl Simulation {
     /// ([`crate::solver::fp`]).
     pub fn new(params: &SimulationParams) -> Result<Self, SimulationError> {
         crate::solver::fp::flush_subnormals();
-        let train_track = if params.track_dynamics {
-            Some(TrainTrack::new(&params.train_track)?)
-        } else {
-            None
-        };
-        Self::from_parts(params, train_track, None)
+        Self::build(params, None, None, false)
+    }
+
+    /// [`Self::new`] for a simulation that is run at once with [`run`]: when (B) will step on
+    /// its worker thread ahead of (A) (both subsystems, one-way coupling), the worker starts
+    /// as soon as (B) is built, before the catenary model, so (B) steps on the other core while
+    /// the model is built (a head start of up to the outputs of
+    /// [`pipeline::HEAD_START_BYTES`]). The run is the same bit for bit; stepping the
+    /// simulation with [`Self::step`] instead, or turning pipelining off, stops the worker
+    /// (its steps are discarded).
+    pub fn for_run(params: &SimulationParams) -> Result<Self, SimulationError> {
+        crate::solver::fp::flush_subnormals();
+        Self::build(params, None, None, true)
     }
 
     /// [`Self::new`] with the catenary model taken from (or built into) `models`, so that runs
@@ -384,6 +393,17 @@ impl Simulation {
         train_track: Option<TrainTrack>,
         catenary_model: Option<Arc<CatenaryModel>>,
     ) -> Result<Self, SimulationError> {
+        Self::build(params, train_track, catenary_model, false)
+    }
+
+    /// [`Self::from_parts`], with a head start of (B) ([`Self::for_run`]) if `head_start` and
+    /// the catenary model is built here.
+    fn build(
+        params: &SimulationParams,
+        train_track: Option<TrainTrack>,
+        catenary_model: Option<Arc<CatenaryModel>>,
+        head_start: bool,
+    ) -> Result<Self, SimulationError> {
         let train_track = if params.track_dynamics {
             match train_track {
                 Some(tt) => Some(tt),
@@ -409,6 +429,37 @@ impl Simulation {
         let dt = params.train_track.dt;
         let speed = params.train_track.train.speed;
         let n_panto = params.train_track.train.pantographs.len();
+        let total_steps = params.steps_for(params.duration_with(&geometry));
+        let mut carriers: Vec<usize> = params
+            .train_track
+            .train
+            .pantographs
+            .iter()
+            .map(|m| m.unit)
+            .collect();
+        carriers.sort_unstable();
+        carriers.dedup();
+        let track = match &train_track {
+            Some(tt) => TrackStep::of(tt, &carriers, true),
+            None => TrackStep::still(n_panto),
+        };
+        let snapshot_every = params.snapshot_every();
+        // The head start: (B) steps on its worker while the catenary model is built below.
+        let head_start = pipeline::HeadStart::new(match &train_track {
+            Some(tt)
+                if head_start
+                    && params.catenary.is_some()
+                    && catenary_model.is_none()
+                    && !params.two_way_coupling
+                    && total_steps > 0 =>
+            {
+                let depth = pipeline::head_start_depth(&track, snapshot_every);
+                let plan =
+                    pipeline::Plan::new(0, total_steps, snapshot_every, carriers.clone(), depth);
+                pipeline::Worker::start(tt.clone(), plan)
+            }
+            _ => None,
+        });
         let catenary = match &params.catenary {
             None => None,
             Some(setup) => {
@@ -473,20 +524,6 @@ impl Simulation {
                     acceleration_points: c.acceleration_points(),
                 }),
         );
-        let total_steps = params.steps_for(params.duration_with(&geometry));
-        let mut carriers: Vec<usize> = params
-            .train_track
-            .train
-            .pantographs
-            .iter()
-            .map(|m| m.unit)
-            .collect();
-        carriers.sort_unstable();
-        carriers.dedup();
-        let track = match &train_track {
-            Some(tt) => TrackStep::of(tt, &carriers, true),
-            None => TrackStep::still(n_panto),
-        };
         Ok(Self {
             params: params.clone(),
             geometry,
@@ -497,9 +534,10 @@ impl Simulation {
             carriers,
             steps: 0,
             total_steps,
-            snapshot_every: params.snapshot_every(),
+            snapshot_every,
             observer,
             pipelined: true,
+            head_start,
         })
     }
 
@@ -531,6 +569,9 @@ impl Simulation {
     /// way. Sequential runs are the reference of the tests and benches of the pipeline.
     pub fn set_pipelined(&mut self, pipelined: bool) {
         self.pipelined = pipelined;
+        if !pipelined {
+            self.head_start.cancel();
+        }
     }
 
     /// Whether [`run`] would step (B) on a worker thread now: pipelining is on, both
@@ -712,6 +753,10 @@ impl Simulation {
     /// before any frame of that step exists. Always on the calling thread (only [`run`]
     /// pipelines).
     pub fn step(&mut self) -> Result<Frame, SimulationError> {
+        if self.head_start.is_active() {
+            // (B) steps here: the worker's steps are not needed.
+            self.head_start.cancel();
+        }
         if self.params.two_way_coupling {
             if let (Some(tt), Some(c)) = (&mut self.train_track, &self.catenary) {
                 tt.set_roof_forces(&roof_forces(&c.model, &self.track.base));

@@ -1,21 +1,32 @@
 //! Subsystem (B) on a worker thread ahead of (A) (issue 8: both cores in the coupled loop).
 //!
-//! The coupling is one way: (B) never needs (A). [`run`] takes the [`TrainTrack`] out of the
-//! [`Simulation`] and steps it on a scoped thread, `ctsim-train-track`, which sends each step's
-//! [`TrackStep`] (or the step's error), in batches of [`TRACK_BATCH`] steps, through a bounded
-//! channel of [`TRACK_AHEAD`] steps. The simulation thread keeps the lockstep: it takes the
-//! outputs in order and finishes each step with one, (A), frame and observer
-//! ([`Simulation::finish_step`], as [`Simulation::step`] does after stepping (B) in place), so
-//! both paths do the same arithmetic in the same order and the frames are the same bit for bit.
+//! The coupling is one way: (B) never needs (A). A [`Worker`] steps its own copy of the
+//! [`TrainTrack`] on a thread, `ctsim-train-track`, which sends each step's [`TrackStep`] (or
+//! the step's error), in batches of [`TRACK_BATCH`] steps, through a bounded channel. The
+//! simulation thread keeps the lockstep: it takes the outputs in order and finishes each step
+//! with one, (A), frame and observer ([`Simulation::finish_step`], as [`Simulation::step`] does
+//! after stepping (B) in place), so both paths do the same arithmetic in the same order and the
+//! frames are the same bit for bit.
+//!
+//! **Head start.** A simulation built for a run ([`Simulation::for_run`]) starts its worker as
+//! soon as (B) is built, before the catenary model (a dense eigenproblem, a fifth of a second
+//! for the default scenario, seconds for long sections) that the first frame needs: (B) steps
+//! on the other core meanwhile and the simulation thread finds its outputs waiting. Its channel
+//! is deeper than a running pipeline needs ([`head_start_depth`]: the outputs of
+//! [`HEAD_START_BYTES`] at most) so that the worker is not stopped by a full channel before the
+//! first frame. Otherwise the depth is [`TRACK_AHEAD`].
 //!
 //! The worker steps at most the steps left and stops after an error or when the channel closes.
 //! Whatever ends the run, the simulation thread closes the channel, joins the worker and puts
 //! (B) back into the simulation at the step of the last frame: after an early stop the worker
-//! may be up to [`TRACK_AHEAD`] + 2 × [`TRACK_BATCH`] steps further, so it keeps a copy of (B)
-//! every [`CHECKPOINT_EVERY`] steps, and (B) is stepped again from the latest copy not past that
-//! step (deterministic, so exactly to the state of the sequential run).
+//! may be up to the channel's depth + 2 × [`TRACK_BATCH`] steps further, so it keeps copies of
+//! (B) on the way ([`Checkpoints`]), and (B) is stepped again from the latest copy not past that
+//! step (deterministic, so exactly to the state of the sequential run). The simulation keeps
+//! (B) at the step the worker started from, so it never waits for the worker to hand it back
+//! before it has to.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
 
 use crossbeam_channel::{Receiver, Sender};
 
@@ -24,7 +35,7 @@ use crate::train_track::{TrainTrack, TrainTrackError};
 
 /// Depth of the channel from the worker to the simulation thread, in steps: how far (B) may run
 /// ahead of the frames (besides the batch each side has in hand). Whichever side is slower sets
-/// the speed (on the default scenario (B), about 48 µs per step against 19 for (A), the frame
+/// the speed (on the default scenario (B), about 25 µs per step against 10 for (A), the frame
 /// and the observer); the depth only has to absorb the irregular steps of the faster one (a
 /// snapshot every `snapshot_every` steps, the scheduler preempting a thread on a shared
 /// machine) so that the slower one does not wait. 128 steps are over a millisecond of work of
@@ -39,80 +50,208 @@ pub const TRACK_AHEAD: usize = 128;
 /// first 16 steps of (B) at the start (as the recorder's channel does with frames).
 pub const TRACK_BATCH: usize = 16;
 
-/// Steps of the worker between two copies of (B) kept to re-synchronise it after an early stop.
-/// A copy is a few state vectors (about 100 kB on the paper's 300 m track), so at 1024 steps
-/// copying costs well under 0.1 % of the stepping, and going back costs at most 1024 steps of
-/// (B) (about 10 ms), once, at the end of an interrupted run.
+/// The most the outputs of a head start may hold in its channel [bytes]: 8 MB, about 27 000
+/// steps of the default scenario (0.7 s of (B), over three times its catenary build), fewer on
+/// long tracks, whose snapshots are larger.
+pub const HEAD_START_BYTES: u64 = 8_000_000;
+
+/// The most steps a head start's channel holds, whatever their size: 65 536, 1.6 s of (B) on
+/// the default scenario.
+pub const HEAD_START_MAX_STEPS: usize = 65_536;
+
+/// Steps of the worker between two copies of (B) at the least. A copy is a few state vectors
+/// (about 100 kB on the paper's 300 m track), so at 1024 steps copying costs well under 0.1 % of
+/// the stepping, and going back costs at most a few intervals of (B), once, at the end of an
+/// interrupted run.
 pub const CHECKPOINT_EVERY: u64 = 1024;
 
-// The worker is at most `TRACK_AHEAD + 2 · TRACK_BATCH` steps past the last frame (the channel,
-// the rest of the batch the simulation thread is on, the batch the worker is filling), so the
-// older of the two newest copies is never past it (the copy at step 0 is kept anyway).
-const _: () = assert!(CHECKPOINT_EVERY > (TRACK_AHEAD + 2 * TRACK_BATCH) as u64);
+/// Copies of (B) the worker keeps ([`Checkpoints`]).
+const CHECKPOINTS_KEPT: u64 = 4;
 
 /// The output of one step of (B).
 type TrackMsg = Result<TrackStep, TrainTrackError>;
 
+/// Bytes an output of (B) holds, `snapshot` the one with the track's snapshot (the heap parts
+/// that grow with the track and the train; the fixed-size rest is in `size_of::<TrackStep>`).
+fn output_bytes(step: &TrackStep) -> u64 {
+    let snapshot = step.snapshot.as_ref().map_or(0, |s| {
+        8 * s.rail_deflection.len() + std::mem::size_of_val(s.units.as_slice())
+    });
+    (std::mem::size_of::<TrackStep>()
+        + std::mem::size_of_val(step.base.as_slice())
+        + std::mem::size_of_val(step.wheel_rail.as_slice())
+        + snapshot) as u64
+}
+
+/// Steps a head start's channel holds for a run whose output at step 0 (with its snapshot) is
+/// `first` and that takes a snapshot every `snapshot_every` steps: as many as fit in
+/// [`HEAD_START_BYTES`], at most [`HEAD_START_MAX_STEPS`], at least [`TRACK_AHEAD`], a whole
+/// number of batches.
+pub(super) fn head_start_depth(first: &TrackStep, snapshot_every: u64) -> usize {
+    let with = output_bytes(first);
+    let without = output_bytes(&TrackStep {
+        snapshot: None,
+        ..first.clone()
+    });
+    let per_step = without + (with - without) / snapshot_every.max(1);
+    let steps = (HEAD_START_BYTES / per_step.max(1)).min(HEAD_START_MAX_STEPS as u64) as usize;
+    steps.max(TRACK_AHEAD) / TRACK_BATCH * TRACK_BATCH
+}
+
 /// What the worker needs to know of the simulation.
-struct Plan {
+#[derive(Debug, Clone)]
+pub(super) struct Plan {
     /// Steps the simulation had taken when the worker started.
     first: u64,
     /// Steps to take at most (those left to the end condition).
     steps: u64,
     snapshot_every: u64,
     carriers: Vec<usize>,
+    /// Steps between two copies of (B): more than the worker can be ahead of the last frame
+    /// (the channel, the batch the simulation thread is on, the one the worker is filling)
+    /// divided by the copies kept less one, so the oldest copy kept is never past the last
+    /// frame.
+    checkpoint_every: u64,
+    /// Depth of the channel in steps.
+    depth: usize,
 }
 
 impl Plan {
-    fn of(sim: &Simulation) -> Self {
+    /// The plan of the steps left to `sim`, with a channel of `depth` steps.
+    pub(super) fn of(sim: &Simulation, depth: usize) -> Self {
+        Self::new(
+            sim.steps,
+            sim.total_steps.saturating_sub(sim.steps),
+            sim.snapshot_every,
+            sim.carriers.clone(),
+            depth,
+        )
+    }
+
+    pub(super) fn new(
+        first: u64,
+        steps: u64,
+        snapshot_every: u64,
+        carriers: Vec<usize>,
+        depth: usize,
+    ) -> Self {
+        let ahead = (depth + 2 * TRACK_BATCH) as u64;
+        let every = (ahead / (CHECKPOINTS_KEPT - 1) + 1).next_multiple_of(CHECKPOINT_EVERY);
         Self {
-            first: sim.steps,
-            steps: sim.total_steps.saturating_sub(sim.steps),
-            snapshot_every: sim.snapshot_every,
-            carriers: sim.carriers.clone(),
+            first,
+            steps,
+            snapshot_every,
+            carriers,
+            checkpoint_every: every,
+            depth,
         }
     }
 }
 
-/// The rest of [`super::run`] with (B) on the worker thread. Returns the outcome, or `None` when
-/// the simulation should go on sequentially: the worker thread could not be started, or it
-/// ended before sending every step (it cannot without panicking, and a panic is resumed here);
-/// in both cases (B) is back in `sim` at the step of the last frame.
+/// (B) stepping on its own thread: the thread, and the receiving end of its outputs.
+#[derive(Debug)]
+pub(super) struct Worker {
+    handle: Option<JoinHandle<(TrainTrack, Ahead)>>,
+    outputs: Option<Outputs>,
+    /// The step of the simulation the worker started from.
+    first: u64,
+}
+
+impl Worker {
+    /// Starts stepping `tt`, a copy of the simulation's (B) after `plan.first` steps, on a new
+    /// thread; `None` if the thread cannot be started.
+    pub(super) fn start(tt: TrainTrack, plan: Plan) -> Option<Self> {
+        let (tx, rx) = crossbeam_channel::bounded(plan.depth.div_ceil(TRACK_BATCH).max(1));
+        let first = plan.first;
+        let handle = std::thread::Builder::new()
+            .name("ctsim-train-track".into())
+            .spawn(move || {
+                // Every computing thread flushes subnormals (see `crate::solver::fp`).
+                crate::solver::fp::flush_subnormals();
+                let mut tt = tt;
+                let ahead = step_ahead(&mut tt, &plan, &tx);
+                (tt, ahead)
+            })
+            .ok()?;
+        Some(Self {
+            handle: Some(handle),
+            outputs: Some(Outputs::new(rx)),
+            first,
+        })
+    }
+
+    /// Closes the channel (the worker stops at its next send), joins the worker and returns (B)
+    /// after `taken` steps from where the worker started: `at_start` is (B) there, the
+    /// simulation's own copy. A panic of the worker is resumed here.
+    fn finish(mut self, taken: u64, at_start: TrainTrack) -> TrainTrack {
+        self.outputs = None;
+        let handle = self.handle.take().expect("joined once");
+        match handle.join() {
+            Ok((tt, ahead)) => ahead.rewind(tt, taken, at_start),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+}
+
+impl Drop for Worker {
+    /// A worker dropped unused (its simulation stepped on the calling thread, or was dropped)
+    /// is stopped and joined; a panic it had is dropped with it.
+    fn drop(&mut self) {
+        self.outputs = None;
+        if let Some(handle) = self.handle.take() {
+            let _ = handle.join();
+        }
+    }
+}
+
+/// The worker a simulation built for a run started ([`Simulation::for_run`]), until the run
+/// takes it. A copy of the simulation has none (it starts its own worker when it is run).
+#[derive(Debug, Default)]
+pub(super) struct HeadStart(Option<Worker>);
+
+impl HeadStart {
+    pub(super) fn new(worker: Option<Worker>) -> Self {
+        Self(worker)
+    }
+
+    /// Whether a worker is stepping.
+    pub(super) fn is_active(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// Stops and joins the worker, if any ((B) steps on the calling thread instead).
+    pub(super) fn cancel(&mut self) {
+        self.0 = None;
+    }
+}
+
+impl Clone for HeadStart {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
+}
+
+/// The rest of [`super::run`] with (B) on the worker thread: the head start's worker if the
+/// simulation has one, else a new one. Returns the outcome, or `None` when the simulation
+/// should go on sequentially: the worker thread could not be started, or it ended before
+/// sending every step (it cannot without panicking, and a panic is resumed here); in both cases
+/// (B) is back in `sim` at the step of the last frame.
 pub(super) fn run(
     sim: &mut Simulation,
     stop: &AtomicBool,
     emit: &mut impl FnMut(Frame) -> bool,
 ) -> Option<RunOutcome> {
-    let mut tt = sim.train_track.take()?;
-    let plan = Plan::of(sim);
-    let ran = std::thread::scope(|scope| {
-        let (tx, rx) = crossbeam_channel::bounded(TRACK_AHEAD / TRACK_BATCH);
-        let (track, plan) = (&mut tt, &plan);
-        let worker = std::thread::Builder::new()
-            .name("ctsim-train-track".into())
-            .spawn_scoped(scope, move || {
-                // Every computing thread flushes subnormals (see `crate::solver::fp`).
-                crate::solver::fp::flush_subnormals();
-                step_ahead(track, plan, &tx)
-            })
-            .ok()?;
-        let (outcome, taken) = consume(sim, stop, emit, Outputs::new(rx));
-        // `consume` dropped the receiver: the worker stops at its next send.
-        match worker.join() {
-            Ok(ahead) => Some((outcome, taken, ahead)),
-            Err(panic) => std::panic::resume_unwind(panic),
-        }
-    });
-    match ran {
-        Some((outcome, taken, ahead)) => {
-            sim.train_track = Some(ahead.rewind(tt, taken));
-            outcome
-        }
-        None => {
-            sim.train_track = Some(tt);
-            None
-        }
-    }
+    let worker = match sim.head_start.0.take().filter(|w| w.first == sim.steps) {
+        Some(worker) => worker,
+        None => Worker::start(sim.train_track.clone()?, Plan::of(sim, TRACK_AHEAD))?,
+    };
+    let mut worker = worker;
+    let outputs = worker.outputs.take().expect("a new worker has its outputs");
+    let (outcome, taken) = consume(sim, stop, emit, outputs);
+    // `consume` dropped the receiver: the worker stops at its next send.
+    let at_start = sim.train_track.take().expect("(B) stays in the simulation");
+    sim.train_track = Some(worker.finish(taken, at_start));
+    outcome
 }
 
 /// The simulation thread's side: finishes each step with the next output of (B), in order,
@@ -152,6 +291,7 @@ fn consume(
 }
 
 /// The outputs of (B) in order, received batch by batch.
+#[derive(Debug)]
 struct Outputs {
     rx: Receiver<Vec<TrackMsg>>,
     batch: std::vec::IntoIter<TrackMsg>,
@@ -181,7 +321,7 @@ impl Outputs {
 /// last one and one ending with an error are sent as they are). Stops after an error or when
 /// the channel is closed; returns how far it got, with its copies of (B).
 fn step_ahead(tt: &mut TrainTrack, plan: &Plan, tx: &Sender<Vec<TrackMsg>>) -> Ahead {
-    let mut checkpoints = Checkpoints::new(tt);
+    let mut checkpoints = Checkpoints::new(plan.checkpoint_every);
     let mut batch = Vec::with_capacity(TRACK_BATCH);
     for done in 1..=plan.steps {
         let snapshot = snapshot_at(plan.first + done, plan.snapshot_every);
@@ -208,21 +348,26 @@ fn step_ahead(tt: &mut TrainTrack, plan: &Plan, tx: &Sender<Vec<TrackMsg>>) -> A
 }
 
 /// How far the worker stepped (B), with the copies it kept on the way.
+#[derive(Debug)]
 struct Ahead {
     stepped: u64,
     checkpoints: Checkpoints,
 }
 
 impl Ahead {
-    /// (B) after `to` steps of the run, given `tt` after `self.stepped ≥ to` steps: `tt` itself
-    /// when the worker is not ahead (the run completed, or ended on an error of (B)); else the
-    /// latest copy not past `to`, stepped again up to `to`. Those steps were all taken by the
-    /// worker without error from the same state, so they succeed again and give the same state.
-    fn rewind(self, tt: TrainTrack, to: u64) -> TrainTrack {
+    /// (B) after `to` steps from the worker's start, given `tt` after `self.stepped ≥ to` steps
+    /// and `at_start`, (B) at the start: `tt` itself when the worker is not ahead (the run
+    /// completed, or ended on an error of (B)); else the latest copy not past `to` (or
+    /// `at_start`), stepped again up to `to`. Those steps were all taken by the worker without
+    /// error from the same state, so they succeed again and give the same state.
+    fn rewind(self, tt: TrainTrack, to: u64, at_start: TrainTrack) -> TrainTrack {
         if self.stepped <= to {
             return tt;
         }
-        let (at, mut tt) = self.checkpoints.latest_at_or_before(to);
+        let (at, mut tt) = self
+            .checkpoints
+            .latest_at_or_before(to)
+            .unwrap_or((0, at_start));
         for _ in at..to {
             let again = tt.step();
             debug_assert!(again.is_ok(), "a step the worker took succeeds again");
@@ -231,38 +376,35 @@ impl Ahead {
     }
 }
 
-/// Copies of (B) taken by the worker: at step 0 and the newest two at multiples of
-/// [`CHECKPOINT_EVERY`].
+/// Copies of (B) taken by the worker: the newest [`CHECKPOINTS_KEPT`] at multiples of the
+/// plan's interval (the state at the start is the simulation's own copy).
+#[derive(Debug)]
 struct Checkpoints {
-    initial: TrainTrack,
+    every: u64,
     recent: Vec<(u64, TrainTrack)>,
 }
 
 impl Checkpoints {
-    fn new(tt: &TrainTrack) -> Self {
+    fn new(every: u64) -> Self {
         Self {
-            initial: tt.clone(),
-            recent: Vec::with_capacity(3),
+            every,
+            recent: Vec::with_capacity(CHECKPOINTS_KEPT as usize + 1),
         }
     }
 
     /// Keeps a copy of `tt` after `done` steps if it is a checkpoint step.
     fn keep(&mut self, done: u64, tt: &TrainTrack) {
-        if done.is_multiple_of(CHECKPOINT_EVERY) {
+        if done.is_multiple_of(self.every) {
             self.recent.push((done, tt.clone()));
-            if self.recent.len() > 2 {
+            if self.recent.len() > CHECKPOINTS_KEPT as usize {
                 self.recent.remove(0);
             }
         }
     }
 
     /// The latest copy taken after at most `steps` steps, and after how many.
-    fn latest_at_or_before(self, steps: u64) -> (u64, TrainTrack) {
-        self.recent
-            .into_iter()
-            .rev()
-            .find(|(at, _)| *at <= steps)
-            .unwrap_or((0, self.initial))
+    fn latest_at_or_before(self, steps: u64) -> Option<(u64, TrainTrack)> {
+        self.recent.into_iter().rev().find(|(at, _)| *at <= steps)
     }
 }
 
@@ -416,33 +558,172 @@ mod tests {
     fn an_early_stop_leaves_b_at_the_last_frame_and_the_run_resumes_exactly() {
         let p = coupled();
         let (_, all) = run_collecting(&mut sim(&p, None, false), None, None);
-        for (stop_after, gone_after, outcome) in [
-            (Some(1100), None, RunOutcome::Interrupted),
-            (Some(1), None, RunOutcome::Interrupted),
-            (None, Some(300), RunOutcome::RecorderGone),
-        ] {
-            let mut seq = sim(&p, None, false);
-            let mut pip = sim(&p, None, true);
-            let (seq_outcome, seq_frames) = run_collecting(&mut seq, stop_after, gone_after);
-            let (pip_outcome, pip_frames) = run_collecting(&mut pip, stop_after, gone_after);
-            assert_eq!(seq_outcome, outcome);
-            assert_eq!(pip_outcome, outcome);
-            let frames = stop_after.or(gone_after).unwrap_or_default();
-            assert_eq!(pip_frames.len(), frames);
-            assert!(pip_frames == seq_frames, "the frames differ");
-            // The refused frame was built: one step more than the frames emitted.
-            let steps = frames as u64 - 1 + u64::from(gone_after.is_some());
-            assert_eq!(pip.steps_taken(), steps);
-            let state = |s: &Simulation| s.train_track().unwrap().state().clone();
-            assert_eq!(state(&pip).step, steps);
-            assert_eq!(state(&pip), state(&seq));
-            let (resumed, rest) = run_collecting(&mut pip, None, None);
-            assert_eq!(resumed, RunOutcome::Completed);
+        for ahead in [Ahead::None, Ahead::Shallow, Ahead::Full] {
+            for (stop_after, gone_after, outcome) in [
+                (Some(1100), None, RunOutcome::Interrupted),
+                (Some(1), None, RunOutcome::Interrupted),
+                (None, Some(300), RunOutcome::RecorderGone),
+            ] {
+                let mut seq = sim(&p, None, false);
+                let mut pip = ahead.sim(&p);
+                let (seq_outcome, seq_frames) = run_collecting(&mut seq, stop_after, gone_after);
+                let (pip_outcome, pip_frames) = run_collecting(&mut pip, stop_after, gone_after);
+                assert_eq!(seq_outcome, outcome);
+                assert_eq!(pip_outcome, outcome, "{ahead:?}");
+                let frames = stop_after.or(gone_after).unwrap_or_default();
+                assert_eq!(pip_frames.len(), frames);
+                assert!(pip_frames == seq_frames, "the frames differ ({ahead:?})");
+                // The refused frame was built: one step more than the frames emitted.
+                let steps = frames as u64 - 1 + u64::from(gone_after.is_some());
+                assert_eq!(pip.steps_taken(), steps);
+                let state = |s: &Simulation| s.train_track().unwrap().state().clone();
+                assert_eq!(state(&pip).step, steps);
+                assert_eq!(state(&pip), state(&seq), "{ahead:?}");
+                let (resumed, rest) = run_collecting(&mut pip, None, None);
+                assert_eq!(resumed, RunOutcome::Completed);
+                assert!(
+                    rest[..] == all[all.len() - rest.len()..],
+                    "the resumed frames differ ({ahead:?})"
+                );
+            }
+        }
+    }
+
+    /// How far (B) is ahead when a pipelined run starts.
+    #[derive(Debug, Clone, Copy)]
+    enum Ahead {
+        /// Not at all: the run starts the worker.
+        None,
+        /// A head start of 256 steps, full (the worker waits on the channel): with the batches
+        /// it is 288 steps ahead, so the early stops rewind from its copies at 1024 steps.
+        Shallow,
+        /// The head start of [`Simulation::for_run`], whose channel holds the whole run: the
+        /// worker has finished before the first frame, and early stops rewind from the start.
+        Full,
+    }
+
+    impl Ahead {
+        fn sim(self, p: &SimulationParams) -> Simulation {
+            let mut s = match self {
+                Self::None => return sim(p, None, true),
+                Self::Shallow => {
+                    let mut s = sim(p, None, true);
+                    let tt = s.train_track.clone().unwrap();
+                    s.head_start = HeadStart::new(Worker::start(tt, Plan::of(&s, 256)));
+                    s
+                }
+                Self::Full => Simulation::for_run(p).unwrap(),
+            };
+            let worker = s.head_start.0.as_mut().expect("a head start");
+            assert_eq!(worker.first, 0);
+            // Until the worker has filled its channel or taken every step.
+            let rx = &worker.outputs.as_ref().unwrap().rx;
+            let handle = worker.handle.as_ref().unwrap();
+            let start = std::time::Instant::now();
+            while !(rx.is_full() || handle.is_finished()) {
+                assert!(start.elapsed().as_secs() < 120, "the worker does not step");
+                std::thread::sleep(std::time::Duration::from_millis(1));
+            }
             assert!(
-                rest[..] == all[all.len() - rest.len()..],
-                "the resumed frames differ"
+                !rx.is_empty(),
+                "(B)'s outputs wait for the run before its first frame"
+            );
+            if let Self::Full = self {
+                assert!(handle.is_finished(), "the whole run fits in the channel");
+            }
+            s
+        }
+    }
+
+    /// A simulation built for a run, run, stepped on the calling thread or with pipelining
+    /// turned off after its worker started, gives the frames and the final state of the
+    /// sequential run; the head start's channel of the paper's case holds the default run.
+    #[test]
+    fn a_head_start_gives_the_sequential_run_whichever_way_it_is_stepped() {
+        let p = coupled();
+        let mut seq = sim(&p, None, false);
+        let (_, seq_frames) = run_collecting(&mut seq, None, None);
+        for way in ["run", "step", "sequential"] {
+            let mut s = Simulation::for_run(&p).unwrap();
+            assert!(s.head_start.is_active(), "{way}");
+            let frames = match way {
+                "run" => run_collecting(&mut s, None, None).1,
+                "step" => {
+                    let mut frames = vec![s.frame()];
+                    while !s.is_finished() {
+                        frames.push(s.step().unwrap());
+                        assert!(!s.head_start.is_active());
+                    }
+                    frames
+                }
+                _ => {
+                    s.set_pipelined(false);
+                    assert!(!s.head_start.is_active());
+                    run_collecting(&mut s, None, None).1
+                }
+            };
+            assert!(frames == seq_frames, "the frames differ ({way})");
+            assert_eq!(
+                s.summary(StopReason::Completed, 1.0),
+                seq.summary(StopReason::Completed, 1.0)
+            );
+            assert_eq!(
+                s.train_track().unwrap().state(),
+                seq.train_track().unwrap().state()
             );
         }
+        // A copy has no head start of its own; a simulation given its catenary model, none.
+        let s = Simulation::for_run(&p).unwrap();
+        assert!(!s.clone().head_start.is_active());
+        let model = s.catenary().unwrap().model().clone();
+        let given = Simulation::build(&p, None, Some(model), true).unwrap();
+        assert!(!given.head_start.is_active());
+        // Without the catenary (B) runs alone on the calling thread: nothing to start.
+        let mut alone = p.clone();
+        alone.catenary = None;
+        assert!(!Simulation::for_run(&alone).unwrap().head_start.is_active());
+    }
+
+    /// The copies kept cover the deepest channel: the oldest of them is never past the last
+    /// frame, however far ahead the worker is allowed to be.
+    #[test]
+    fn the_copies_of_b_reach_back_past_the_deepest_channel() {
+        for depth in [TRACK_AHEAD, 256, 1000, 4096, 27_000, HEAD_START_MAX_STEPS] {
+            let plan = Plan::new(0, 1, 1, Vec::new(), depth);
+            let ahead = (depth + 2 * TRACK_BATCH) as u64;
+            assert!(
+                (CHECKPOINTS_KEPT - 1) * plan.checkpoint_every > ahead,
+                "{depth}"
+            );
+            assert!(plan.checkpoint_every.is_multiple_of(CHECKPOINT_EVERY));
+            // Not more often than needed: one interval less would not reach.
+            assert!(
+                plan.checkpoint_every == CHECKPOINT_EVERY
+                    || (CHECKPOINTS_KEPT - 1) * (plan.checkpoint_every - CHECKPOINT_EVERY) <= ahead,
+                "{depth}"
+            );
+        }
+    }
+
+    /// The head start's depth: within its bytes, at least the pipeline's depth, whole batches;
+    /// long tracks (larger snapshots) get fewer steps.
+    #[test]
+    fn a_head_start_holds_at_most_its_bytes() {
+        let p = coupled();
+        let s = sim(&p, None, true);
+        let depth = head_start_depth(&s.track, s.snapshot_every);
+        assert_eq!(depth % TRACK_BATCH, 0);
+        assert!((TRACK_AHEAD..=HEAD_START_MAX_STEPS).contains(&depth));
+        let mut long = s.track.clone();
+        if let Some(snap) = &mut long.snapshot {
+            snap.rail_deflection = vec![0.0; 500_001];
+        }
+        let every = 100;
+        let long_depth = head_start_depth(&long, every);
+        let bytes = |d: usize| d as u64 * (output_bytes(&long) / every + 1);
+        assert!(bytes(long_depth) <= HEAD_START_BYTES + output_bytes(&long));
+        assert!(long_depth < depth, "{long_depth} {depth}");
+        assert!(long_depth >= TRACK_AHEAD);
     }
 
     /// A state whose vehicle velocities are too short for the model: the output of step 0 reads
