@@ -178,6 +178,12 @@ struct CatenaryRun {
 
 /// What turns the catenary's modal state into the wire shapes of a snapshot
 /// ([`CatenaryAt::shape`]): the modal rows of the sample points and the static profiles.
+///
+/// The modal rows are computed when the first snapshot is evaluated, on the thread that
+/// evaluates it (the recorder's): a product of the modal matrix with the sample points' shapes,
+/// N² × 2(points + droppers), 0.13 s for the EN 50318 section's 2400 coordinates, that a run
+/// without a recording never needs and that a recorded run's simulation thread need not wait
+/// for.
 #[derive(Debug)]
 pub struct WireShapes {
     model: Arc<CatenaryModel>,
@@ -185,14 +191,31 @@ pub struct WireShapes {
     start: f64,
     /// The sample points along the track [m].
     sample_x: Vec<f64>,
-    sampler: WireSampler,
+    sampler: std::sync::OnceLock<WireSampler>,
 }
 
 impl WireShapes {
+    fn new(model: Arc<CatenaryModel>, start: f64, sample_x: Vec<f64>) -> Self {
+        Self {
+            model,
+            start,
+            sample_x,
+            sampler: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The modal rows of the sample points and droppers, computed on first use.
+    fn sampler(&self) -> &WireSampler {
+        self.sampler.get_or_init(|| {
+            let local: Vec<f64> = self.sample_x.iter().map(|x| x - self.start).collect();
+            WireSampler::new(&self.model, &local)
+        })
+    }
+
     /// The wire shapes at the modal coordinates `eta`, with the droppers' slack flags.
     pub fn evaluate(&self, eta: &[f64], slack: &[bool]) -> CatenarySnapshot {
         let st = self.model.statics();
-        let sp = &self.sampler;
+        let sp = self.sampler();
         let contact = sp.sample(&sp.contact, eta);
         let messenger = sp.sample(&sp.messenger, eta);
         let top = sp.sample(&sp.dropper_top, eta);
@@ -485,13 +508,11 @@ impl Simulation {
                 let sample_x: Vec<f64> = (0..=samples)
                     .map(|i| setup.start + length * i as f64 / samples as f64)
                     .collect();
-                let local: Vec<f64> = sample_x.iter().map(|x| x - setup.start).collect();
-                let shapes = Arc::new(WireShapes {
-                    model: Arc::clone(model.model()),
-                    start: setup.start,
-                    sampler: WireSampler::new(model.model(), &local),
+                let shapes = Arc::new(WireShapes::new(
+                    Arc::clone(model.model()),
+                    setup.start,
                     sample_x,
-                });
+                ));
                 let n_arms = arms.len();
                 let points = WirePoints::new(
                     model.model(),
