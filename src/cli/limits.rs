@@ -161,6 +161,13 @@ pub fn memory_parts(e: &ResourceEstimate) -> String {
             bytes(e.recording_bytes)
         );
     }
+    if e.head_start_bytes > 0 {
+        let _ = write!(
+            o,
+            "; (B) ahead while (A) is built {}",
+            bytes(e.head_start_bytes)
+        );
+    }
     let _ = write!(o, "; the process {}", bytes(e.process_bytes));
     o
 }

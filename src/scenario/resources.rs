@@ -22,6 +22,8 @@
 //! * with a recording, the frames and spatial snapshots the recorder's channel holds when it
 //!   is full, with a sink that stalls ([`CHANNEL_CAPACITY`] batches of [`FRAME_BATCH`] frames)
 //!   and (B)'s steps ahead of them ([`TRACK_AHEAD`]);
+//! * when (B) runs ahead of (A), the outputs of (B) it may queue while the catenary model is
+//!   built ([`HEAD_START_BYTES`], `Simulation::for_run`);
 //! * the process itself ([`PROCESS_BYTES`]).
 //!
 //! The peak ([`ResourceEstimate::peak_bytes`]) is the process and the models plus the largest of
