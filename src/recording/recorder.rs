@@ -25,7 +25,7 @@ use rerun::components::{Scalar, Text, TextLogLevel};
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState};
 use rerun::{AnyValues, RecordingStream, Scalars, SeriesPoints, TextDocument, TextLog};
 
-use super::chunks::{send_property, send_static, time_point, RowBlock};
+use super::chunks::{send_property, send_static, FrameTime, RowBlock};
 use super::series::SeriesBuffer;
 use super::{paths, scene3d, text, RecorderConfig, RecordingError};
 use crate::report::Summary;
@@ -187,6 +187,18 @@ pub fn record(
     config: &RecorderConfig,
     rx: &Receiver<RecorderMsg>,
 ) -> Result<RecorderStats, RecordingError> {
+    record_into(rec, scene, scenario_text, config, rx, RowBlock::default())
+}
+
+/// [`record`] with the snapshot rows and events collected in `block`.
+fn record_into(
+    rec: RecordingStream,
+    scene: &Scene,
+    scenario_text: &str,
+    config: &RecorderConfig,
+    rx: &Receiver<RecorderMsg>,
+    block: RowBlock,
+) -> Result<RecorderStats, RecordingError> {
     let start = Instant::now();
     let watch = SinkWatch::new(&rec);
     let mut recorder = Recorder {
@@ -194,7 +206,7 @@ pub fn record(
         scene,
         config,
         series: None,
-        block: RowBlock::default(),
+        block,
         block_snapshots: 0,
         live: watch.is_some(),
         watch,
@@ -482,10 +494,10 @@ impl Recorder<'_> {
         self.frames += 1;
         self.last = Some((frame.step, frame.time));
         if let Some(snapshot) = &frame.snapshot {
-            let time = time_point(frame.step, frame.time, frame.position);
+            let time = FrameTime::of(frame.step, frame.time, frame.position);
             scene3d::log_snapshot(
                 &mut self.block,
-                &time,
+                time,
                 self.scene,
                 self.config,
                 frame,
@@ -511,7 +523,6 @@ impl Recorder<'_> {
         if self.losses.len() < frame.contact.len() {
             self.losses.resize(frame.contact.len(), None);
         }
-        let mut time = None;
         let start = self.scene.catenary.as_ref().map_or(0.0, |c| c.start);
         for (p, c) in frame.contact.iter().enumerate() {
             let lost = c.on_wire && c.contact_force <= 0.0;
@@ -552,8 +563,7 @@ impl Recorder<'_> {
                 }
                 _ => continue,
             };
-            let time =
-                time.get_or_insert_with(|| time_point(frame.step, frame.time, frame.position));
+            let time = FrameTime::of(frame.step, frame.time, frame.position);
             self.block.push(
                 paths::EVENTS_CONTACT_LOSS,
                 time,
@@ -574,7 +584,6 @@ impl Recorder<'_> {
         if self.wheel_losses.len() < frame.wheel_rail.len() {
             self.wheel_losses.resize(frame.wheel_rail.len(), None);
         }
-        let mut time = None;
         for (i, w) in frame.wheel_rail.iter().enumerate() {
             let lost = w.contact_force <= 0.0;
             let name = format!("unit {} axle {}", w.unit + 1, w.axle + 1);
@@ -606,8 +615,7 @@ impl Recorder<'_> {
                 }
                 _ => continue,
             };
-            let time =
-                time.get_or_insert_with(|| time_point(frame.step, frame.time, frame.position));
+            let time = FrameTime::of(frame.step, frame.time, frame.position);
             self.block.push(
                 paths::EVENTS_WHEEL_RAIL_LOSS,
                 time,
@@ -818,4 +826,172 @@ fn acceleration_results(summary: &Summary) -> Vec<(&'static str, Vec<f64>)> {
     ));
     out.push(("acceleration_frame_rms_m_s2", mass(|p| p.frame[0].rms_m_s2)));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+    use std::path::Path;
+    use std::sync::atomic::AtomicBool;
+
+    use rerun::external::arrow::array::Array;
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::external::re_log_types::LogMsg;
+    use rerun::log::Chunk;
+
+    use super::*;
+    use crate::catenary::{CatenaryParams, Droppers, PantographParams};
+    use crate::recording::{open_stream, Sink};
+    use crate::simulation::{self, CatenarySetup, Simulation, SimulationParams};
+    use crate::train_track::params::{DiscontinuityType, Suspension, TrainTrackParams};
+
+    /// Every temporal value of the recording at `path`: (entity, component descriptor, the
+    /// row's time on each of its timelines) → the values of the rows there (`Debug` of their
+    /// arrow arrays, which prints floats exactly), sorted; rows without the component are
+    /// left out, as a viewer sees no value there.
+    fn temporal_values(path: &Path) -> BTreeMap<(String, String, String), Vec<String>> {
+        let bytes = std::fs::read(path).expect("recording written");
+        let mut out: BTreeMap<_, Vec<String>> = BTreeMap::new();
+        for msg in DecoderApp::decode_eager(&bytes[..]).expect("decodes") {
+            let LogMsg::ArrowMsg(_, arrow) = msg.expect("message decodes") else {
+                continue;
+            };
+            let chunk = Chunk::from_arrow_msg(&arrow).expect("chunk decodes");
+            if chunk.is_static() {
+                continue;
+            }
+            let mut timelines: Vec<_> = chunk
+                .timelines()
+                .iter()
+                .map(|(name, column)| (name.to_string(), column.times_raw().to_vec()))
+                .collect();
+            timelines.sort();
+            for column in chunk.components().values() {
+                let list = &column.list_array;
+                for row in 0..chunk.num_rows() {
+                    if list.is_null(row) {
+                        continue;
+                    }
+                    let time = timelines
+                        .iter()
+                        .map(|(name, times)| format!("{name}={}", times[row]))
+                        .collect::<Vec<_>>()
+                        .join(",");
+                    out.entry((
+                        chunk.entity_path().to_string(),
+                        format!("{:?}", column.descriptor),
+                        time,
+                    ))
+                    .or_default()
+                    .push(format!("{:?}", list.value(row)));
+                }
+            }
+        }
+        for values in out.values_mut() {
+            values.sort();
+        }
+        out
+    }
+
+    /// The columns of the snapshot rows give the recording the same content as the rows they
+    /// replaced (each through its archetype's constructor, `Transform3D::from_translation`
+    /// and so on): a small coupled run (track, one unit, catenary with droppers, a contact
+    /// loss made up in its frames) recorded both ways has, entity for entity, the same
+    /// components with the same values at the same times on all three timelines.
+    #[test]
+    fn snapshot_columns_record_what_the_rows_did() {
+        let mut tt = TrainTrackParams::paper(DiscontinuityType::Type1, 100.0, Suspension::TwoStage);
+        tt.track.length = 60.0;
+        tt.track.segments[1].start = 30.0;
+        tt.train.units = 1;
+        let params = SimulationParams {
+            name: "columns_vs_rows".into(),
+            train_track: tt,
+            track_dynamics: true,
+            catenary: Some(CatenarySetup {
+                params: CatenaryParams {
+                    spans: 2,
+                    span_length: 30.0,
+                    droppers: Droppers {
+                        positions: vec![5.0, 10.0, 15.0, 20.0, 25.0],
+                        ..Droppers::default()
+                    },
+                    ..CatenaryParams::paper()
+                },
+                pantograph: PantographParams::default(),
+                start: 0.0,
+                evaluation: (0.0, 60.0),
+            }),
+            end: EndCondition::Duration(0.1),
+            display_rate: 100.0,
+            wire_sample_spacing: 2.0,
+            two_way_coupling: false,
+        };
+        let mut sim = Simulation::new(&params).expect("valid");
+        let mut frames = Vec::new();
+        let outcome = simulation::run(&mut sim, &AtomicBool::new(false), |f| {
+            frames.push(f);
+            true
+        });
+        assert_eq!(outcome, simulation::RunOutcome::Completed);
+        // A contact loss (events and marks, rows among the columns) from step 250 to 349.
+        for frame in &mut frames[250..350] {
+            frame.contact[0].contact_force = -1.0;
+            frame.contact[0].on_wire = true;
+        }
+        let summary = sim.summary(outcome.stop_reason(), 0.0);
+        let scene = sim.scene();
+        let snapshots = frames.iter().filter(|f| f.snapshot.is_some()).count();
+        assert!(snapshots >= 10, "{snapshots} snapshots");
+        let dir = std::env::temp_dir();
+        let mut values = Vec::new();
+        for (name, block) in [("columns", RowBlock::default()), ("rows", RowBlock::rows())] {
+            let path = dir.join(format!("ctsim-snapshot-{name}-{}.rrd", std::process::id()));
+            let rec = open_stream(&Sink::Save(path.clone()), &scene).expect("stream opens");
+            let (tx, rx) = recorder_channel();
+            for batch in frames.chunks(FRAME_BATCH) {
+                tx.send(RecorderMsg::Frames(batch.to_vec())).expect("open");
+            }
+            tx.send(RecorderMsg::Finish(summary.clone())).expect("open");
+            drop(tx);
+            // Blocks of 3 snapshots: the runs of rows cross blocks.
+            let config = RecorderConfig {
+                snapshot_block: 3,
+                ..RecorderConfig::default()
+            };
+            let stats = record_into(rec, &scene, "", &config, &rx, block).expect("records");
+            assert_eq!(stats.snapshots, snapshots as u64);
+            values.push(temporal_values(&path));
+            std::fs::remove_file(&path).ok();
+        }
+        let (columns, rows) = (&values[0], &values[1]);
+        // Both hold every snapshot entity at every snapshot, and the events.
+        let at_snapshots = |entity: &str| {
+            rows.keys()
+                .filter(|(e, c, _)| e == entity && c.contains("translation"))
+                .count()
+        };
+        for entity in ["/world/train/unit_1/body", "/world/pantograph_1/frame"] {
+            assert_eq!(at_snapshots(entity), snapshots, "{entity}");
+        }
+        for entity in [
+            "/world/track/rail",
+            "/world/catenary/droppers",
+            "/events/contact_loss",
+        ] {
+            assert!(rows.keys().any(|(e, _, _)| e == entity), "{entity}");
+        }
+        let only = |a: &BTreeMap<_, _>, b: &BTreeMap<_, _>| {
+            a.keys()
+                .filter(|k| !b.contains_key(*k))
+                .take(5)
+                .cloned()
+                .collect::<Vec<(String, String, String)>>()
+        };
+        assert_eq!(only(columns, rows), Vec::<(String, String, String)>::new());
+        assert_eq!(only(rows, columns), Vec::<(String, String, String)>::new());
+        for (key, value) in rows {
+            assert_eq!(&columns[key], value, "{key:?}");
+        }
+    }
 }

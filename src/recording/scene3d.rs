@@ -19,11 +19,11 @@
 
 use rerun::{
     Angle, Asset3D, Boxes3D, FillMode, LineStrips3D, MediaType, Points3D, RecordingStream,
-    RotationAxisAngle, TimePoint, Transform3D, ViewCoordinates,
+    RotationAxisAngle, ViewCoordinates,
 };
 
 use super::assets::{self, Asset, AssetGeometry, FRAME_TOP_X, HEAD_SIZE};
-use super::chunks::{send_static, send_static_all, RowBlock};
+use super::chunks::{send_static, send_static_all, FrameTime, Pose, RowBlock, Strips};
 use super::paths;
 use super::{RecorderConfig, RecordingError};
 use crate::simulation::{
@@ -427,7 +427,7 @@ fn interpolate(xs: &[f64], values: &[f64], x: f64) -> f64 {
 /// droppers between the drawn wires (slack ones red, thicker, class [`DROPPER_SLACK`]).
 fn log_catenary(
     out: &mut RowBlock,
-    time: &TimePoint,
+    time: FrameTime,
     c: &SceneCatenary,
     f: f64,
     step: u64,
@@ -476,15 +476,15 @@ fn log_catenary(
             .collect()
     };
     // Radius, colour and label are static (log_static_catenary).
-    out.push(
+    out.push_strips(
         paths::CONTACT_WIRE,
         time,
-        &LineStrips3D::new([strip(&contact)]),
+        Strips::shapes(vec![strip(&contact)]),
     );
-    out.push(
+    out.push_strips(
         paths::MESSENGER,
         time,
-        &LineStrips3D::new([strip(&messenger)]),
+        Strips::shapes(vec![strip(&messenger)]),
     );
     let mut strips = Vec::with_capacity(snap.droppers.len());
     let mut radii = Vec::with_capacity(snap.droppers.len());
@@ -502,13 +502,15 @@ fn log_catenary(
         });
         classes.push(if slack { DROPPER_SLACK } else { DROPPER_TAUT });
     }
-    out.push(
+    out.push_strips(
         paths::DROPPERS,
         time,
-        &LineStrips3D::new(strips)
-            .with_radii(radii)
-            .with_colors(colours)
-            .with_class_ids(classes),
+        Strips {
+            strips,
+            radii: Some(radii),
+            colours: Some(colours),
+            class_ids: Some(classes),
+        },
     );
     Ok(())
 }
@@ -518,7 +520,7 @@ fn log_catenary(
 /// pantograph heads.
 pub(crate) fn log_snapshot(
     out: &mut RowBlock,
-    time: &TimePoint,
+    time: FrameTime,
     scene: &Scene,
     config: &RecorderConfig,
     frame: &Frame,
@@ -551,10 +553,10 @@ pub(crate) fn log_snapshot(
     if scene.track_dynamics {
         // Radius, colour and label are static (log_static_scene); without subsystem (B) the
         // undeflected rail is static too.
-        out.push(
+        out.push_strips(
             paths::RAIL,
             time,
-            &LineStrips3D::new([rail_strip(scene, &snapshot.rail_deflection, f)]),
+            Strips::shapes(vec![rail_strip(scene, &snapshot.rail_deflection, f)]),
         );
     }
 
@@ -577,9 +579,9 @@ pub(crate) fn log_snapshot(
             let top = AssetGeometry::of(scene, d).frame_top();
             log_pantograph_a(out, time, config, c, p, ([x, z], theta, top), contact)
         } else {
-            Transform3D::from_translation_rotation(p3(x, 0.0, z), pitch_rotation(theta))
+            Pose::TranslationRotation(p3(x, 0.0, z), pitch_rotation(theta))
         };
-        out.push(&paths::pantograph_frame(p), time, &pose);
+        out.push_pose(&paths::pantograph_frame(p), time, pose);
     }
     if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
         log_catenary(
@@ -602,22 +604,22 @@ pub(crate) fn log_snapshot(
 /// the head's underside ([`frame_pose`]).
 fn log_pantograph_a(
     out: &mut RowBlock,
-    time: &TimePoint,
+    time: FrameTime,
     config: &RecorderConfig,
     c: &SceneCatenary,
     p: usize,
     (base, theta, top): ([f64; 2], f64, f64),
     contact: &PantographState,
-) -> Transform3D {
+) -> Pose {
     // As the wire is drawn: its static height to scale, the motion from it exaggerated.
     let fc = config.catenary_exaggeration;
     let head_z =
         CONTACT_WIRE_HEIGHT + contact.wire_static + (contact.head - contact.wire_static) * fc;
     let x = c.start + contact.position;
-    out.push(
+    out.push_pose(
         &paths::pantograph_head(p),
         time,
-        &Transform3D::from_translation(p3(x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
+        Pose::Translation(p3(x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
     );
     // The head in the frame's rotated coordinates (R(−θ) about y).
     let (dx, dz) = (x - base[0], head_z - HEAD_SIZE[2] - base[1]);
@@ -631,9 +633,9 @@ fn log_pantograph_a(
 /// stretched in z and sheared in x (both in proportion to the height, so the base stays on the
 /// roof) to put that top at `head` (x, z in the roof's coordinates). The stretch is kept at
 /// 5 % or more, so that a head drawn at or below the roof still gives an invertible pose.
-fn frame_pose(base: [f64; 2], theta: f64, top: f64, head: [f64; 2]) -> Transform3D {
+fn frame_pose(base: [f64; 2], theta: f64, top: f64, head: [f64; 2]) -> Pose {
     let columns = frame_matrix(theta, top, head).map(|[x, y, z]| p3(x, y, z));
-    Transform3D::from_translation_mat3x3(
+    Pose::TranslationMat3x3(
         p3(base[0], 0.0, base[1]),
         rerun::datatypes::Mat3x3::from(columns),
     )
@@ -654,17 +656,17 @@ fn frame_matrix(theta: f64, top: f64, head: [f64; 2]) -> [[f64; 3]; 3] {
 
 fn log_unit_pose(
     out: &mut RowBlock,
-    time: &TimePoint,
+    time: FrameTime,
     scene: &Scene,
     d: &TrainDrawing,
     f: f64,
     u: usize,
     pose: &UnitPose,
 ) {
-    out.push(
+    out.push_pose(
         &paths::body(u),
         time,
-        &Transform3D::from_translation_rotation(
+        Pose::TranslationRotation(
             p3(pose.x, 0.0, d.body_centre_height() + pose.body_bounce * f),
             pitch_rotation(pose.body_pitch * f),
         ),
@@ -672,10 +674,10 @@ fn log_unit_pose(
     for b in 0..2 {
         let sign = if b == 0 { 1.0 } else { -1.0 };
         let x = pose.x + sign * scene.bogie_half_spacing;
-        out.push(
+        out.push_pose(
             &paths::bogie(u, b),
             time,
-            &Transform3D::from_translation_rotation(
+            Pose::TranslationRotation(
                 p3(x, 0.0, d.bogie_centre_height + pose.bogie_bounce[b] * f),
                 pitch_rotation(pose.bogie_pitch[b] * f),
             ),
@@ -684,14 +686,10 @@ fn log_unit_pose(
             let w = 2 * b + k;
             let wheel_sign = if k == 0 { 1.0 } else { -1.0 };
             let xw = x + wheel_sign * scene.half_wheelbase;
-            out.push(
+            out.push_pose(
                 &paths::wheelset(u, w),
                 time,
-                &Transform3D::from_translation(p3(
-                    xw,
-                    0.0,
-                    d.wheel_radius + pose.wheelset_bounce[w] * f,
-                )),
+                Pose::Translation(p3(xw, 0.0, d.wheel_radius + pose.wheelset_bounce[w] * f)),
             );
         }
     }
