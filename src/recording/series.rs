@@ -286,6 +286,9 @@ struct Group {
     /// (entity, buffered values) of each series of the group.
     series: Vec<(String, Vec<f64>)>,
     rows_sent: u64,
+    /// Whether the group records the step being pushed (set once per step: the division of
+    /// `step % every` is not repeated for every value).
+    active: bool,
 }
 
 impl Group {
@@ -478,6 +481,7 @@ impl SeriesBuffer {
                     positions: Vec::new(),
                     series: Vec::new(),
                     rows_sent: 0,
+                    active: false,
                 });
                 self.groups.len() - 1
             }
@@ -522,7 +526,8 @@ impl SeriesBuffer {
         let step = frame.step;
         let mut any = false;
         for g in &mut self.groups {
-            if step.is_multiple_of(g.every) {
+            g.active = step.is_multiple_of(g.every);
+            if g.active {
                 g.steps.push(i64::try_from(step).unwrap_or(i64::MAX));
                 g.nanos.push(sim_time_nanos(frame.time));
                 g.positions.push(position_mm(frame.position));
@@ -537,7 +542,7 @@ impl SeriesBuffer {
         values(frame, |v| {
             if let Some(&(g, i)) = slots.next() {
                 let group = &mut groups[g];
-                if step.is_multiple_of(group.every) {
+                if group.active {
                     group.series[i].1.push(v);
                 }
             }
