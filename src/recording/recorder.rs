@@ -207,6 +207,7 @@ fn record_into(
         config,
         series: None,
         block,
+        snapshot_paths: scene3d::SnapshotPaths::of(scene),
         block_snapshots: 0,
         live: watch.is_some(),
         watch,
@@ -318,6 +319,8 @@ struct Recorder<'a> {
     series: Option<SeriesBuffer>,
     /// Snapshot rows and events not yet sent.
     block: RowBlock,
+    /// The entity paths of the snapshot rows.
+    snapshot_paths: scene3d::SnapshotPaths,
     /// Snapshots in `block`.
     block_snapshots: usize,
     /// A live sink: everything is sent at every snapshot, so the viewer keeps up.
@@ -498,6 +501,7 @@ impl Recorder<'_> {
             scene3d::log_snapshot(
                 &mut self.block,
                 time,
+                &self.snapshot_paths,
                 self.scene,
                 self.config,
                 frame,
@@ -586,14 +590,16 @@ impl Recorder<'_> {
         }
         for (i, w) in frame.wheel_rail.iter().enumerate() {
             let lost = w.contact_force <= 0.0;
-            let name = format!("unit {} axle {}", w.unit + 1, w.axle + 1);
+            // Named only for an event: this runs at every step.
+            let name = || format!("unit {} axle {}", w.unit + 1, w.axle + 1);
             let message = match (self.wheel_losses[i], lost) {
                 (None, true) => {
                     self.wheel_losses[i] = Some(w.x);
                     (
                         TextLogLevel::WARN,
                         format!(
-                            "{name}: wheel–rail contact lost at x = {} m (t = {} s)",
+                            "{}: wheel–rail contact lost at x = {} m (t = {} s)",
+                            name(),
                             text::format_number(w.x),
                             text::format_number(frame.time)
                         ),
@@ -604,8 +610,9 @@ impl Recorder<'_> {
                     (
                         TextLogLevel::INFO,
                         format!(
-                            "{name}: wheel–rail contact regained at x = {} m (t = {} s); loss \
+                            "{}: wheel–rail contact regained at x = {} m (t = {} s); loss \
                              from {} m to {} m",
+                            name(),
                             text::format_number(w.x),
                             text::format_number(frame.time),
                             text::format_number(from),

@@ -515,12 +515,49 @@ fn log_catenary(
     Ok(())
 }
 
-/// Logs one snapshot of `frame` (the stream's time must be set by the caller): the rail, the
-/// poses of all bodies and pantograph frames, and with subsystem (A) the catenary and the
-/// pantograph heads.
+/// The entity paths of a snapshot's rigid bodies, made once per run: formatting the ~60 paths
+/// again at every snapshot cost about as much as collecting its rows.
+pub(crate) struct SnapshotPaths {
+    units: Vec<UnitPaths>,
+    frames: Vec<String>,
+    heads: Vec<String>,
+}
+
+/// The entity paths of one unit's body, bogies and wheelsets.
+struct UnitPaths {
+    body: String,
+    bogies: [String; 2],
+    wheelsets: [String; 4],
+}
+
+impl SnapshotPaths {
+    /// The paths of every unit and pantograph of `scene`.
+    pub(crate) fn of(scene: &Scene) -> Self {
+        Self {
+            units: (0..scene.units)
+                .map(|u| UnitPaths {
+                    body: paths::body(u),
+                    bogies: [0, 1].map(|b| paths::bogie(u, b)),
+                    wheelsets: [0, 1, 2, 3].map(|w| paths::wheelset(u, w)),
+                })
+                .collect(),
+            frames: (0..scene.pantographs.len())
+                .map(paths::pantograph_frame)
+                .collect(),
+            heads: (0..scene.pantographs.len())
+                .map(paths::pantograph_head)
+                .collect(),
+        }
+    }
+}
+
+/// Logs one snapshot of `frame` at `time`: the rail, the poses of all bodies and pantograph
+/// frames, and with subsystem (A) the catenary and the pantograph heads; `names` are the
+/// scene's [`SnapshotPaths`].
 pub(crate) fn log_snapshot(
     out: &mut RowBlock,
     time: FrameTime,
+    names: &SnapshotPaths,
     scene: &Scene,
     config: &RecorderConfig,
     frame: &Frame,
@@ -560,8 +597,8 @@ pub(crate) fn log_snapshot(
         );
     }
 
-    for (u, pose) in snapshot.units.iter().enumerate() {
-        log_unit_pose(out, time, scene, d, f, u, pose);
+    for (unit, pose) in names.units.iter().zip(&snapshot.units) {
+        log_unit_pose(out, time, scene, d, f, unit, pose);
     }
 
     for (p, pantograph) in scene.pantographs.iter().enumerate() {
@@ -577,11 +614,12 @@ pub(crate) fn log_snapshot(
         let z = d.body_centre_height() + pose.body_bounce * f - dx * theta.sin() + dz * theta.cos();
         let pose = if let (Some(c), Some(contact)) = (&scene.catenary, frame.contact.get(p)) {
             let top = AssetGeometry::of(scene, d).frame_top();
-            log_pantograph_a(out, time, config, c, p, ([x, z], theta, top), contact)
+            let head = &names.heads[p];
+            log_pantograph_a(out, time, config, c, head, ([x, z], theta, top), contact)
         } else {
             Pose::TranslationRotation(p3(x, 0.0, z), pitch_rotation(theta))
         };
-        out.push_pose(&paths::pantograph_frame(p), time, pose);
+        out.push_pose(&names.frames[p], time, pose);
     }
     if let (Some(c), Some(snap)) = (&scene.catenary, &snapshot.catenary) {
         log_catenary(
@@ -596,7 +634,7 @@ pub(crate) fn log_snapshot(
     Ok(())
 }
 
-/// A pantograph of subsystem (A): logs the head at the contact point, at the contact wire's
+/// A pantograph of subsystem (A): logs the head (entity `head`) at the contact point, at the contact wire's
 /// static height there (to scale, as the wire is drawn) plus the head's motion from it × the
 /// catenary exaggeration, and returns the pose of the frame `world/pantograph_<p>/frame`:
 /// its base at `base` on the roof with the roof's pitch `theta`, the mesh (nominal top at
@@ -607,7 +645,7 @@ fn log_pantograph_a(
     time: FrameTime,
     config: &RecorderConfig,
     c: &SceneCatenary,
-    p: usize,
+    head: &str,
     (base, theta, top): ([f64; 2], f64, f64),
     contact: &PantographState,
 ) -> Pose {
@@ -617,7 +655,7 @@ fn log_pantograph_a(
         CONTACT_WIRE_HEIGHT + contact.wire_static + (contact.head - contact.wire_static) * fc;
     let x = c.start + contact.position;
     out.push_pose(
-        &paths::pantograph_head(p),
+        head,
         time,
         Pose::Translation(p3(x, 0.0, head_z - 0.5 * HEAD_SIZE[2])),
     );
@@ -660,11 +698,11 @@ fn log_unit_pose(
     scene: &Scene,
     d: &TrainDrawing,
     f: f64,
-    u: usize,
+    names: &UnitPaths,
     pose: &UnitPose,
 ) {
     out.push_pose(
-        &paths::body(u),
+        &names.body,
         time,
         Pose::TranslationRotation(
             p3(pose.x, 0.0, d.body_centre_height() + pose.body_bounce * f),
@@ -675,7 +713,7 @@ fn log_unit_pose(
         let sign = if b == 0 { 1.0 } else { -1.0 };
         let x = pose.x + sign * scene.bogie_half_spacing;
         out.push_pose(
-            &paths::bogie(u, b),
+            &names.bogies[b],
             time,
             Pose::TranslationRotation(
                 p3(x, 0.0, d.bogie_centre_height + pose.bogie_bounce[b] * f),
@@ -687,7 +725,7 @@ fn log_unit_pose(
             let wheel_sign = if k == 0 { 1.0 } else { -1.0 };
             let xw = x + wheel_sign * scene.half_wheelbase;
             out.push_pose(
-                &paths::wheelset(u, w),
+                &names.wheelsets[w],
                 time,
                 Pose::Translation(p3(xw, 0.0, d.wheel_radius + pose.wheelset_bounce[w] * f)),
             );
