@@ -89,8 +89,9 @@ pub const TRACK_STEP_S_PER_DOF: f64 = 26.7e-6 / 1600.0;
 
 /// The recorder's processor time per step on the default scenario, all its threads, the
 /// snapshots' wire shapes included (README, "Performance", `cargo bench --bench coupled --
-/// recorder_run`) [s].
-pub const RECORDER_STEP_S: f64 = 6.1e-6;
+/// recorder_run`) [s]: 6.1 µs measured with the snapshot rows sent row by row, times 0.63,
+/// the processor time of the rows in columns over that of the rows, both benched in turn.
+pub const RECORDER_STEP_S: f64 = 3.9e-6;
 
 /// The estimate of one run. Memory in bytes: what stays for the run, and what the builds need
 /// besides (freed before the run's queues fill).
