@@ -497,10 +497,18 @@ fn write_resources(o: &mut String, e: &ResourceEstimate, limit: &MemoryLimit) ->
         "EXCEEDED: `ctsim run` refuses this scenario".to_string()
     };
     writeln!(o, "  limit      {}: {verdict}", limit.describe())?;
+    let overlapped = if e.overlapped_build_s > 0.0 {
+        format!(
+            ", of which (B) steps through ≈ {} on the other core",
+            seconds(e.overlapped_build_s)
+        )
+    } else {
+        String::new()
+    };
     writeln!(
         o,
-        "  time       ≈ {} wall (an estimate: the build ≈ {}, then {} steps of ≈ {} on {} \
-         core(s), from the costs measured on the 2-core development machine, README \
+        "  time       ≈ {} wall (an estimate: the build ≈ {}{overlapped}, then {} steps of ≈ {} \
+         on {} core(s), from the costs measured on the 2-core development machine, README \
          \"Performance\")",
         seconds(e.wall_s()),
         seconds(e.build_s),

@@ -29,7 +29,7 @@
 //! The peak ([`ResourceEstimate::peak_bytes`]) is the process and the models plus the largest of
 //! what the builds need besides and what the run keeps and queues (the builds' work memory is
 //! freed before the run). Each part is an upper bound: on the default scenario the estimate is
-//! 150 MB against 107 MB measured (peak resident set), on 20 km of track 0.94 GB against
+//! 163 MB against 130 MB measured (peak resident set), on 20 km of track 0.94 GB against
 //! 0.37 GB (the recording queue's bound dominates: the recorder keeps up, the channel stays
 //! nearly empty), on 2 km of 2 cm elements 5.96 GB against 5.50 GB.
 //!
@@ -37,8 +37,10 @@
 //! "Performance", the constants below): the catenary build O(N³), the track build O(n) times
 //! the solve window of the inverse's columns ([`solve_window`]), the steps of (B), of (A) and
 //! of the recorder, which run on their own threads and share the cores. It is as good as the
-//! machine is like that one: there, 1.6 s for the default against 1.41 s measured, 8.7 s for
-//! `en50318_300kmh` (2400 coordinates) against 4.96 s.
+//! machine is like that one: there, 0.82 s for the default against 0.92 s measured (the frames
+//! and the statistics of the simulation thread are not counted), 3.3 s for `en50318_300kmh`
+//! (2400 coordinates) against 2.8 s. A head start of (B) ([`HEAD_START_BYTES`]) overlaps
+//! the catenary build with (B)'s steps on the other core.
 
 use std::mem::size_of;
 
@@ -475,8 +477,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (127 MB peak resident set;
-    /// 0.95 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (130 MB peak resident set;
+    /// 0.92 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -486,8 +488,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((127e6..1.5 * 127e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((0.95 / 1.5..0.95 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((130e6..1.5 * 130e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((0.92 / 1.5..0.92 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));
