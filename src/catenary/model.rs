@@ -473,6 +473,15 @@ impl CatenaryModel {
         modal_rows_of(&self.phi, functionals)
     }
 
+    /// [`Self::modal_rows`] computed on the calling thread alone, bit for bit the same: for a
+    /// thread that must leave the other cores to the simulation (the recorder's, which builds
+    /// the wire samplers at its first snapshot).
+    pub fn modal_rows_here(&self, functionals: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+        dense::tr_mul_here(dense::view(&self.phi), dense::view(functionals))
+            .data
+            .into()
+    }
+
     /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward
     /// point force `force` [N] on the contact wire at `x_force`: the Ritz coordinates
     /// `q = K⁻¹ f = Φ diag(ω⁻²) Φᵀ f`.

@@ -268,8 +268,9 @@ impl WireSampler {
             for (i, &x) in xs.iter().enumerate() {
                 shapes.set_column(i, &f(x));
             }
-            // Point i's modal row contiguous, as `sample` reads it.
-            model.modal_rows(&shapes)
+            // Point i's modal row contiguous, as `sample` reads it. On this thread alone: it
+            // is the recorder's, at its first snapshot, while the simulation steps.
+            model.modal_rows_here(&shapes)
         };
         let dx: Vec<f64> = model.statics().dropper_x.clone();
         Self {

@@ -54,6 +54,22 @@ pub fn tr_mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
     out
 }
 
+/// [`tr_mul`] on the calling thread alone (no worker threads of the global pool): for a
+/// thread that must not take the cores of the others, e.g. the recorder's.
+pub fn tr_mul_here(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
+    assert_eq!(a.nrows(), b.nrows(), "tr_mul_here: inner dimensions differ");
+    let mut out = DMatrix::zeros(a.ncols(), b.ncols());
+    matmul(
+        view_mut(&mut out),
+        Accum::Replace,
+        a.transpose(),
+        b,
+        1.0,
+        faer::Par::Seq,
+    );
+    out
+}
+
 /// `aᵀ · b` into `out`, column-major `a.ncols() × b.ncols()`.
 pub fn tr_mul_into(a: MatRef<'_, f64>, b: MatRef<'_, f64>, out: &mut [f64]) {
     assert_eq!(a.nrows(), b.nrows(), "tr_mul_into: inner dimensions differ");
@@ -488,6 +504,29 @@ mod tests {
         };
         let b = DMatrix::from_fn(n, n, |_, _| next());
         &b * b.transpose() + DMatrix::identity(n, n) * diag
+    }
+
+    /// The product on the calling thread is the parallel one, bit for bit (each entry is one
+    /// thread's sum in the same order), at the size of the EN 50318 section's wire sampler
+    /// (2400 coordinates, 301 sample points).
+    #[test]
+    fn the_product_here_is_the_parallel_one_bit_for_bit() {
+        let mut s = 11u64;
+        let mut next = move |_: usize, _: usize| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let a = DMatrix::from_fn(2400, 2400, &mut next);
+        let b = DMatrix::from_fn(2400, 301, &mut next);
+        let par = tr_mul(view(&a), view(&b));
+        let here = tr_mul_here(view(&a), view(&b));
+        assert_eq!(par.shape(), (2400, 301));
+        assert!(par
+            .iter()
+            .zip(here.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
     }
 
     #[test]
