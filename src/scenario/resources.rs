@@ -37,9 +37,8 @@
 //! "Performance", the constants below): the catenary build O(N³), the track build O(n) times
 //! the solve window of the inverse's columns ([`solve_window`]), the steps of (B), of (A) and
 //! of the recorder, which run on their own threads and share the cores. It is as good as the
-//! machine is like that one: there, 0.82 s for the default against 0.92 s measured (the frames
-//! and the statistics of the simulation thread are not counted), 3.3 s for `en50318_300kmh`
-//! (2400 coordinates) against 2.8 s. A head start of (B) ([`HEAD_START_BYTES`]) overlaps
+//! machine is like that one: there, 0.82 s for the default against 0.76–0.86 s measured, 3.3 s
+//! for `en50318_300kmh` (2400 coordinates) against 2.39 s. A head start of (B) ([`HEAD_START_BYTES`]) overlaps
 //! the catenary build with (B)'s steps on the other core.
 
 use std::mem::size_of;
@@ -477,8 +476,8 @@ mod tests {
         assert!(e.inverse_half_width > 10_000, "{e:?}");
     }
 
-    /// The default: the parts and the time against the measurements (130 MB peak resident set;
-    /// 0.92 s wall on the 2-core machine, README "Performance"): an upper estimate of the
+    /// The default: the parts and the time against the measurements (131 MB peak resident set;
+    /// 0.76 s wall on the 2-core machine, README "Performance"): an upper estimate of the
     /// memory, not above 1.5 times it; the time within a factor of 1.5.
     #[test]
     fn the_default_estimate_is_near_what_was_measured() {
@@ -488,8 +487,8 @@ mod tests {
             (2398, 1200, 30125)
         );
         let peak = e.peak_bytes() as f64;
-        assert!((130e6..1.5 * 130e6).contains(&peak), "{peak:e} {e:?}");
-        assert!((0.92 / 1.5..0.92 * 1.5).contains(&e.wall_s()), "{e:?}");
+        assert!((131e6..1.5 * 131e6).contains(&peak), "{peak:e} {e:?}");
+        assert!((0.76 / 1.5..0.76 * 1.5).contains(&e.wall_s()), "{e:?}");
         // Without (B) the track is only drawn; without a recording nothing is queued.
         let r = estimate(&builtin("paper_reference_v100"), false, 2);
         assert_eq!((r.beam_dofs, r.recording_bytes), (0, 0));
