@@ -340,6 +340,28 @@ impl RowBlock {
         }
     }
 
+    /// The typed rows of `path`'s last pending chunk with `time` added, if that chunk `fits`
+    /// (the same kind of columns and layout); else a new chunk of `empty()` columns at `time`.
+    fn columns_for(
+        &mut self,
+        path: &str,
+        time: FrameTime,
+        fits: impl Fn(&Columns) -> bool,
+        empty: impl FnOnce() -> Columns,
+    ) -> &mut Columns {
+        let i = self.entity(path);
+        let chunks = &mut self.entities[i].1;
+        let fits = matches!(chunks.last(), Some(Pending::Columns { columns, .. }) if fits(columns));
+        match chunks.last_mut() {
+            Some(last) if fits => last.push_time(time),
+            _ => chunks.push(Pending::columns(time, empty())),
+        }
+        match chunks.last_mut() {
+            Some(Pending::Columns { columns, .. }) => columns,
+            _ => unreachable!("the last pending chunk of the entity holds columns"),
+        }
+    }
+
     /// Adds one row of `archetype` at `time` to the chunk of `path`.
     pub(crate) fn push(&mut self, path: &str, time: FrameTime, archetype: &dyn AsComponents) {
         let i = self.entity(path);
@@ -365,37 +387,23 @@ impl RowBlock {
             return self.push(path, time, &pose.archetype());
         }
         let layout = std::mem::discriminant(&pose);
-        let i = self.entity(path);
-        let chunks = &mut self.entities[i].1;
-        let fits = matches!(
-            chunks.last(),
-            Some(Pending::Columns { columns: Columns::Poses { layout: l, .. }, .. }) if *l == layout
+        let columns = self.columns_for(
+            path,
+            time,
+            |c| matches!(c, Columns::Poses { layout: l, .. } if *l == layout),
+            || Columns::Poses {
+                layout,
+                translations: Vec::new(),
+                rotations: Vec::new(),
+                matrices: Vec::new(),
+            },
         );
-        if fits {
-            if let Some(last) = chunks.last_mut() {
-                last.push_time(time);
-            }
-        } else {
-            chunks.push(Pending::columns(
-                time,
-                Columns::Poses {
-                    layout,
-                    translations: Vec::new(),
-                    rotations: Vec::new(),
-                    matrices: Vec::new(),
-                },
-            ));
-        }
-        if let Some(Pending::Columns {
-            columns:
-                Columns::Poses {
-                    translations,
-                    rotations,
-                    matrices,
-                    ..
-                },
+        if let Columns::Poses {
+            translations,
+            rotations,
+            matrices,
             ..
-        }) = chunks.last_mut()
+        } = columns
         {
             match pose {
                 Pose::Translation(t) => translations.push(t),
@@ -418,41 +426,27 @@ impl RowBlock {
             return self.push(path, time, &strips.archetype());
         }
         let layout = strips.layout();
-        let i = self.entity(path);
-        let chunks = &mut self.entities[i].1;
-        let fits = matches!(
-            chunks.last(),
-            Some(Pending::Columns { columns: Columns::Strips { layout: l, .. }, .. }) if *l == layout
+        let columns = self.columns_for(
+            path,
+            time,
+            |c| matches!(c, Columns::Strips { layout: l, .. } if *l == layout),
+            || Columns::Strips {
+                layout,
+                lengths: Default::default(),
+                strips: Vec::new(),
+                radii: Vec::new(),
+                colours: Vec::new(),
+                class_ids: Vec::new(),
+            },
         );
-        if fits {
-            if let Some(last) = chunks.last_mut() {
-                last.push_time(time);
-            }
-        } else {
-            chunks.push(Pending::columns(
-                time,
-                Columns::Strips {
-                    layout,
-                    lengths: Default::default(),
-                    strips: Vec::new(),
-                    radii: Vec::new(),
-                    colours: Vec::new(),
-                    class_ids: Vec::new(),
-                },
-            ));
-        }
-        if let Some(Pending::Columns {
-            columns:
-                Columns::Strips {
-                    lengths,
-                    strips: all,
-                    radii,
-                    colours,
-                    class_ids,
-                    ..
-                },
+        if let Columns::Strips {
+            lengths,
+            strips: all,
+            radii,
+            colours,
+            class_ids,
             ..
-        }) = chunks.last_mut()
+        } = columns
         {
             lengths[0].push(strips.strips.len());
             all.extend(strips.strips);
