@@ -241,11 +241,10 @@ pub(super) fn run(
     stop: &AtomicBool,
     emit: &mut impl FnMut(Frame) -> bool,
 ) -> Option<RunOutcome> {
-    let worker = match sim.head_start.0.take().filter(|w| w.first == sim.steps) {
+    let mut worker = match sim.head_start.0.take().filter(|w| w.first == sim.steps) {
         Some(worker) => worker,
         None => Worker::start(sim.train_track.clone()?, Plan::of(sim, TRACK_AHEAD))?,
     };
-    let mut worker = worker;
     let outputs = worker.outputs.take().expect("a new worker has its outputs");
     let (outcome, taken) = consume(sim, stop, emit, outputs);
     // `consume` dropped the receiver: the worker stops at its next send.

@@ -41,6 +41,16 @@ fn par() -> faer::Par {
 
 /// `aᵀ · b` (a: k × m, b: k × n; the result m × n).
 pub fn tr_mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
+    tr_mul_with(a, b, par())
+}
+
+/// [`tr_mul`] on the calling thread alone (no worker threads of the global pool): for a
+/// thread that must not take the cores of the others, e.g. the recorder's.
+pub fn tr_mul_here(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
+    tr_mul_with(a, b, faer::Par::Seq)
+}
+
+fn tr_mul_with(a: MatRef<'_, f64>, b: MatRef<'_, f64>, par: faer::Par) -> DMatrix<f64> {
     assert_eq!(a.nrows(), b.nrows(), "tr_mul: inner dimensions differ");
     let mut out = DMatrix::zeros(a.ncols(), b.ncols());
     matmul(
@@ -49,23 +59,7 @@ pub fn tr_mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
         a.transpose(),
         b,
         1.0,
-        par(),
-    );
-    out
-}
-
-/// [`tr_mul`] on the calling thread alone (no worker threads of the global pool): for a
-/// thread that must not take the cores of the others, e.g. the recorder's.
-pub fn tr_mul_here(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> DMatrix<f64> {
-    assert_eq!(a.nrows(), b.nrows(), "tr_mul_here: inner dimensions differ");
-    let mut out = DMatrix::zeros(a.ncols(), b.ncols());
-    matmul(
-        view_mut(&mut out),
-        Accum::Replace,
-        a.transpose(),
-        b,
-        1.0,
-        faer::Par::Seq,
+        par,
     );
     out
 }
