@@ -50,9 +50,11 @@ pub const TRACK_AHEAD: usize = 128;
 /// first 16 steps of (B) at the start (as the recorder's channel does with frames).
 pub const TRACK_BATCH: usize = 16;
 
-/// The most the outputs of a head start may hold in its channel [bytes]: 8 MB, about 27 000
-/// steps of the default scenario (0.7 s of (B), over three times its catenary build), fewer on
-/// long tracks, whose snapshots are larger.
+/// The most the outputs of a head start may hold in its channel [bytes]: 8 MB. An output is a
+/// few hundred bytes (a snapshot's rail deflection, 8 bytes a node, spread over the steps
+/// between snapshots), so this is tens of thousands of the default scenario's steps, more than
+/// (B) takes during its 0.2 s catenary build at about 25 µs a step (some 8000); fewer on long
+/// tracks, whose snapshots are larger.
 pub const HEAD_START_BYTES: u64 = 8_000_000;
 
 /// The most steps a head start's channel holds, whatever their size: 65 536, 1.6 s of (B) on
