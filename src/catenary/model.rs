@@ -37,7 +37,7 @@ use super::statics::CatenaryStatics;
 use super::CatenaryError;
 use crate::coupling::BaseMotion;
 use crate::solver::dense;
-use crate::solver::kernels::{self, axpy, combine4, dot, dot4, mul_into};
+use crate::solver::kernels::{self, axpy, combine4, dot, dots};
 use crate::solver::Newmark;
 
 /// Largest number of pantographs on one catenary (the step keeps their unknowns in fixed-size
@@ -137,8 +137,9 @@ struct Scratch {
     /// History part of the next step's modal right-hand side (a function of the state,
     /// written by each Newmark update).
     rw: Vec<f64>,
-    zw: Vec<f64>,
-    xw: Vec<f64>,
+    /// For each judged dropper of the step (in the order of `check`): `(D⁻¹h_d)·r` and
+    /// `(D⁻¹h_d)·g_p` for each pantograph on the wire.
+    judged: Vec<[f64; 1 + MAX_PANTOGRAPHS]>,
     check: Vec<usize>,
     mark: Vec<bool>,
 }
@@ -556,8 +557,7 @@ impl CatenaryPantographs {
             g: vec![vec![0.0; n]; np],
             gd: vec![vec![0.0; n]; np],
             rw: vec![0.0; n],
-            zw: vec![0.0; n],
-            xw: vec![0.0; n],
+            judged: Vec::new(),
             check: Vec::with_capacity(nd),
             mark: vec![false; nd],
         };
@@ -683,37 +683,88 @@ impl CatenaryPantographs {
                 self.scratch.mark = mark;
             }
         }
+        // Every scalar the iteration needs, from one pass over the judged droppers' rows and
+        // the contact vectors: with z = D⁻¹r the free response and the point forces' responses
+        // D⁻¹g_p (contacts) and D⁻¹h_d (slack droppers), the elongations and contact
+        // displacements of any combination are sums of
+        //   A_d = h_d·D⁻¹r = (D⁻¹h_d)·r,   B_dp = h_d·D⁻¹g_p = (D⁻¹h_d)·g_p,   G_dd' (stored),
+        //   E_p = g_p·D⁻¹r,                 G_pq = g_p·D⁻¹g_q,
+        // so the iteration over the droppers' states runs on them alone, and the new modal
+        // displacements are formed once, in the Newmark update.
+        let n_check = check.len();
+        let mut judged = std::mem::take(&mut self.scratch.judged);
+        judged.clear();
+        judged.resize(n_check, [0.0; 1 + MAX_PANTOGRAPHS]);
+        let on_list: Vec<usize> = (0..np).filter(|&p| on[p]).collect();
+        {
+            let hd = &self.model.hd;
+            let g = &self.scratch.g;
+            for (c, chunk) in check.chunks(4).enumerate() {
+                let row = |k: usize| {
+                    let d = chunk[k.min(chunk.len() - 1)];
+                    &hd[d * n..(d + 1) * n]
+                };
+                let rows = [row(0), row(1), row(2), row(3)];
+                let mut put = |slot: usize, v: [f64; 4]| {
+                    for (k, x) in v.iter().take(chunk.len()).enumerate() {
+                        judged[4 * c + k][slot] = *x;
+                    }
+                };
+                match on_list[..] {
+                    [] => {
+                        let [a] = dots(rows, [&rhist[..]]);
+                        put(0, a);
+                    }
+                    [p] => {
+                        let [a, b] = dots(rows, [&rhist[..], &g[p][..]]);
+                        put(0, a);
+                        put(1 + p, b);
+                    }
+                    [p, q, ..] => {
+                        let [a, bp, bq] = dots(rows, [&rhist[..], &g[p][..], &g[q][..]]);
+                        put(0, a);
+                        put(1 + p, bp);
+                        put(1 + q, bq);
+                    }
+                }
+            }
+        }
+        let mut e_c = [0.0; MAX_PANTOGRAPHS];
+        let mut g_c = [[0.0; MAX_PANTOGRAPHS]; MAX_PANTOGRAPHS];
+        for &p in &on_list {
+            let gd = &self.scratch.gd[p];
+            e_c[p] = dot(gd, &rhist);
+            for &q in on_list.iter().filter(|&&q| q >= p) {
+                g_c[p][q] = dot(gd, &self.scratch.g[q]);
+                g_c[q][p] = g_c[p][q];
+            }
+        }
+        let gdd = |d: usize, e: usize| self.model.gdd[d * nd + e];
         let mut iterations = 0;
         let mut converged = false;
         let mut zp = [0.0; 2 * MAX_PANTOGRAPHS];
         let mut xp = [0.0; 2 * MAX_PANTOGRAPHS];
+        // The slack droppers as positions in `check` (every slack dropper is judged).
         let mut slack_list: Vec<usize> = Vec::new();
         let mut fc = [0.0; MAX_PANTOGRAPHS];
         let mut wc = [0.0; MAX_PANTOGRAPHS];
+        // The new modal displacements x = D⁻¹r + Σ_p cg_p·D⁻¹g_p + Σ_s ch_s·D⁻¹h_s of the
+        // last solve.
+        let mut cg = [0.0; MAX_PANTOGRAPHS];
+        let mut ch: Vec<f64> = Vec::new();
         while iterations < MAX_ITERATIONS {
             iterations += 1;
             slack_list.clear();
-            slack_list.extend((0..nd).filter(|&d| self.state.slack[d]));
+            slack_list.extend((0..n_check).filter(|&c| self.state.slack[check[c]]));
             // Forces: static contact forces with the static profile's pair ∓k·z_s (wire, head),
-            // slack-dropper corrections. z = D⁻¹(r_hist + forces), with D⁻¹g and D⁻¹h stored.
-            let zw = &mut self.scratch.zw;
-            mul_into(&rhist, &self.model.dinv, zw);
+            // slack-dropper corrections: z = D⁻¹(r + α_p·g_p + β_s·h_s).
+            let mut alpha = [0.0; MAX_PANTOGRAPHS];
             for p in 0..np {
                 if on[p] && !self.state.lost[p] {
-                    axpy(
-                        self.pantographs[p].placement.params.static_force - kc[p] * zs[p],
-                        &self.scratch.gd[p],
-                        zw,
-                    );
+                    alpha[p] = self.pantographs[p].placement.params.static_force - kc[p] * zs[p];
                 }
             }
-            for &d in &slack_list {
-                axpy(
-                    (1.0 - kappa) * self.model.n0[d],
-                    &self.model.hd[d * n..(d + 1) * n],
-                    zw,
-                );
-            }
+            let beta = |c: usize| (1.0 - kappa) * self.model.n0[check[c]];
             let mut rp = rp_hist;
             for p in 0..np {
                 if self.state.lost[p] {
@@ -735,7 +786,7 @@ impl CatenaryPantographs {
                 for (j, &q) in contacts.iter().enumerate().skip(i) {
                     let mut v = 0.0;
                     if on[p] && on[q] {
-                        v += dot(&self.scratch.g[p], &self.scratch.gd[q]);
+                        v += g_c[p][q];
                     }
                     if p == q {
                         v += 1.0 / ks + self.pantographs[p].ainv[0][0];
@@ -743,73 +794,92 @@ impl CatenaryPantographs {
                     cap[i * r + j] = v;
                     cap[j * r + i] = v;
                 }
-                for (jd, &d) in slack_list.iter().enumerate() {
+                for (jd, &c) in slack_list.iter().enumerate() {
                     let j = contacts.len() + jd;
-                    let v = if on[p] {
-                        -dot(&self.scratch.gd[p], &self.model.h[d * n..(d + 1) * n])
-                    } else {
-                        0.0
-                    };
+                    let v = if on[p] { -judged[c][1 + p] } else { 0.0 };
                     cap[i * r + j] = v;
                     cap[j * r + i] = v;
                 }
-                rhs[i] = zp[2 * p]
-                    - if on[p] {
-                        dot(&self.scratch.g[p], zw)
-                    } else {
-                        0.0
-                    };
+                // g_p·z.
+                let gz = if on[p] {
+                    let mut v = e_c[p];
+                    for q in 0..np {
+                        v += alpha[q] * g_c[p][q];
+                    }
+                    for &c in &slack_list {
+                        v += beta(c) * judged[c][1 + p];
+                    }
+                    v
+                } else {
+                    0.0
+                };
+                rhs[i] = zp[2 * p] - gz;
             }
-            for (id, &d) in slack_list.iter().enumerate() {
+            for (id, &c) in slack_list.iter().enumerate() {
                 let i = contacts.len() + id;
-                for (jd, &e) in slack_list.iter().enumerate() {
-                    cap[i * r + contacts.len() + jd] = self.model.gdd[d * nd + e];
+                let d = check[c];
+                for (jd, &c2) in slack_list.iter().enumerate() {
+                    cap[i * r + contacts.len() + jd] = gdd(d, check[c2]);
                 }
                 cap[i * r + i] += -1.0 / ((1.0 - kappa) * self.model.kdrop[d]);
-                rhs[i] = dot(&self.model.h[d * n..(d + 1) * n], zw);
+                // h_d·z.
+                let mut v = judged[c][0];
+                for q in 0..np {
+                    v += alpha[q] * judged[c][1 + q];
+                }
+                for &c2 in &slack_list {
+                    v += beta(c2) * gdd(d, check[c2]);
+                }
+                rhs[i] = v;
             }
             let yv = solve_dense(&mut cap, &mut rhs, r)
                 .ok_or(CatenaryError::Singular("Woodbury capacitance matrix"))?;
-            // x = z − A0⁻¹ U y.
-            let xw = &mut self.scratch.xw;
-            xw.copy_from_slice(zw);
+            // x = z − A0⁻¹ U y: the contacts' columns' wire part is −g, the slack droppers' h.
+            cg = alpha;
             xp = zp;
             for (i, &p) in contacts.iter().enumerate() {
                 if on[p] {
-                    axpy(yv[i], &self.scratch.gd[p], xw); // column wire part is −g
+                    cg[p] += yv[i];
                 }
                 let ai = &self.pantographs[p].ainv;
                 xp[2 * p] -= ai[0][0] * yv[i];
                 xp[2 * p + 1] -= ai[1][0] * yv[i];
             }
-            for (id, &d) in slack_list.iter().enumerate() {
-                axpy(
-                    -yv[contacts.len() + id],
-                    &self.model.hd[d * n..(d + 1) * n],
-                    xw,
-                );
-            }
+            ch.clear();
+            ch.extend(
+                slack_list
+                    .iter()
+                    .enumerate()
+                    .map(|(id, &c)| beta(c) - yv[contacts.len() + id]),
+            );
             // Judge droppers and contacts on the total forces.
             let mut changed = false;
-            for chunk in check.chunks(4) {
-                let row = |k: usize| {
-                    let d = chunk[k.min(chunk.len() - 1)];
-                    &self.model.h[d * n..(d + 1) * n]
-                };
-                let deltas = dot4([row(0), row(1), row(2), row(3)], xw);
-                for (&d, &delta) in chunk.iter().zip(&deltas) {
-                    self.state.delta[d] = delta;
-                    let s = self.model.n0[d] + self.model.kdrop[d] * delta < 0.0;
-                    if s != self.state.slack[d] {
-                        self.state.slack[d] = s;
-                        changed = true;
-                    }
+            for (c, &d) in check.iter().enumerate() {
+                let mut delta = judged[c][0];
+                for q in 0..np {
+                    delta += cg[q] * judged[c][1 + q];
+                }
+                for (&c2, &w) in slack_list.iter().zip(&ch) {
+                    delta += w * gdd(d, check[c2]);
+                }
+                self.state.delta[d] = delta;
+                let s = self.model.n0[d] + self.model.kdrop[d] * delta < 0.0;
+                if s != self.state.slack[d] {
+                    self.state.slack[d] = s;
+                    changed = true;
                 }
             }
             for p in 0..np {
                 let pp = &self.pantographs[p].placement.params;
                 wc[p] = if on[p] {
-                    dot(&self.scratch.g[p], xw)
+                    let mut v = e_c[p];
+                    for q in 0..np {
+                        v += cg[q] * g_c[p][q];
+                    }
+                    for (&c, &w) in slack_list.iter().zip(&ch) {
+                        v += w * judged[c][1 + p];
+                    }
+                    v
                 } else {
                     0.0
                 };
@@ -826,16 +896,30 @@ impl CatenaryPantographs {
                 break;
             }
         }
-        // Newmark update.
+        // Newmark update, the new displacements formed from the last solve's parts.
         let kn = self.model.newmark_constants();
-        kn.update_modal(
-            &self.scratch.xw,
-            &self.model.cmodal,
-            &mut self.state.eta,
-            &mut self.state.etad,
-            &mut self.state.etadd,
-            &mut rhist,
-        );
+        {
+            let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(np + ch.len());
+            for p in 0..np {
+                if on[p] && cg[p] != 0.0 {
+                    terms.push((cg[p], &self.scratch.gd[p][..]));
+                }
+            }
+            for (&c, &w) in slack_list.iter().zip(&ch) {
+                let d = check[c];
+                terms.push((w, &self.model.hd[d * n..(d + 1) * n]));
+            }
+            kn.update_modal(
+                &self.model.dinv,
+                &terms,
+                &self.model.cmodal,
+                &mut self.state.eta,
+                &mut self.state.etad,
+                &mut self.state.etadd,
+                &mut rhist,
+            );
+        }
+        self.scratch.judged = judged;
         let st = &mut self.state;
         for j in 0..2 * np {
             let (v, acc) = kn.advance(st.y[j], st.yd[j], st.ydd[j], xp[j]);
@@ -986,10 +1070,9 @@ impl CatenaryPantographs {
 
     /// Contact wire uplift at every steady arm (interior supports, in order) [m].
     pub fn steady_arm_uplift(&self) -> Vec<f64> {
-        let n = self.model.n;
-        (0..self.model.statics.steady_arm_x.len())
-            .map(|i| dot(&self.model.sa[i * n..(i + 1) * n], &self.state.eta))
-            .collect()
+        let mut out = Vec::with_capacity(self.model.statics.steady_arm_x.len());
+        self.steady_arm_uplifts(0..self.model.statics.steady_arm_x.len(), &mut out);
+        out
     }
 
     /// The modal coordinates η (q = Φη) of the current state.
@@ -1000,7 +1083,33 @@ impl CatenaryPantographs {
     /// Contact wire uplift at steady arm `i` [m].
     pub fn steady_arm_uplift_at(&self, i: usize) -> f64 {
         let n = self.model.n;
-        dot(&self.model.sa[i * n..(i + 1) * n], &self.state.eta)
+        dots([&self.model.sa[i * n..(i + 1) * n]], [&self.state.eta[..]])[0][0]
+    }
+
+    /// [`Self::steady_arm_uplift_at`] of the arms `arms`, appended to `out` in their order:
+    /// the same values, four arms per pass over the modal coordinates.
+    pub fn steady_arm_uplifts(&self, arms: impl IntoIterator<Item = usize>, out: &mut Vec<f64>) {
+        let n = self.model.n;
+        let row = |i: usize| &self.model.sa[i * n..(i + 1) * n];
+        let eta = &self.state.eta[..];
+        let mut group = [0usize; 4];
+        let mut len = 0;
+        let flush = |group: &[usize], out: &mut Vec<f64>| {
+            let g = |k: usize| row(group[k.min(group.len() - 1)]);
+            let [v] = dots([g(0), g(1), g(2), g(3)], [eta]);
+            out.extend_from_slice(&v[..group.len()]);
+        };
+        for i in arms {
+            group[len] = i;
+            len += 1;
+            if len == 4 {
+                flush(&group, out);
+                len = 0;
+            }
+        }
+        if len > 0 {
+            flush(&group[..len], out);
+        }
     }
 
     /// Generalised (Ritz) coordinates q = Φη.

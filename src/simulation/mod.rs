@@ -802,8 +802,8 @@ impl Simulation {
             self.observer
                 .observe_dropper_iteration(out.iterations, out.converged);
             c.last_uplift.clear();
-            c.last_uplift
-                .extend(c.arms.iter().map(|&(i, _)| c.model.steady_arm_uplift_at(i)));
+            c.model
+                .steady_arm_uplifts(c.arms.iter().map(|&(i, _)| i), &mut c.last_uplift);
             c.points
                 .evaluate(&c.model.state().etadd, &mut c.last_acceleration);
         }

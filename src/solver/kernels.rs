@@ -210,6 +210,21 @@ pub fn dot4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
     rows.map(|r| dot(&r[..n], x))
 }
 
+/// The dot products of each of `R` rows with each of `V` vectors, `out[v][r] = rows[r]·xs[v]`,
+/// in one pass over them (each row's values are loaded once for all the vectors). The
+/// catenary step takes every scalar it needs from the judged droppers' rows in one such pass.
+#[inline]
+pub fn dots<const R: usize, const V: usize>(rows: [&[f64]; R], xs: [&[f64]; V]) -> [[f64; R]; V] {
+    let n = xs.iter().map(|x| x.len()).min().unwrap_or(0);
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() && rows.iter().all(|r| r.len() >= n) {
+        // SAFETY: AVX2 and FMA are there (checked); every row and vector holds at least n
+        // values.
+        return unsafe { simd::dots(rows, xs, n) };
+    }
+    xs.map(|x| rows.map(|r| dot(&r[..n], &x[..n])))
+}
+
 /// `out = a ∘ b` (element-wise product).
 #[inline]
 pub fn mul_into(a: &[f64], b: &[f64], out: &mut [f64]) {
@@ -296,6 +311,40 @@ mod simd {
             y[i] += alpha * x[i];
             i += 1;
         }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn dots<const R: usize, const V: usize>(
+        r: [&[f64]; R],
+        xs: [&[f64]; V],
+        n: usize,
+    ) -> [[f64; R]; V] {
+        let p = r.map(|v| v.as_ptr());
+        let px = xs.map(|v| v.as_ptr());
+        let mut acc = [[_mm256_setzero_pd(); R]; V];
+        let mut i = 0;
+        while i + 4 <= n {
+            let xv = px.map(|x| _mm256_loadu_pd(x.add(i)));
+            for k in 0..R {
+                let rv = _mm256_loadu_pd(p[k].add(i));
+                for v in 0..V {
+                    acc[v][k] = _mm256_fmadd_pd(rv, xv[v], acc[v][k]);
+                }
+            }
+            i += 4;
+        }
+        let mut out = [[0.0; R]; V];
+        for v in 0..V {
+            for k in 0..R {
+                let mut lanes = [0.0; 4];
+                _mm256_storeu_pd(lanes.as_mut_ptr(), acc[v][k]);
+                out[v][k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+                for j in i..n {
+                    out[v][k] += r[k][j] * xs[v][j];
+                }
+            }
+        }
+        out
     }
 
     #[target_feature(enable = "avx2,fma")]
@@ -524,40 +573,68 @@ dispatch! {
     pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
 }
 
+/// Block length of [`modal_newmark_kernel`]: short enough for its partial sums to
+/// stay in the first-level cache, long enough to vectorise.
+const COMBINE_BLOCK: usize = 64;
+
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn modal_newmark_kernel<M: MulAdd>(
     nm: &super::Newmark,
-    x: &[f64],
+    dinv: &[f64],
+    terms: &[(f64, &[f64])],
     c: &[f64],
     eta: &mut [f64],
     etad: &mut [f64],
     etadd: &mut [f64],
     history: &mut [f64],
 ) {
-    // Plain arithmetic whatever `M` (the catenary's step has always been computed so): the
-    // formulas are `Newmark::advance` and `Newmark::modal_history`; the AVX2 build only widens
-    // the vectors. No reduction in this loop: one would stop its vectorisation.
-    let n = x.len();
-    let (c, eta, etad, etadd, history) = (
+    // The new modal displacements x = D⁻¹∘r + Σ c_j·u_j, block by block (the point forces'
+    // terms by `M`'s multiply–add, as `axpy` adds them), then the update in plain arithmetic
+    // whatever `M` (the catenary's step has always been computed so): the formulas are
+    // `Newmark::advance` and `Newmark::modal_history`. `history` holds r on entry and the next
+    // step's history on return: each block of r is read before it is written.
+    let n = history.len();
+    let (dinv, c, eta, etad, etadd) = (
+        &dinv[..n],
         &c[..n],
         &mut eta[..n],
         &mut etad[..n],
         &mut etadd[..n],
-        &mut history[..n],
     );
-    for i in 0..n {
-        let (v, acc) = nm.advance(eta[i], etad[i], etadd[i], x[i]);
-        etad[i] = v;
-        etadd[i] = acc;
-        eta[i] = x[i];
-        history[i] = nm.modal_history(c[i], x[i], v, acc);
+    let mut x = [0.0f64; COMBINE_BLOCK];
+    let mut start = 0;
+    while start < n {
+        let end = (start + COMBINE_BLOCK).min(n);
+        let x = &mut x[..end - start];
+        for ((xi, d), r) in x
+            .iter_mut()
+            .zip(&dinv[start..end])
+            .zip(&history[start..end])
+        {
+            *xi = d * r;
+        }
+        for &(cj, u) in terms {
+            for (xi, ui) in x.iter_mut().zip(&u[start..end]) {
+                *xi = M::mul_add(cj, *ui, *xi);
+            }
+        }
+        for (k, &xk) in x.iter().enumerate() {
+            let i = start + k;
+            let (v, acc) = nm.advance(eta[i], etad[i], etadd[i], xk);
+            etad[i] = v;
+            etadd[i] = acc;
+            eta[i] = xk;
+            history[i] = nm.modal_history(c[i], xk, v, acc);
+        }
+        start = end;
     }
 }
 
 dispatch! {
-    /// The modal Newmark update of the catenary ([`super::Newmark::update_modal`]).
-    pub fn modal_newmark_update(nm: &super::Newmark, x: &[f64], c: &[f64], eta: &mut [f64], etad: &mut [f64], etadd: &mut [f64], history: &mut [f64]) -> () => modal_newmark_kernel
+    /// The catenary's modal Newmark update from the parts of its new displacements
+    /// ([`super::Newmark::update_modal`]).
+    pub fn modal_newmark_update(nm: &super::Newmark, dinv: &[f64], terms: &[(f64, &[f64])], c: &[f64], eta: &mut [f64], etad: &mut [f64], etadd: &mut [f64], history: &mut [f64]) -> () => modal_newmark_kernel
 }
 
 /// One forward-substitution row: `y = b − r₃·y₃ − r₂·y₂ − r₁·y₁`, newest term last.
@@ -641,6 +718,38 @@ dispatch! {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dots_are_the_dot_products_of_every_row_with_every_vector() {
+        let v = |n: usize, k: f64| {
+            (0..n)
+                .map(|i| (i as f64 * k).cos() - 0.2)
+                .collect::<Vec<_>>()
+        };
+        for n in [0usize, 1, 3, 4, 7, 64, 101] {
+            let rows = [v(n, 0.3), v(n, 0.7), v(n, 1.1), v(n, 1.9)];
+            let xs = [v(n, 0.5), v(n, 2.3), v(n, 0.05)];
+            let naive = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+            let close = |p: f64, q: f64| (p - q).abs() <= 1e-13 * n.max(1) as f64;
+            let got = dots(
+                [&rows[0][..], &rows[1], &rows[2], &rows[3]],
+                [&xs[0][..], &xs[1], &xs[2]],
+            );
+            for (vi, x) in xs.iter().enumerate() {
+                for (ri, r) in rows.iter().enumerate() {
+                    assert!(
+                        close(got[vi][ri], naive(r, x)),
+                        "n {n}, row {ri}, vector {vi}"
+                    );
+                }
+            }
+            let one = dots([&rows[2][..]], [&xs[1][..]]);
+            assert!(
+                close(one[0][0], naive(&rows[2], &xs[1])),
+                "n {n}, one by one"
+            );
+        }
+    }
 
     #[test]
     fn max_abs_is_the_largest_magnitude_at_every_length() {

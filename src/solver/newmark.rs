@@ -113,19 +113,25 @@ impl Newmark {
         self.a0 * x + self.a2 * v + self.a3 * a + c * (self.a1 * x + self.a4 * v + self.a5 * a)
     }
 
-    /// The Newmark update of every mode to its new displacement `x` ([`Self::advance`]), fused
-    /// with the history part of the next step's right-hand side ([`Self::modal_history`]),
-    /// written to `history`.
+    /// The Newmark update of every mode to its new displacement ([`Self::advance`]), fused
+    /// with the history part of the next step's right-hand side ([`Self::modal_history`]).
+    /// The new displacements are given by their parts, `x = dinv∘r + Σ c_j·u_j` (the
+    /// catenary's modal right-hand side `r` scaled by the diagonal effective compliance, plus
+    /// the responses `u_j` to the step's point forces `c_j`), and formed block by block
+    /// instead of in a vector of their own. `history` holds `r` on entry and the next step's
+    /// history on return.
+    #[allow(clippy::too_many_arguments)]
     pub fn update_modal(
         &self,
-        x: &[f64],
+        dinv: &[f64],
+        terms: &[(f64, &[f64])],
         c: &[f64],
         eta: &mut [f64],
         etad: &mut [f64],
         etadd: &mut [f64],
         history: &mut [f64],
     ) {
-        super::kernels::modal_newmark_update(self, x, c, eta, etad, etadd, history);
+        super::kernels::modal_newmark_update(self, dinv, terms, c, eta, etad, etadd, history);
     }
 
     /// [`Self::modal_history`] of every mode (after a state was set).
@@ -171,6 +177,54 @@ mod tests {
             let pa_i = nm.acceleration_history(x[i], v[i], a[i]);
             assert!((pa[i] - pa_i).abs() < 1e-9 * pa_i.abs());
             assert!((pv[i] - nm.velocity_history(x[i], v[i], a[i])).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn modal_update_forms_the_displacements_from_their_parts() {
+        let nm = Newmark::average_acceleration(1e-4);
+        // Longer than one block of the kernel, and not a multiple of it.
+        let n = 150;
+        let f = |i: usize, k: f64| ((i as f64 * k).sin() + 0.3) * 1e-3;
+        let dinv: Vec<f64> = (0..n).map(|i| 1.0 / (1e4 + 50.0 * i as f64)).collect();
+        let c: Vec<f64> = (0..n).map(|i| 0.02 * i as f64).collect();
+        let r: Vec<f64> = (0..n).map(|i| f(i, 0.7) * 1e4).collect();
+        let u0: Vec<f64> = (0..n).map(|i| f(i, 1.3)).collect();
+        let u1: Vec<f64> = (0..n).map(|i| f(i, 2.1)).collect();
+        let (eta0, etad0, etadd0) = (
+            (0..n).map(|i| f(i, 0.4)).collect::<Vec<_>>(),
+            (0..n).map(|i| f(i, 0.9) * 10.0).collect::<Vec<_>>(),
+            (0..n).map(|i| f(i, 1.7) * 100.0).collect::<Vec<_>>(),
+        );
+        for terms in [
+            vec![],
+            vec![(2.5, &u0[..])],
+            vec![(2.5, &u0[..]), (-0.75, &u1[..])],
+        ] {
+            let (mut eta, mut etad, mut etadd) = (eta0.clone(), etad0.clone(), etadd0.clone());
+            let mut history = r.clone();
+            nm.update_modal(
+                &dinv,
+                &terms,
+                &c,
+                &mut eta,
+                &mut etad,
+                &mut etadd,
+                &mut history,
+            );
+            for i in 0..n {
+                let x = dinv[i] * r[i] + terms.iter().map(|(cj, u)| cj * u[i]).sum::<f64>();
+                let (v, a) = nm.advance(eta0[i], etad0[i], etadd0[i], x);
+                let close = |p: f64, q: f64| (p - q).abs() <= 1e-12 * q.abs().max(1e-300);
+                assert!(close(eta[i], x), "x at {i}: {} vs {x}", eta[i]);
+                assert!(close(etad[i], v) && close(etadd[i], a), "state at {i}");
+                let h = nm.modal_history(c[i], x, v, a);
+                assert!(
+                    close(history[i], h),
+                    "history at {i}: {} vs {h}",
+                    history[i]
+                );
+            }
         }
     }
 
