@@ -28,6 +28,7 @@
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
@@ -311,7 +312,9 @@ impl CatenaryModel {
         // flipped ([`Self::interpolate`]).
         let stored_rows = stored_table_rows(nc, mirror_symmetric);
         let table = super::table::contact_table(&phi, co, nc, table_rows, stored_rows);
+        // Each node's sum is independent of the others: computed on the worker pool, in order.
         let residual_table: Vec<f64> = (0..table_rows)
+            .into_par_iter()
             .map(|i| {
                 basis.contact_residual_flexibility(params.contact_wire.tension, i as f64 * table_dx)
             })
