@@ -198,16 +198,12 @@ unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
 
 /// The small vector kernels of the catenary step: explicit AVX2 + FMA under the same
 /// run-time check as [`dot`], plain loops otherwise.
-/// Four dot products of `rows` with the same `x` (shares the loads of x).
+/// Four dot products of `rows` with the same `x` (shares the loads of x): [`dots`] of four
+/// rows and one vector.
 #[inline]
 pub fn dot4(rows: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
-    let n = x.len();
-    #[cfg(target_arch = "x86_64")]
-    if has_fma() && rows.iter().all(|r| r.len() >= n) {
-        // SAFETY: AVX2 and FMA are there (checked); every row holds at least n values.
-        return unsafe { simd::dot4(rows, x) };
-    }
-    rows.map(|r| dot(&r[..n], x))
+    let [out] = dots(rows, [x]);
+    out
 }
 
 /// The dot products of each of `R` rows with each of `V` vectors, `out[v][r] = rows[r]·xs[v]`,
@@ -269,32 +265,6 @@ mod simd {
     // they pass.
 
     use std::arch::x86_64::*;
-
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn dot4(r: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
-        let n = x.len();
-        let px = x.as_ptr();
-        let p = r.map(|v| v.as_ptr());
-        let mut acc = [_mm256_setzero_pd(); 4];
-        let mut i = 0;
-        while i + 4 <= n {
-            let xv = _mm256_loadu_pd(px.add(i));
-            for k in 0..4 {
-                acc[k] = _mm256_fmadd_pd(_mm256_loadu_pd(p[k].add(i)), xv, acc[k]);
-            }
-            i += 4;
-        }
-        let mut out = [0.0; 4];
-        for k in 0..4 {
-            let mut lanes = [0.0; 4];
-            _mm256_storeu_pd(lanes.as_mut_ptr(), acc[k]);
-            out[k] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-            for j in i..n {
-                out[k] += r[k][j] * x[j];
-            }
-        }
-        out
-    }
 
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
