@@ -698,7 +698,13 @@ impl CatenaryPantographs {
         let mut judged = std::mem::take(&mut self.scratch.judged);
         judged.clear();
         judged.resize(n_check, [0.0; 1 + MAX_PANTOGRAPHS]);
-        let on_list: Vec<usize> = (0..np).filter(|&p| on[p]).collect();
+        let mut on_at = [0usize; MAX_PANTOGRAPHS];
+        let mut n_on = 0;
+        for p in (0..np).filter(|&p| on[p]) {
+            on_at[n_on] = p;
+            n_on += 1;
+        }
+        let on_list = &on_at[..n_on];
         {
             let hd = &self.model.hd;
             let g = &self.scratch.g;
@@ -734,7 +740,7 @@ impl CatenaryPantographs {
         }
         let mut e_c = [0.0; MAX_PANTOGRAPHS];
         let mut g_c = [[0.0; MAX_PANTOGRAPHS]; MAX_PANTOGRAPHS];
-        for &p in &on_list {
+        for &p in on_list {
             let gd = &self.scratch.gd[p];
             e_c[p] = dot(gd, &rhist);
             for &q in on_list.iter().filter(|&&q| q >= p) {
@@ -743,6 +749,32 @@ impl CatenaryPantographs {
             }
         }
         let gdd = |d: usize, e: usize| self.model.gdd[d * nd + e];
+        // The projections of D⁻¹(r + Σ_q cg_q·g_q + Σ_s ch_s·h_s) (`ch` aligned with `slack`,
+        // positions in `check`): on judged dropper c's row, and on contact p's vector.
+        let on_dropper = |c: usize, cg: &[f64; MAX_PANTOGRAPHS], slack: &[usize], ch: &[f64]| {
+            let d = check[c];
+            let mut v = judged[c][0];
+            for q in 0..np {
+                v += cg[q] * judged[c][1 + q];
+            }
+            for (&c2, &w) in slack.iter().zip(ch) {
+                v += w * gdd(d, check[c2]);
+            }
+            v
+        };
+        let on_contact = |p: usize, cg: &[f64; MAX_PANTOGRAPHS], slack: &[usize], ch: &[f64]| {
+            if !on[p] {
+                return 0.0;
+            }
+            let mut v = e_c[p];
+            for q in 0..np {
+                v += cg[q] * g_c[p][q];
+            }
+            for (&c, &w) in slack.iter().zip(ch) {
+                v += w * judged[c][1 + p];
+            }
+            v
+        };
         let mut iterations = 0;
         let mut converged = false;
         let mut zp = [0.0; 2 * MAX_PANTOGRAPHS];
@@ -767,7 +799,13 @@ impl CatenaryPantographs {
                     alpha[p] = self.pantographs[p].placement.params.static_force - kc[p] * zs[p];
                 }
             }
-            let beta = |c: usize| (1.0 - kappa) * self.model.n0[check[c]];
+            // β of each slack dropper; after the solve, the coefficient β − y of its D⁻¹h.
+            ch.clear();
+            ch.extend(
+                slack_list
+                    .iter()
+                    .map(|&c| (1.0 - kappa) * self.model.n0[check[c]]),
+            );
             let mut rp = rp_hist;
             for p in 0..np {
                 if self.state.lost[p] {
@@ -803,20 +841,7 @@ impl CatenaryPantographs {
                     cap[i * r + j] = v;
                     cap[j * r + i] = v;
                 }
-                // g_p·z.
-                let gz = if on[p] {
-                    let mut v = e_c[p];
-                    for q in 0..np {
-                        v += alpha[q] * g_c[p][q];
-                    }
-                    for &c in &slack_list {
-                        v += beta(c) * judged[c][1 + p];
-                    }
-                    v
-                } else {
-                    0.0
-                };
-                rhs[i] = zp[2 * p] - gz;
+                rhs[i] = zp[2 * p] - on_contact(p, &alpha, &slack_list, &ch);
             }
             for (id, &c) in slack_list.iter().enumerate() {
                 let i = contacts.len() + id;
@@ -825,15 +850,7 @@ impl CatenaryPantographs {
                     cap[i * r + contacts.len() + jd] = gdd(d, check[c2]);
                 }
                 cap[i * r + i] += -1.0 / ((1.0 - kappa) * self.model.kdrop[d]);
-                // h_d·z.
-                let mut v = judged[c][0];
-                for q in 0..np {
-                    v += alpha[q] * judged[c][1 + q];
-                }
-                for &c2 in &slack_list {
-                    v += beta(c2) * gdd(d, check[c2]);
-                }
-                rhs[i] = v;
+                rhs[i] = on_dropper(c, &alpha, &slack_list, &ch);
             }
             let yv = solve_dense(&mut cap, &mut rhs, r)
                 .ok_or(CatenaryError::Singular("Woodbury capacitance matrix"))?;
@@ -848,23 +865,13 @@ impl CatenaryPantographs {
                 xp[2 * p] -= ai[0][0] * yv[i];
                 xp[2 * p + 1] -= ai[1][0] * yv[i];
             }
-            ch.clear();
-            ch.extend(
-                slack_list
-                    .iter()
-                    .enumerate()
-                    .map(|(id, &c)| beta(c) - yv[contacts.len() + id]),
-            );
+            for (w, y) in ch.iter_mut().zip(&yv[contacts.len()..]) {
+                *w -= y;
+            }
             // Judge droppers and contacts on the total forces.
             let mut changed = false;
             for (c, &d) in check.iter().enumerate() {
-                let mut delta = judged[c][0];
-                for q in 0..np {
-                    delta += cg[q] * judged[c][1 + q];
-                }
-                for (&c2, &w) in slack_list.iter().zip(&ch) {
-                    delta += w * gdd(d, check[c2]);
-                }
+                let delta = on_dropper(c, &cg, &slack_list, &ch);
                 self.state.delta[d] = delta;
                 let s = self.model.n0[d] + self.model.kdrop[d] * delta < 0.0;
                 if s != self.state.slack[d] {
@@ -874,18 +881,7 @@ impl CatenaryPantographs {
             }
             for p in 0..np {
                 let pp = &self.pantographs[p].placement.params;
-                wc[p] = if on[p] {
-                    let mut v = e_c[p];
-                    for q in 0..np {
-                        v += cg[q] * g_c[p][q];
-                    }
-                    for (&c, &w) in slack_list.iter().zip(&ch) {
-                        v += w * judged[c][1 + p];
-                    }
-                    v
-                } else {
-                    0.0
-                };
+                wc[p] = on_contact(p, &cg, &slack_list, &ch);
                 let f = pp.static_force + kc[p] * (xp[2 * p] - zs[p] - wc[p]);
                 fc[p] = f;
                 let l = pp.unilateral && f < 0.0;
@@ -1073,8 +1069,9 @@ impl CatenaryPantographs {
 
     /// Contact wire uplift at every steady arm (interior supports, in order) [m].
     pub fn steady_arm_uplift(&self) -> Vec<f64> {
-        let mut out = Vec::with_capacity(self.model.statics.steady_arm_x.len());
-        self.steady_arm_uplifts(0..self.model.statics.steady_arm_x.len(), &mut out);
+        let arms: Vec<usize> = (0..self.model.statics.steady_arm_x.len()).collect();
+        let mut out = Vec::with_capacity(arms.len());
+        self.steady_arm_uplifts(&arms, &mut out);
         out
     }
 
@@ -1091,27 +1088,15 @@ impl CatenaryPantographs {
 
     /// [`Self::steady_arm_uplift_at`] of the arms `arms`, appended to `out` in their order:
     /// the same values, four arms per pass over the modal coordinates.
-    pub fn steady_arm_uplifts(&self, arms: impl IntoIterator<Item = usize>, out: &mut Vec<f64>) {
+    pub fn steady_arm_uplifts(&self, arms: &[usize], out: &mut Vec<f64>) {
         let n = self.model.n;
-        let row = |i: usize| &self.model.sa[i * n..(i + 1) * n];
-        let eta = &self.state.eta[..];
-        let mut group = [0usize; 4];
-        let mut len = 0;
-        let flush = |group: &[usize], out: &mut Vec<f64>| {
-            let g = |k: usize| row(group[k.min(group.len() - 1)]);
-            let [v] = dots([g(0), g(1), g(2), g(3)], [eta]);
-            out.extend_from_slice(&v[..group.len()]);
-        };
-        for i in arms {
-            group[len] = i;
-            len += 1;
-            if len == 4 {
-                flush(&group, out);
-                len = 0;
-            }
-        }
-        if len > 0 {
-            flush(&group[..len], out);
+        for chunk in arms.chunks(4) {
+            let row = |k: usize| {
+                let i = chunk[k.min(chunk.len() - 1)];
+                &self.model.sa[i * n..(i + 1) * n]
+            };
+            let [v] = dots([row(0), row(1), row(2), row(3)], [&self.state.eta[..]]);
+            out.extend_from_slice(&v[..chunk.len()]);
         }
     }
 

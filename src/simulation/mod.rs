@@ -163,8 +163,9 @@ pub enum SimulationError {
 struct CatenaryRun {
     model: CatenaryPantographs,
     start: f64,
-    /// Indices (into the model's steady arms) and track positions of the recorded ones.
-    arms: Vec<(usize, f64)>,
+    /// Indices (into the model's steady arms) of the recorded ones (those in the evaluation
+    /// window; their track positions: [`Self::arm_x`]).
+    arms: Vec<usize>,
     /// Uplift at the recorded steady arms after the last step.
     last_uplift: Vec<f64>,
     /// The points of the evaluation window whose accelerations the frames carry (catenary
@@ -493,7 +494,7 @@ impl Simulation {
                     None => Arc::new(CatenaryModel::new(&setup.params, dt)?),
                 };
                 let model = CatenaryPantographs::with_model(model, &placements, speed)?;
-                let arms: Vec<(usize, f64)> = model
+                let arms: Vec<usize> = model
                     .model()
                     .statics()
                     .steady_arm_x
@@ -502,7 +503,7 @@ impl Simulation {
                     .filter(|(_, &x)| {
                         x >= setup.evaluation.0 - 1e-9 && x <= setup.evaluation.1 + 1e-9
                     })
-                    .map(|(i, &x)| (i, x + setup.start))
+                    .map(|(i, _)| i)
                     .collect();
                 let length = setup.params.length();
                 let samples = (length / params.wire_sample_spacing).ceil() as usize;
@@ -542,7 +543,7 @@ impl Simulation {
                 .map(|(setup, c)| ObservedCatenary {
                     start: setup.start,
                     evaluation: setup.evaluation,
-                    steady_arm_x: c.arms.iter().map(|a| a.1).collect(),
+                    steady_arm_x: c.arm_x(),
                     acceleration_points: c.acceleration_points(),
                 }),
         );
@@ -696,7 +697,7 @@ impl Simulation {
                     supports: (0..=setup.params.spans)
                         .map(|s| c.start + s as f64 * setup.params.span_length)
                         .collect(),
-                    uplift_x: c.arms.iter().map(|a| a.1).collect(),
+                    uplift_x: c.arm_x(),
                     acceleration_points: c.acceleration_points(),
                     sample_x: c.shapes.sample_x.clone(),
                     messenger_support_height: statics.system_height,
@@ -802,8 +803,7 @@ impl Simulation {
             self.observer
                 .observe_dropper_iteration(out.iterations, out.converged);
             c.last_uplift.clear();
-            c.model
-                .steady_arm_uplifts(c.arms.iter().map(|&(i, _)| i), &mut c.last_uplift);
+            c.model.steady_arm_uplifts(&c.arms, &mut c.last_uplift);
             c.points
                 .evaluate(&c.model.state().etadd, &mut c.last_acceleration);
         }
@@ -856,6 +856,12 @@ impl Simulation {
 }
 
 impl CatenaryRun {
+    /// The track positions of the recorded steady arms.
+    fn arm_x(&self) -> Vec<f64> {
+        let x = &self.model.model().statics().steady_arm_x;
+        self.arms.iter().map(|&i| x[i] + self.start).collect()
+    }
+
     /// The points of [`Self::points`] with their positions along the track.
     fn acceleration_points(&self) -> Vec<WirePoint> {
         self.points
