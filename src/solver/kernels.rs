@@ -543,8 +543,8 @@ dispatch! {
     pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
 }
 
-/// Block length of [`modal_newmark_kernel`]: short enough for its partial sums to
-/// stay in the first-level cache, long enough to vectorise.
+/// Block length of [`modal_newmark_kernel`]: short enough for the block of new
+/// displacements it forms to stay in the first-level cache, long enough to vectorise.
 const COMBINE_BLOCK: usize = 64;
 
 #[inline(always)]
