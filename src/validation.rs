@@ -1,6 +1,8 @@
 //! `ctsim validate`: the EN 50318:2002 reference cases, run as the built-in scenarios
 //! `en50318_250kmh` and `en50318_300kmh` through [`Simulation`] and its observer — the same path
-//! as `ctsim run en50318_300kmh` — and compared with the ranges of the standard
+//! as `ctsim run en50318_300kmh`, less the wire points' accelerations that the table does not
+//! read ([`Simulation::without_wire_accelerations`]: the contact force and the uplift are the
+//! same bit for bit) — and compared with the ranges of the standard
 //! ([`crate::catenary::en50318`]).
 
 use crate::catenary::en50318::{self, ValidationRow};
@@ -46,7 +48,8 @@ pub fn reference_scenario(speed_kmh: f64) -> Result<Scenario, ValidationError> {
     Ok(scenario::load_builtin(builtin)?)
 }
 
-/// Runs `params` without a recording and returns the summary.
+/// Runs `params` without a recording and without the wire points' accelerations, and returns
+/// the summary.
 pub fn run(params: &SimulationParams) -> Result<Summary, ValidationError> {
     run_with(params, &ModelCache::new())
 }
@@ -56,7 +59,9 @@ pub fn run_with(
     params: &SimulationParams,
     models: &ModelCache,
 ) -> Result<Summary, ValidationError> {
-    let mut sim = Simulation::with_models(params, models)?;
+    // The table reads the contact force and the uplift only: the wire points' accelerations
+    // (an output the dynamics do not read) are left out.
+    let mut sim = Simulation::with_models(params, models)?.without_wire_accelerations();
     let start = std::time::Instant::now();
     let outcome = simulation::run(&mut sim, &std::sync::atomic::AtomicBool::new(false), |_| {
         true

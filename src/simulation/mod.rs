@@ -812,6 +812,28 @@ impl Simulation {
         Ok(frame)
     }
 
+    /// Leaves out the accelerations of the catenary's wire points (the frames'
+    /// `wire_acceleration`, the summary's `accelerations.points`): one dot product of length N
+    /// per point and step, which a caller that reports only the contact force and the uplift
+    /// (`ctsim validate`) does not need. Nothing in the dynamics reads them, so every other
+    /// output is the same bit for bit (tests/wire_accelerations_optional.rs). Before the first
+    /// step.
+    ///
+    /// # Panics
+    /// If the simulation has already stepped.
+    pub fn without_wire_accelerations(mut self) -> Self {
+        assert_eq!(
+            self.steps, 0,
+            "the wire accelerations are left out before the first step"
+        );
+        if let Some(c) = &mut self.catenary {
+            c.points = WirePoints::new(c.model.model(), Vec::new());
+            c.last_acceleration.clear();
+        }
+        self.observer.leave_out_wire_accelerations();
+        self
+    }
+
     /// The summary of the run so far.
     pub fn summary(&self, stop_reason: StopReason, wall_time_s: f64) -> Summary {
         let t = self.time();

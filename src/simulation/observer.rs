@@ -131,6 +131,15 @@ impl Observer {
         self
     }
 
+    /// Takes no accelerations of wire points from the frames (their summary lists no point):
+    /// [`super::Simulation::without_wire_accelerations`]. Before the first frame.
+    pub fn leave_out_wire_accelerations(&mut self) {
+        if let Some(c) = &mut self.catenary {
+            c.acceleration_points.clear();
+        }
+        self.wire_acceleration.clear();
+    }
+
     /// Takes one frame: the initial one (step 0) counts for the peaks only, every later one
     /// also for the contact-force statistics and the uplift.
     pub fn observe(&mut self, frame: &Frame) {
