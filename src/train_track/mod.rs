@@ -996,8 +996,6 @@ impl TrainTrack {
 /// zero (see the module documentation, "The active region").
 pub const ACTIVE_TRUNCATION: f64 = 1e-18;
 
-/// The first and one past the last index of `range` where `live` holds (an empty range at
-/// `range.start` if nowhere).
 /// The beam's part of a step once the right-hand side on the window holds the wheel forces
 /// (both contact models): the solve, the Newmark update with the histories of the new state for
 /// the next step (outside the window the state is zero and stays zero) and, for the active
@@ -1074,6 +1072,8 @@ impl Scratch {
     }
 }
 
+/// The first and one past the last index of `range` where `live` holds (an empty range at
+/// `range.start` if nowhere).
 fn live_range(range: std::ops::Range<usize>, live: impl Fn(usize) -> bool) -> (usize, usize) {
     match range.clone().find(|&i| live(i)) {
         Some(a) => (
