@@ -38,7 +38,7 @@ use super::statics::CatenaryStatics;
 use super::CatenaryError;
 use crate::coupling::BaseMotion;
 use crate::solver::dense;
-use crate::solver::kernels::{self, axpy, combine4, dot, dots};
+use crate::solver::kernels::{self, axpy, combine4, dot};
 use crate::solver::Newmark;
 
 /// Largest number of pantographs on one catenary (the step keeps their unknowns in fixed-size
@@ -708,34 +708,28 @@ impl CatenaryPantographs {
         {
             let hd = &self.model.hd;
             let g = &self.scratch.g;
-            for (c, chunk) in check.chunks(4).enumerate() {
-                let row = |k: usize| {
-                    let d = chunk[k.min(chunk.len() - 1)];
-                    &hd[d * n..(d + 1) * n]
-                };
-                let rows = [row(0), row(1), row(2), row(3)];
-                let mut put = |slot: usize, v: [f64; 4]| {
-                    for (k, x) in v.iter().take(chunk.len()).enumerate() {
-                        judged[4 * c + k][slot] = *x;
-                    }
-                };
-                match on_list[..] {
-                    [] => {
-                        let [a] = dots(rows, [&rhist[..]]);
-                        put(0, a);
-                    }
-                    [p] => {
-                        let [a, b] = dots(rows, [&rhist[..], &g[p][..]]);
-                        put(0, a);
-                        put(1 + p, b);
-                    }
-                    [p, q, ..] => {
-                        let [a, bp, bq] = dots(rows, [&rhist[..], &g[p][..], &g[q][..]]);
-                        put(0, a);
-                        put(1 + p, bp);
-                        put(1 + q, bq);
-                    }
-                }
+            let row = |c: usize| &hd[check[c] * n..(check[c] + 1) * n];
+            // The step's unknowns are kept for at most two pantographs on the wire.
+            const _: () = assert!(MAX_PANTOGRAPHS == 2);
+            match on_list[..] {
+                [] => kernels::dots_by_four(n_check, row, [&rhist[..]], |c, [a]| {
+                    judged[c][0] = a;
+                }),
+                [p] => kernels::dots_by_four(n_check, row, [&rhist[..], &g[p][..]], |c, [a, b]| {
+                    judged[c][0] = a;
+                    judged[c][1 + p] = b;
+                }),
+                [p, q] => kernels::dots_by_four(
+                    n_check,
+                    row,
+                    [&rhist[..], &g[p][..], &g[q][..]],
+                    |c, [a, bp, bq]| {
+                        judged[c][0] = a;
+                        judged[c][1 + p] = bp;
+                        judged[c][1 + q] = bq;
+                    },
+                ),
+                _ => unreachable!("at most MAX_PANTOGRAPHS pantographs are on the wire"),
             }
         }
         let mut e_c = [0.0; MAX_PANTOGRAPHS];
@@ -1080,24 +1074,12 @@ impl CatenaryPantographs {
         &self.state.eta
     }
 
-    /// Contact wire uplift at steady arm `i` [m].
-    pub fn steady_arm_uplift_at(&self, i: usize) -> f64 {
-        let n = self.model.n;
-        dots([&self.model.sa[i * n..(i + 1) * n]], [&self.state.eta[..]])[0][0]
-    }
-
-    /// [`Self::steady_arm_uplift_at`] of the arms `arms`, appended to `out` in their order:
-    /// the same values, four arms per pass over the modal coordinates.
+    /// Contact wire uplift [m] at the steady arms `arms` (indices into the interior supports),
+    /// appended to `out` in their order, four arms per pass over the modal coordinates.
     pub fn steady_arm_uplifts(&self, arms: &[usize], out: &mut Vec<f64>) {
         let n = self.model.n;
-        for chunk in arms.chunks(4) {
-            let row = |k: usize| {
-                let i = chunk[k.min(chunk.len() - 1)];
-                &self.model.sa[i * n..(i + 1) * n]
-            };
-            let [v] = dots([row(0), row(1), row(2), row(3)], [&self.state.eta[..]]);
-            out.extend_from_slice(&v[..chunk.len()]);
-        }
+        let row = |k: usize| &self.model.sa[arms[k] * n..(arms[k] + 1) * n];
+        kernels::dots_by_four(arms.len(), row, [&self.state.eta[..]], |_, [v]| out.push(v));
     }
 
     /// Generalised (Ritz) coordinates q = Φη.

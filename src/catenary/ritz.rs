@@ -205,7 +205,7 @@ pub fn sines(theta: f64, out: &mut [f64]) {
     }
 }
 
-pub use crate::solver::kernels::{axpy, combine4, dot, dot4, mul_into};
+pub use crate::solver::kernels::{axpy, combine4, dot, dot4};
 
 /// The matrices of the linear catenary in Ritz coordinates (all droppers taut).
 ///

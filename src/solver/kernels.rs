@@ -196,8 +196,6 @@ unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
     total
 }
 
-/// The small vector kernels of the catenary step: explicit AVX2 + FMA under the same
-/// run-time check as [`dot`], plain loops otherwise.
 /// Four dot products of `rows` with the same `x` (shares the loads of x): [`dots`] of four
 /// rows and one vector.
 #[inline]
@@ -221,11 +219,23 @@ pub fn dots<const R: usize, const V: usize>(rows: [&[f64]; R], xs: [&[f64]; V]) 
     xs.map(|x| rows.map(|r| dot(&r[..n], &x[..n])))
 }
 
-/// `out = a ∘ b` (element-wise product).
+/// The dot products of `count` rows (row `i` is `row(i)`) with each of the `V` vectors `xs`,
+/// four rows per pass ([`dots`]; a last pass of fewer rows repeats its last row, whose
+/// products are dropped): `put(i, [row(i)·xs[0], …])` for every row in order. Each row's values
+/// are those of [`dots`] on it, whatever its place in the pass.
 #[inline]
-pub fn mul_into(a: &[f64], b: &[f64], out: &mut [f64]) {
-    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
-        *o = x * y;
+pub fn dots_by_four<'a, const V: usize>(
+    count: usize,
+    row: impl Fn(usize) -> &'a [f64],
+    xs: [&[f64]; V],
+    mut put: impl FnMut(usize, [f64; V]),
+) {
+    for first in (0..count).step_by(4) {
+        let rows = std::array::from_fn(|k| row((first + k).min(count - 1)));
+        let d = dots::<4, V>(rows, xs);
+        for k in 0..4.min(count - first) {
+            put(first + k, std::array::from_fn(|v| d[v][k]));
+        }
     }
 }
 
@@ -259,6 +269,8 @@ pub fn combine4(w: [f64; 4], rows: [&[f64]; 4], out: &mut [f64]) {
     }
 }
 
+/// The small vector kernels of the catenary step: explicit AVX2 + FMA under the same
+/// run-time check as [`dot`] (the public functions above fall back to plain loops).
 #[cfg(target_arch = "x86_64")]
 mod simd {
     // SAFETY (all three): callers check AVX2 + FMA and give slices of at least the length
@@ -718,6 +730,40 @@ mod tests {
                 close(one[0][0], naive(&rows[2], &xs[1])),
                 "n {n}, one by one"
             );
+        }
+    }
+
+    #[test]
+    fn dots_by_four_gives_every_row_its_own_dots_in_order() {
+        let n = 37;
+        let rows: Vec<Vec<f64>> = (0..9)
+            .map(|r| {
+                (0..n)
+                    .map(|i| ((i * 7 + r * 3) as f64 * 0.1).sin())
+                    .collect()
+            })
+            .collect();
+        let (x, y): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|i| ((i as f64 * 0.3).cos(), 1.0 - 0.01 * i as f64))
+            .unzip();
+        for count in 0..=rows.len() {
+            let mut got = Vec::new();
+            dots_by_four(
+                count,
+                |i| &rows[i][..],
+                [&x[..], &y[..]],
+                |i, v| got.push((i, v)),
+            );
+            assert_eq!(got.len(), count);
+            for (k, (i, [a, b])) in got.into_iter().enumerate() {
+                assert_eq!(i, k, "in order");
+                let [[a1], [b1]] = dots([&rows[i][..]], [&x[..], &y[..]]);
+                assert_eq!(
+                    (a.to_bits(), b.to_bits()),
+                    (a1.to_bits(), b1.to_bits()),
+                    "row {i}"
+                );
+            }
         }
     }
 
