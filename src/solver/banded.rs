@@ -581,6 +581,40 @@ impl SplitLdlt {
     }
 }
 
+/// A factorised Newmark effective matrix, as the track beam and the FE catenary solve it every
+/// step: small or wide-band matrices by the plain factor, long ones of half-bandwidth 3 as two
+/// interleaved halves and a separator ([`SplitLdlt`], about twice as fast on one core).
+#[derive(Debug, Clone, PartialEq)]
+pub enum EffectiveSolver {
+    /// Small meshes, or a half-bandwidth other than 3.
+    Plain(BandedLdlt),
+    /// Two interleaved halves and a separator (see [`SplitLdlt`]).
+    Split(Box<SplitLdlt>),
+}
+
+impl EffectiveSolver {
+    /// The split solver for a matrix of half-bandwidth 3 and order at least
+    /// [`SPLIT_MIN_ORDER`], else the plain factor.
+    pub fn new(a: &SymBandMatrix, factor: &BandedLdlt) -> Result<Self, NotPositiveDefinite> {
+        Ok(if a.half_bandwidth() == 3 && a.n() >= SPLIT_MIN_ORDER {
+            Self::Split(Box::new(SplitLdlt::new(a)?))
+        } else {
+            Self::Plain(factor.clone())
+        })
+    }
+
+    /// Solves `A·x = b` in place.
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        match self {
+            Self::Plain(f) => f.solve_in_place(b),
+            Self::Split(f) => f.solve_in_place(b),
+        }
+    }
+}
+
+/// Smallest order [`EffectiveSolver::new`] splits (the split solve needs at least 16 rows).
+pub const SPLIT_MIN_ORDER: usize = 16;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -50,7 +50,8 @@
 pub mod beam;
 pub mod geometry;
 pub mod hertz;
-pub mod inverse_band;
+/// The band of the effective matrix's inverse, shared with the FE catenary (`crate::solver`).
+pub use crate::solver::inverse_band;
 pub mod irregularity;
 pub mod output;
 pub mod params;
@@ -64,9 +65,9 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 
 use crate::coupling::BaseMotion;
-use crate::solver::{kernels, BandPair, BandedLdlt, Newmark, SplitLdlt};
+use crate::solver::InverseBand;
+use crate::solver::{kernels, BandPair, BandedLdlt, EffectiveSolver, Newmark};
 use beam::{BeamPoint, TrackMatrices, TrackMesh};
-use inverse_band::InverseBand;
 use params::TrainTrackParams;
 use vehicle::UnitModel;
 
@@ -111,24 +112,6 @@ pub enum TrainTrackError {
         /// Step number.
         step: u64,
     },
-}
-
-/// The factorised Newmark effective matrix of the track.
-#[derive(Debug, Clone)]
-enum EffectiveSolver {
-    /// Small meshes.
-    Plain(BandedLdlt),
-    /// Two interleaved halves and a separator (see [`SplitLdlt`]).
-    Split(Box<SplitLdlt>),
-}
-
-impl EffectiveSolver {
-    fn solve_in_place(&self, b: &mut [f64]) {
-        match self {
-            Self::Plain(f) => f.solve_in_place(b),
-            Self::Split(f) => f.solve_in_place(b),
-        }
-    }
 }
 
 /// The constant part of subsystem (B): mesh, matrices, factorisations, vehicle model, geometry.
@@ -197,7 +180,7 @@ pub enum BeamSolve {
     ActiveRegion,
     /// The whole beam by the LDLᵀ factor the active region's windows use.
     Whole,
-    /// The whole beam as two interleaved halves and a separator ([`SplitLdlt`]).
+    /// The whole beam as two interleaved halves and a separator ([`SplitLdlt`](crate::solver::SplitLdlt)).
     WholeSplit,
 }
 
@@ -360,11 +343,7 @@ impl TrainTrackModel {
             .linear_combination(1.0, &matrices.stiffness, 1.0);
         let factor = a.factor()?;
         let inverse = InverseBand::new(&a, &factor);
-        let effective = if a.n() >= 16 {
-            EffectiveSolver::Split(Box::new(SplitLdlt::new(&a)?))
-        } else {
-            EffectiveSolver::Plain(factor.clone())
-        };
+        let effective = EffectiveSolver::new(&a, &factor)?;
         let margin = inverse.half_width() + a.half_bandwidth() + 1;
         let history_product = BandPair::new(&matrices.mass, &matrices.damping);
         let unit_effective = newmark.a0 * &unit.mass + newmark.a1 * &unit.damping + &unit.stiffness;

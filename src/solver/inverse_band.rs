@@ -105,6 +105,20 @@ impl InverseBand {
         self.data[at..at + 4].try_into().ok()
     }
 
+    /// `x += α·(column c of A⁻¹)` over the band (row `c` of the symmetric inverse is its column
+    /// `c`): the response to a unit load on DOF `c`, as far as it is not below
+    /// [`TRUNCATION`].
+    #[inline]
+    pub fn add_column(&self, c: usize, alpha: f64, x: &mut [f64]) {
+        let w = 2 * self.k + 1;
+        let r0 = c.saturating_sub(self.k);
+        let r1 = (c + self.k).min(self.n - 1);
+        let col = &self.data[c * w + (r0 + self.k - c)..=c * w + (r1 + self.k - c)];
+        for (xi, v) in x[r0..=r1].iter_mut().zip(col) {
+            *xi += alpha * v;
+        }
+    }
+
     /// `(A⁻¹·v)_r` from the band of row `r`.
     #[inline]
     pub fn row_dot(&self, r: usize, v: &[f64]) -> f64 {
