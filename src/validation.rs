@@ -6,7 +6,7 @@
 //! ([`crate::catenary::en50318`]).
 
 use crate::catenary::en50318::{self, ValidationRow};
-use crate::catenary::ModelCache;
+use crate::catenary::{CatenaryMethod, FeParams, ModelCache};
 use crate::error::ScenarioError;
 use crate::report::Summary;
 use crate::scenario::{self, Scenario};
@@ -99,17 +99,59 @@ pub fn rows(summary: &Summary, speed_kmh: f64) -> Option<Vec<ValidationRow>> {
 
 /// Runs the reference case at `speed_kmh` (250 or 300) and returns its table.
 pub fn validate(speed_kmh: f64) -> Result<Vec<ValidationRow>, ValidationError> {
-    validate_with(speed_kmh, &ModelCache::new())
+    validate_with(speed_kmh, Method::Ritz, &ModelCache::new())
 }
 
-/// [`validate`] with the catenary model taken from `models`: both speeds have the same
-/// catenary and time step, so `ctsim validate` builds one model for the two.
+/// How the reference catenary is discretised for `ctsim validate --method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The built-in scenarios as written: the Ritz model, 120 terms per span.
+    Ritz,
+    /// The same catenary by finite elements, with the FE method's defaults (docs/model.md
+    /// §3.8: 0.25 m elements, Rayleigh damping matched at 1.5 and 15 Hz).
+    Fe,
+}
+
+impl Method {
+    /// The catenary method it stands for.
+    pub fn catenary_method(self) -> CatenaryMethod {
+        match self {
+            Self::Ritz => CatenaryMethod::Ritz,
+            Self::Fe => CatenaryMethod::Fe(FeParams::default()),
+        }
+    }
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Ritz => "ritz",
+            Self::Fe => "fe",
+        }
+    }
+}
+
+/// The reference scenario's parameters at `speed_kmh` with its catenary discretised by
+/// `method`.
+pub fn reference_params(
+    speed_kmh: f64,
+    method: Method,
+) -> Result<SimulationParams, ValidationError> {
+    let mut params = reference_scenario(speed_kmh)?.params;
+    if let Some(c) = params.catenary.as_mut() {
+        c.params.method = method.catenary_method();
+    }
+    Ok(params)
+}
+
+/// [`validate`] by `method`, with the catenary model taken from `models`: both speeds have the
+/// same catenary and time step, so `ctsim validate` builds one model for the two.
 pub fn validate_with(
     speed_kmh: f64,
+    method: Method,
     models: &ModelCache,
 ) -> Result<Vec<ValidationRow>, ValidationError> {
-    let scenario = reference_scenario(speed_kmh)?;
-    let summary = run_with(&scenario.params, models)?;
+    let params = reference_params(speed_kmh, method)?;
+    let summary = run_with(&params, models)?;
     rows(&summary, speed_kmh).ok_or(ValidationError::Incomplete(speed_kmh))
 }
 

@@ -71,7 +71,10 @@ fn messenger_symmetric_mode_follows_irvine() {
     let f_sym = irvine_first_symmetric(lambda2) * c / (2.0 * std::f64::consts::PI * l);
     let f_string = c / (2.0 * l);
     let f_anti = 2.0 * c / (2.0 * l);
-    let freqs = m.model().natural_frequencies();
+    let freqs = m
+        .model()
+        .natural_frequencies()
+        .expect("a Ritz model has modes");
     let nearest = |x: f64| {
         freqs
             .iter()

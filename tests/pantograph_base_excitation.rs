@@ -31,7 +31,7 @@ fn raised_base_presses_the_wire_by_the_series_spring_force() {
             start: x,
         };
         let mut m = CatenaryPantographs::new(&p, &[placement], 0.0, 1e-4).unwrap();
-        let e = m.model().static_elasticity(&[x])[0];
+        let e = m.model().static_elasticity(&[x]).unwrap()[0];
         let base = [BaseMotion {
             displacement: w0,
             velocity: 0.0,

@@ -40,8 +40,13 @@ fn every_builtin_parses_without_warnings_but_the_wave_speed_one_at_100_m_s() {
                 b.name,
                 s.warnings
             );
-            // The catenary author's convergence note: at least 120 terms per span at 100 m/s.
-            assert!(s.params.catenary.as_ref().unwrap().params.terms_per_span >= 120);
+            // The catenary author's convergence note: at least 120 terms per span at 100 m/s,
+            // or FE elements of at most 0.25 m (docs/model.md §3.8).
+            let c = &s.params.catenary.as_ref().unwrap().params;
+            match c.fe() {
+                Some(fe) => assert!(fe.element_length <= 0.25, "{}", b.name),
+                None => assert!(c.terms_per_span >= 120, "{}", b.name),
+            }
         } else {
             assert!(s.warnings.is_empty(), "{}: {:?}", b.name, s.warnings);
         }

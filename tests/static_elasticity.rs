@@ -112,7 +112,7 @@ fn ritz_elasticity_matches_the_direct_static_solve() {
             ..p.clone()
         };
         let m = CatenaryPantographs::new(&q, &[], 0.0, 1e-4).unwrap();
-        let ritz = m.model().static_elasticity(&xs);
+        let ritz = m.model().static_elasticity(&xs).unwrap();
         let err = ritz
             .iter()
             .zip(&direct)

@@ -27,7 +27,10 @@ fn contact_wire_wave_speed_is_121_7_m_per_s() {
 fn natural_frequencies_are_n_c_over_2l() {
     let p = bare_wires(20);
     let m = CatenaryPantographs::new(&p, &[], 0.0, 1e-4).unwrap();
-    let f = m.model().natural_frequencies();
+    let f = m
+        .model()
+        .natural_frequencies()
+        .expect("a Ritz model has modes");
     let c = (p.contact_wire.tension / p.contact_wire.mass_per_length).sqrt();
     let len = p.length();
     for n in 1..=60 {
@@ -48,7 +51,7 @@ fn static_deflection_under_a_point_force_converges_to_f_a_l_minus_a_over_t_l() {
     for terms in [40, 80] {
         let p = bare_wires(terms);
         let m = CatenaryPantographs::new(&p, &[], 0.0, 1e-4).unwrap();
-        let q = m.model().static_response(a, force);
+        let q = m.model().static_response(a, force).unwrap();
         let t = p.contact_wire.tension;
         let len = p.length();
         let exact = |x: f64| {
@@ -58,11 +61,11 @@ fn static_deflection_under_a_point_force_converges_to_f_a_l_minus_a_over_t_l() {
                 force * a * (len - x) / (t * len)
             }
         };
-        let at_force = m.model().basis().contact_displacement(&q, a);
+        let at_force = m.model().basis().unwrap().contact_displacement(&q, a);
         let err = (at_force - exact(a)).abs() / exact(a);
         // Away from the kink the series converges faster (1/N²).
         for x in [20.0, 100.0, 150.0] {
-            let w = m.model().basis().contact_displacement(&q, x);
+            let w = m.model().basis().unwrap().contact_displacement(&q, x);
             assert!(
                 (w - exact(x)).abs() < 2e-3 * exact(a),
                 "x = {x}: {w} vs {}",

@@ -4,6 +4,8 @@
 //!   sourced defaults (Table 2 of the paper = EN 50318:2002 reference model).
 //! * [`statics`]: the static equilibrium (dropper pre-tensions, messenger sag, geometry).
 //! * [`ritz`]: the sine bases of both wires and the matrices of the linear catenary.
+//! * [`fe`]: the finite-element wires (a mesh along x, banded matrices factored once), the
+//!   second method beside the Ritz one (`[catenary] method`, docs/model.md §3.8).
 //! * [`pantograph`]: the two-mass pantograph.
 //! * [`model`]: [`CatenaryPantographs`], built once and stepped by Newmark's
 //!   average-acceleration method with the dropper iteration, in modal coordinates with
@@ -21,6 +23,7 @@
 
 pub mod cache;
 pub mod en50318;
+pub mod fe;
 pub mod model;
 pub mod output;
 pub mod pantograph;
@@ -31,10 +34,11 @@ pub mod statics;
 mod table;
 
 pub use cache::ModelCache;
-pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, MAX_PANTOGRAPHS};
+pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, PointRows, MAX_PANTOGRAPHS};
 pub use output::{CatenaryStep, PantographState};
 pub use params::{
-    CatenaryParams, DropperCheck, Droppers, PantographParams, PantographPlacement, SteadyArm, Wire,
+    CatenaryMethod, CatenaryParams, DropperCheck, Droppers, FeParams, PantographParams,
+    PantographPlacement, SteadyArm, Wire,
 };
 pub use points::{PointPlace, WireName, WirePoint, WirePoints};
 pub use statics::CatenaryStatics;

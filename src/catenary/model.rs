@@ -30,9 +30,11 @@ use std::sync::Arc;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
+use super::fe::{FeWires, FreeResponse, NodalRow};
 use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
 use super::params::{CatenaryParams, DropperCheck, PantographPlacement};
+use super::points::WireName;
 use super::ritz::{assemble, LinearCatenary, RitzBasis};
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
@@ -65,16 +67,34 @@ pub fn memory_estimate(
     8 * (n * n + n * rows)
 }
 
-/// The constant part of subsystem (A): parameters, statics, the Ritz basis, the modal
-/// decomposition of the linear catenary and the tables of the step, for one time step. Built
-/// once and never changed: several runs (and threads) share it behind an [`Arc`].
+/// The constant part of subsystem (A): parameters, statics and the wire dynamics of the chosen
+/// method (the Ritz model's modal decomposition and tables, or the FE model's banded matrices
+/// and factor), for one time step. Built once and never changed: several runs (and threads)
+/// share it behind an [`Arc`].
 #[derive(Debug, Clone)]
 pub struct CatenaryModel {
     params: CatenaryParams,
     statics: CatenaryStatics,
-    basis: RitzBasis,
     dt: f64,
+    /// Number of coordinates: modes (Ritz) or nodal coordinates (FE).
     n: usize,
+    n0: Vec<f64>,
+    kdrop: Vec<f64>,
+    wires: Wires,
+}
+
+/// The method-specific wire dynamics of a [`CatenaryModel`].
+#[derive(Debug, Clone)]
+enum Wires {
+    Ritz(Box<RitzWires>),
+    Fe(Box<FeWires>),
+}
+
+/// The Ritz model's wire dynamics: the sine basis, the modal decomposition of the linear
+/// catenary and the modal rows and tables of the step (docs/model.md §3.5).
+#[derive(Debug, Clone)]
+struct RitzWires {
+    basis: RitzBasis,
     omega: Vec<f64>,
     zeta: Vec<f64>,
     cmodal: Vec<f64>,
@@ -97,8 +117,6 @@ pub struct CatenaryModel {
     /// Each mode's parity under the mirror (+1 symmetric, −1 antisymmetric) when the section
     /// is symmetric; empty otherwise.
     parity: Vec<f64>,
-    n0: Vec<f64>,
-    kdrop: Vec<f64>,
 }
 
 /// The state of subsystem (A) at one instant: plain data.
@@ -143,6 +161,12 @@ struct Scratch {
     judged: Vec<[f64; 1 + MAX_PANTOGRAPHS]>,
     check: Vec<usize>,
     mark: Vec<bool>,
+    /// FE: the contact rows of the step's pantographs on the wire.
+    rows: [NodalRow; MAX_PANTOGRAPHS],
+    /// FE: the histories `a0·q + a2·q̇ + a3·q̈` and `a1·q + a4·q̇ + a5·q̈` of the state, padded
+    /// for [`crate::solver::BandPair`] (written by each Newmark update).
+    pa: Vec<f64>,
+    pv: Vec<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -221,6 +245,19 @@ impl CatenaryModel {
     pub fn new(params: &CatenaryParams, dt: f64) -> Result<Self, CatenaryError> {
         validate_model(params, dt)?;
         let statics = CatenaryStatics::new(params);
+        if let Some(fe) = params.fe() {
+            let wires = FeWires::new(params, &statics, fe, dt)?;
+            return Ok(Self {
+                params: params.clone(),
+                n0: wires.statics.dropper_tension.clone(),
+                // The droppers hang on nodes of both wires: no residual flexibility in series.
+                kdrop: vec![params.droppers.stiffness; statics.dropper_x.len()],
+                statics,
+                dt,
+                n: wires.dofs(),
+                wires: Wires::Fe(Box::new(wires)),
+            });
+        }
         let basis = RitzBasis::new(params);
         let n = basis.dofs();
         let lin = assemble(&basis, params, statics.messenger_sag);
@@ -324,51 +361,53 @@ impl CatenaryModel {
             n0: statics.dropper_tension.clone(),
             kdrop: dropper_stiffness_eff,
             statics,
-            basis,
             dt,
             n,
-            omega,
-            zeta,
-            cmodal,
-            dinv,
-            phi,
-            h,
-            hd,
-            gdd,
-            sa,
-            table,
-            table_dx,
-            table_rows,
-            residual_table,
-            parity,
+            wires: Wires::Ritz(Box::new(RitzWires {
+                basis,
+                omega,
+                zeta,
+                cmodal,
+                dinv,
+                phi,
+                h,
+                hd,
+                gdd,
+                sa,
+                table,
+                table_dx,
+                table_rows,
+                residual_table,
+                parity,
+            })),
         })
     }
 
+    fn ritz(&self) -> Option<&RitzWires> {
+        match &self.wires {
+            Wires::Ritz(r) => Some(r),
+            Wires::Fe(_) => None,
+        }
+    }
+
+    /// The FE wires, when the model is a finite-element one.
+    pub fn fe(&self) -> Option<&FeWires> {
+        match &self.wires {
+            Wires::Fe(f) => Some(f),
+            Wires::Ritz(_) => None,
+        }
+    }
+
     /// Whether the catenary is symmetric about the section's centre, so that its modes were
-    /// computed as symmetric and antisymmetric ones separately (docs/model.md §3.5).
+    /// computed as symmetric and antisymmetric ones separately (docs/model.md §3.5; false for
+    /// the FE model, which has no modes).
     pub fn mirror_symmetric(&self) -> bool {
-        !self.parity.is_empty()
+        self.ritz().is_some_and(|r| !r.parity.is_empty())
     }
 
     /// Whether x lies on the section, 0 ≤ x ≤ L.
     pub fn on_wire(&self, x: f64) -> bool {
-        (0.0..=self.basis.length()).contains(&x)
-    }
-
-    /// Grid node i and the 4-point Lagrange weights of nodes i−1..=i+2 at x.
-    pub(crate) fn table_weights(&self, x: f64) -> (usize, [f64; 4]) {
-        let s = x / self.table_dx;
-        let i = (s.floor() as isize).clamp(1, self.table_rows as isize - 3) as usize;
-        let t = s - i as f64; // node i at t=0; nodes at -1,0,1,2
-        (
-            i,
-            [
-                -t * (t - 1.0) * (t - 2.0) / 6.0,
-                (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
-                -(t + 1.0) * t * (t - 2.0) / 2.0,
-                (t + 1.0) * t * (t - 1.0) / 6.0,
-            ],
-        )
+        (0.0..=self.params.length()).contains(&x)
     }
 
     /// The contact wire's static height at x that the contact is measured against [m]: the
@@ -379,29 +418,6 @@ impl CatenaryModel {
             self.statics.contact_wire_height(x)
         } else {
             0.0
-        }
-    }
-
-    /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
-    /// On a symmetric section the table holds the first half: `ψ(L − x) = Pψ(x)`, and each
-    /// mode is its own mirror image up to its parity, so the row at `x > L/2` is the row at
-    /// `L − x` times the parities.
-    pub(crate) fn interpolate(&self, x: f64, out: &mut [f64]) {
-        let n = self.n;
-        let len = self.basis.length();
-        let mirrored = self.mirror_symmetric() && x > 0.5 * len;
-        let (i, w) = self.table_weights(if mirrored { len - x } else { x });
-        let rows = [
-            &self.table[(i - 1) * n..i * n],
-            &self.table[i * n..(i + 1) * n],
-            &self.table[(i + 1) * n..(i + 2) * n],
-            &self.table[(i + 2) * n..(i + 3) * n],
-        ];
-        combine4(w, rows, &mut out[..n]);
-        if mirrored {
-            for (o, p) in out[..n].iter_mut().zip(&self.parity) {
-                *o *= p;
-            }
         }
     }
 
@@ -424,30 +440,34 @@ impl CatenaryModel {
         &self.statics
     }
 
-    /// The Ritz basis.
-    pub fn basis(&self) -> &RitzBasis {
-        &self.basis
+    /// The Ritz basis (none for the FE model).
+    pub fn basis(&self) -> Option<&RitzBasis> {
+        self.ritz().map(|r| &r.basis)
     }
 
-    /// Number of generalised coordinates (= modes) of the catenary.
+    /// Number of coordinates of the catenary: modes of the Ritz model, nodal coordinates of
+    /// the FE model.
     pub fn dofs(&self) -> usize {
         self.n
     }
 
-    /// Natural frequencies of the linear catenary (taut droppers) [Hz], ascending.
-    pub fn natural_frequencies(&self) -> Vec<f64> {
-        let mut f: Vec<f64> = self
+    /// Natural frequencies of the linear catenary (taut droppers) [Hz], ascending: the Ritz
+    /// model's modes; `None` for the FE model, which is never diagonalised.
+    pub fn natural_frequencies(&self) -> Option<Vec<f64>> {
+        let r = self.ritz()?;
+        let mut f: Vec<f64> = r
             .omega
             .iter()
             .map(|w| w / (2.0 * std::f64::consts::PI))
             .collect();
         f.sort_by(f64::total_cmp);
-        f
+        Some(f)
     }
 
-    /// Modal damping ratios, in the order of the modes.
-    pub fn damping_ratios(&self) -> &[f64] {
-        &self.zeta
+    /// Modal damping ratios, in the order of the modes (`None` for the FE model: its damping
+    /// is Rayleigh's, [`FeWires::rayleigh`]).
+    pub fn damping_ratios(&self) -> Option<&[f64]> {
+        self.ritz().map(|r| &r.zeta[..])
     }
 
     /// Static dropper pre-tensions N₀ [N].
@@ -456,65 +476,222 @@ impl CatenaryModel {
     }
 
     /// Effective tensile dropper stiffnesses (k in series with the residual flexibility of the
-    /// wires when that correction is on) [N/m].
+    /// wires when that correction is on; the FE droppers hang on nodes and need none) [N/m].
     pub fn dropper_stiffness(&self) -> &[f64] {
         &self.kdrop
     }
 
-    /// The modal row `Φᵀ·v` of a linear functional `v` of the Ritz coordinates (for instance
-    /// the shape functions of a wire at a point, [`RitzBasis::contact_vector`]): its dot
-    /// product with [`Self::modal_coordinates`] is the functional's current value. Lets a
-    /// caller that samples the same points many times precompute their rows once.
-    pub fn modal_row(&self, v: &nalgebra::DVector<f64>) -> Vec<f64> {
-        self.phi.tr_mul(v).as_slice().to_vec()
+    /// The rows of the wire values at `points` (a wire and a position each): their
+    /// [`PointRows::evaluate`] on the coordinates is the wires' displacement (velocity,
+    /// acceleration) there. The Ritz model's rows are modal, `Φᵀψ(x)` (one matrix product,
+    /// blocked; on the calling thread alone when `here`, bit for bit the same: for a thread that
+    /// must leave the other cores to the simulation), the FE model's read two nodes each.
+    pub fn point_rows(&self, points: &[(WireName, f64)], here: bool) -> PointRows {
+        match &self.wires {
+            Wires::Ritz(r) => {
+                let n = self.n;
+                if points.is_empty() {
+                    return PointRows::Modal {
+                        n,
+                        rows: Vec::new(),
+                    };
+                }
+                let mut shapes = DMatrix::zeros(n, points.len());
+                for (i, &(wire, x)) in points.iter().enumerate() {
+                    let v = match wire {
+                        WireName::ContactWire => r.basis.contact_vector(x),
+                        WireName::Messenger => r.basis.messenger_vector(x),
+                    };
+                    shapes.set_column(i, &v);
+                }
+                let rows = if here {
+                    dense::tr_mul_here(dense::view(&r.phi), dense::view(&shapes))
+                        .data
+                        .into()
+                } else {
+                    modal_rows_of(&r.phi, &shapes)
+                };
+                PointRows::Modal { n, rows }
+            }
+            Wires::Fe(f) => PointRows::Nodal(
+                points
+                    .iter()
+                    .map(|&(wire, x)| match wire {
+                        WireName::ContactWire => f.mesh.contact_row(x),
+                        WireName::Messenger => f.mesh.messenger_row(x),
+                    })
+                    .collect(),
+            ),
+        }
     }
 
-    /// [`Self::modal_row`] of many functionals at once: the functionals are the columns of
-    /// `functionals` (N × m), the result row-major (m × N, the row of functional `i`
-    /// contiguous). One matrix product (blocked, cache-friendly) instead of m matrix–vector
-    /// products.
-    pub fn modal_rows(&self, functionals: &nalgebra::DMatrix<f64>) -> Vec<f64> {
-        modal_rows_of(&self.phi, functionals)
-    }
-
-    /// [`Self::modal_rows`] computed on the calling thread alone, bit for bit the same: for a
-    /// thread that must leave the other cores to the simulation (the recorder's, which builds
-    /// the wire samplers at its first snapshot).
-    pub fn modal_rows_here(&self, functionals: &nalgebra::DMatrix<f64>) -> Vec<f64> {
-        dense::tr_mul_here(dense::view(&self.phi), dense::view(functionals))
-            .data
-            .into()
+    /// The wire's displacement at x from the coordinates `q` (Ritz coordinates of the sine
+    /// series, or the FE model's nodal ones).
+    fn wire_value(&self, wire: WireName, q: &[f64], x: f64) -> f64 {
+        match (&self.wires, wire) {
+            (Wires::Ritz(r), WireName::ContactWire) => r.basis.contact_displacement(q, x),
+            (Wires::Ritz(r), WireName::Messenger) => r.basis.messenger_displacement(q, x),
+            (Wires::Fe(f), WireName::ContactWire) => f.mesh.contact_row(x).apply(q),
+            (Wires::Fe(f), WireName::Messenger) => f.mesh.messenger_row(x).apply(q),
+        }
     }
 
     /// Static response of the linear catenary (all droppers taut, no pantograph) to an upward
     /// point force `force` [N] on the contact wire at `x_force`: the Ritz coordinates
-    /// `q = K⁻¹ f = Φ diag(ω⁻²) Φᵀ f`.
-    pub fn static_response(&self, x_force: f64, force: f64) -> Vec<f64> {
-        let f = self.basis.contact_vector(x_force) * force;
-        let mut eta = self.phi.tr_mul(&f);
-        for (e, w) in eta.iter_mut().zip(&self.omega) {
-            *e /= w * w;
+    /// `q = K⁻¹ f = Φ diag(ω⁻²) Φᵀ f`, or the FE model's nodal coordinates `K⁻¹f`.
+    pub fn static_response(&self, x_force: f64, force: f64) -> Result<Vec<f64>, CatenaryError> {
+        match &self.wires {
+            Wires::Ritz(r) => {
+                let f = r.basis.contact_vector(x_force) * force;
+                let mut eta = r.phi.tr_mul(&f);
+                for (e, w) in eta.iter_mut().zip(&r.omega) {
+                    *e /= w * w;
+                }
+                Ok((&r.phi * eta).as_slice().to_vec())
+            }
+            Wires::Fe(fw) => {
+                let mut f = vec![0.0; self.n];
+                let row = fw.mesh.contact_row(x_force);
+                for i in 0..2 {
+                    f[row.dofs[i]] += row.weights[i] * force;
+                }
+                fw.static_solve(&f)
+            }
         }
-        (&self.phi * eta).as_slice().to_vec()
+    }
+
+    /// The residual flexibility of the discretised contact wire at x [m/N] (the Ritz series'
+    /// truncated terms, or the FE element's bubble), 0 when that correction is off.
+    fn contact_residual(&self, x: f64) -> f64 {
+        if !self.params.residual_flexibility {
+            return 0.0;
+        }
+        let t = self.params.contact_wire.tension;
+        match &self.wires {
+            Wires::Ritz(r) => r.basis.contact_residual_flexibility(t, x),
+            Wires::Fe(f) => f.contact_residual_flexibility(t, x),
+        }
     }
 
     /// Static elasticity of the contact wire: uplift at x per unit upward force at x [m/N]
-    /// (linear catenary, droppers taut), including the residual flexibility of the truncated
-    /// contact wire series at x when that correction is on (as the contact spring sees it).
-    pub fn static_elasticity(&self, xs: &[f64]) -> Vec<f64> {
-        let t = self.params.contact_wire.tension;
+    /// (linear catenary, droppers taut), including the residual flexibility of the
+    /// discretisation at x when that correction is on (as the contact spring sees it).
+    pub fn static_elasticity(&self, xs: &[f64]) -> Result<Vec<f64>, CatenaryError> {
         xs.iter()
             .map(|&x| {
-                let ritz = self
-                    .basis
-                    .contact_displacement(&self.static_response(x, 1.0), x);
-                if self.params.residual_flexibility {
-                    ritz + self.basis.contact_residual_flexibility(t, x)
-                } else {
-                    ritz
-                }
+                let q = self.static_response(x, 1.0)?;
+                Ok(self.wire_value(WireName::ContactWire, &q, x) + self.contact_residual(x))
             })
             .collect()
+    }
+}
+
+impl RitzWires {
+    /// Grid node i and the 4-point Lagrange weights of nodes i−1..=i+2 at x.
+    fn table_weights(&self, x: f64) -> (usize, [f64; 4]) {
+        let s = x / self.table_dx;
+        let i = (s.floor() as isize).clamp(1, self.table_rows as isize - 3) as usize;
+        let t = s - i as f64; // node i at t=0; nodes at -1,0,1,2
+        (
+            i,
+            [
+                -t * (t - 1.0) * (t - 2.0) / 6.0,
+                (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0,
+                -(t + 1.0) * t * (t - 2.0) / 2.0,
+                (t + 1.0) * t * (t - 1.0) / 6.0,
+            ],
+        )
+    }
+
+    /// Modal vector of the contact wire displacement at x (4-point Lagrange interpolation).
+    /// On a symmetric section the table holds the first half: `ψ(L − x) = Pψ(x)`, and each
+    /// mode is its own mirror image up to its parity, so the row at `x > L/2` is the row at
+    /// `L − x` times the parities.
+    fn interpolate(&self, x: f64, out: &mut [f64]) {
+        let n = self.dinv.len();
+        let len = self.basis.length();
+        let mirrored = !self.parity.is_empty() && x > 0.5 * len;
+        let (i, w) = self.table_weights(if mirrored { len - x } else { x });
+        let rows = [
+            &self.table[(i - 1) * n..i * n],
+            &self.table[i * n..(i + 1) * n],
+            &self.table[(i + 1) * n..(i + 2) * n],
+            &self.table[(i + 2) * n..(i + 3) * n],
+        ];
+        combine4(w, rows, &mut out[..n]);
+        if mirrored {
+            for (o, p) in out[..n].iter_mut().zip(&self.parity) {
+                *o *= p;
+            }
+        }
+    }
+
+    /// The residual contact wire flexibility at x from its table [m/N].
+    fn residual_at(&self, x: f64) -> f64 {
+        let (i, w) = self.table_weights(x);
+        (0..4).map(|k| w[k] * self.residual_table[i - 1 + k]).sum()
+    }
+}
+
+/// The rows of wire values at fixed points ([`CatenaryModel::point_rows`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PointRows {
+    /// Modal rows of the Ritz model, point i's row `Φᵀψ(x_i)` contiguous (row-major, points × N).
+    Modal {
+        /// Number of modes.
+        n: usize,
+        /// The rows.
+        rows: Vec<f64>,
+    },
+    /// The FE model's nodal rows.
+    Nodal(Vec<NodalRow>),
+}
+
+impl PointRows {
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        match self {
+            Self::Modal { n, rows } => rows.len().checked_div(*n).unwrap_or(0),
+            Self::Nodal(r) => r.len(),
+        }
+    }
+
+    /// Whether there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The value at every point of the functional whose coordinates are `coords` (displacements,
+    /// velocities or accelerations), appended to `out` in the order of the points; the modal
+    /// rows four at a time in one pass over the coordinates ([`kernels::dots_by_four`]).
+    pub fn evaluate(&self, coords: &[f64], out: &mut Vec<f64>) {
+        match self {
+            Self::Modal { n, rows } => {
+                let n = *n;
+                let m = self.len();
+                let row = |i: usize| &rows[i * n..(i + 1) * n];
+                let mut i = 0;
+                while i + 4 <= m {
+                    out.extend(kernels::dot4(
+                        [row(i), row(i + 1), row(i + 2), row(i + 3)],
+                        coords,
+                    ));
+                    i += 4;
+                }
+                for j in i..m {
+                    out.push(dot(row(j), coords));
+                }
+            }
+            Self::Nodal(r) => out.extend(r.iter().map(|row| row.apply(coords))),
+        }
+    }
+
+    /// [`Self::evaluate`] one point at a time (one dot product per modal row).
+    pub fn evaluate_each(&self, coords: &[f64]) -> Vec<f64> {
+        match self {
+            Self::Modal { n, rows } => rows.chunks_exact(*n).map(|r| dot(r, coords)).collect(),
+            Self::Nodal(r) => r.iter().map(|row| row.apply(coords)).collect(),
+        }
     }
 }
 
@@ -556,13 +733,20 @@ impl CatenaryPantographs {
             })
             .collect();
         let (n, nd, np) = (model.n, model.n0.len(), pantographs.len());
+        let (modal, padded) = match &model.wires {
+            Wires::Ritz(_) => (n, 0),
+            Wires::Fe(f) => (0, f.padded_len()),
+        };
         let scratch = Scratch {
-            g: vec![vec![0.0; n]; np],
-            gd: vec![vec![0.0; n]; np],
+            g: vec![vec![0.0; modal]; np],
+            gd: vec![vec![0.0; modal]; np],
             rw: vec![0.0; n],
             judged: Vec::new(),
             check: Vec::with_capacity(nd),
             mark: vec![false; nd],
+            rows: [NodalRow::default(); MAX_PANTOGRAPHS],
+            pa: vec![0.0; padded],
+            pv: vec![0.0; padded],
         };
         let mut run = Self {
             state: initial_state(&model, np),
@@ -620,12 +804,17 @@ impl CatenaryPantographs {
             xs[p] = self.pantographs[p].placement.start + self.speed * t1;
             on[p] = self.model.on_wire(xs[p]);
             if on[p] {
-                let mut g = std::mem::take(&mut self.scratch.g[p]);
-                self.model.interpolate(xs[p], &mut g);
-                for ((gd, gv), di) in self.scratch.gd[p].iter_mut().zip(&g).zip(&self.model.dinv) {
-                    *gd = gv * di;
+                match &self.model.wires {
+                    Wires::Ritz(r) => {
+                        let mut g = std::mem::take(&mut self.scratch.g[p]);
+                        r.interpolate(xs[p], &mut g);
+                        for ((gd, gv), di) in self.scratch.gd[p].iter_mut().zip(&g).zip(&r.dinv) {
+                            *gd = gv * di;
+                        }
+                        self.scratch.g[p] = g;
+                    }
+                    Wires::Fe(f) => self.scratch.rows[p] = f.mesh.contact_row(xs[p]),
                 }
-                self.scratch.g[p] = g;
             }
         }
         // Contact springs in series with the residual flexibility of the wire at the contact,
@@ -636,8 +825,14 @@ impl CatenaryPantographs {
             kc[p] = self.contact_stiffness_at(p, xs[p]);
             zs[p] = self.model.contact_reference_height(xs[p]);
         }
-        // History part of the right-hand side (computed by the previous update).
+        // History part of the right-hand side: the Ritz model's was computed by the previous
+        // update; the FE model's is formed from the padded histories and solved at once
+        // (`rhist` and the scalars `free`: the free response, docs/model.md §3.8).
         let mut rhist = std::mem::take(&mut self.scratch.rw);
+        let mut free = FreeResponse::default();
+        if let Wires::Fe(f) = &self.model.wires {
+            free = f.free_response(&self.scratch.pa, &self.scratch.pv, &mut rhist);
+        }
         let mut rp_hist = [0.0; 2 * MAX_PANTOGRAPHS];
         for p in 0..np {
             let m = &self.pantographs[p].mats;
@@ -705,12 +900,22 @@ impl CatenaryPantographs {
             n_on += 1;
         }
         let on_list = &on_at[..n_on];
-        {
-            let hd = &self.model.hd;
+        // The step's unknowns are kept for at most two pantographs on the wire.
+        const _: () = assert!(MAX_PANTOGRAPHS == 2);
+        if let Wires::Fe(f) = &self.model.wires {
+            // The FE model reads them off the free response and the band of B⁻¹.
+            let rows = &self.scratch.rows;
+            for (c, j) in judged.iter_mut().enumerate() {
+                let h = f.dropper_row(check[c]);
+                j[0] = f.project(h, &rhist, &free);
+                for &p in on_list {
+                    j[1 + p] = f.coupling(h, &rows[p]);
+                }
+            }
+        } else if let Wires::Ritz(r) = &self.model.wires {
+            let hd = &r.hd;
             let g = &self.scratch.g;
             let row = |c: usize| &hd[check[c] * n..(check[c] + 1) * n];
-            // The step's unknowns are kept for at most two pantographs on the wire.
-            const _: () = assert!(MAX_PANTOGRAPHS == 2);
             match on_list[..] {
                 [] => kernels::dots_by_four(n_check, row, [&rhist[..]], |c, [a]| {
                     judged[c][0] = a;
@@ -735,14 +940,30 @@ impl CatenaryPantographs {
         let mut e_c = [0.0; MAX_PANTOGRAPHS];
         let mut g_c = [[0.0; MAX_PANTOGRAPHS]; MAX_PANTOGRAPHS];
         for &p in on_list {
-            let gd = &self.scratch.gd[p];
-            e_c[p] = dot(gd, &rhist);
-            for &q in on_list.iter().filter(|&&q| q >= p) {
-                g_c[p][q] = dot(gd, &self.scratch.g[q]);
-                g_c[q][p] = g_c[p][q];
+            match &self.model.wires {
+                Wires::Ritz(_) => {
+                    let gd = &self.scratch.gd[p];
+                    e_c[p] = dot(gd, &rhist);
+                    for &q in on_list.iter().filter(|&&q| q >= p) {
+                        g_c[p][q] = dot(gd, &self.scratch.g[q]);
+                        g_c[q][p] = g_c[p][q];
+                    }
+                }
+                Wires::Fe(f) => {
+                    let rows = &self.scratch.rows;
+                    e_c[p] = f.project(&rows[p], &rhist, &free);
+                    for &q in on_list.iter().filter(|&&q| q >= p) {
+                        g_c[p][q] = f.coupling(&rows[p], &rows[q]);
+                        g_c[q][p] = g_c[p][q];
+                    }
+                }
             }
         }
-        let gdd = |d: usize, e: usize| self.model.gdd[d * nd + e];
+        let model = &*self.model;
+        let gdd = |d: usize, e: usize| match &model.wires {
+            Wires::Ritz(r) => r.gdd[d * nd + e],
+            Wires::Fe(f) => f.coupling(f.dropper_row(d), f.dropper_row(e)),
+        };
         // The projections of D⁻¹(r + Σ_q cg_q·g_q + Σ_s ch_s·h_s) (`ch` aligned with `slack`,
         // positions in `check`): on judged dropper c's row, and on contact p's vector.
         let on_dropper = |c: usize, cg: &[f64; MAX_PANTOGRAPHS], slack: &[usize], ch: &[f64]| {
@@ -891,26 +1112,52 @@ impl CatenaryPantographs {
         }
         // Newmark update, the new displacements formed from the last solve's parts.
         let kn = self.model.newmark_constants();
-        {
-            let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(np + ch.len());
-            for p in 0..np {
-                if on[p] && cg[p] != 0.0 {
-                    terms.push((cg[p], &self.scratch.gd[p][..]));
+        match &self.model.wires {
+            Wires::Ritz(r) => {
+                let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(np + ch.len());
+                for p in 0..np {
+                    if on[p] && cg[p] != 0.0 {
+                        terms.push((cg[p], &self.scratch.gd[p][..]));
+                    }
                 }
+                for (&c, &w) in slack_list.iter().zip(&ch) {
+                    let d = check[c];
+                    terms.push((w, &r.hd[d * n..(d + 1) * n]));
+                }
+                kn.update_modal(
+                    &r.dinv,
+                    &terms,
+                    &r.cmodal,
+                    &mut self.state.eta,
+                    &mut self.state.etad,
+                    &mut self.state.etadd,
+                    &mut rhist,
+                );
             }
-            for (&c, &w) in slack_list.iter().zip(&ch) {
-                let d = check[c];
-                terms.push((w, &self.model.hd[d * n..(d + 1) * n]));
+            Wires::Fe(f) => {
+                // x = A⁻¹(r + Σ_p cg_p·g_p + Σ_s ch_s·h_s): the free response plus the point
+                // forces' responses from the band of B⁻¹, then the Newmark update with the
+                // next step's histories.
+                let mut terms: Vec<(f64, NodalRow)> = Vec::with_capacity(np + ch.len());
+                for p in 0..np {
+                    if on[p] && cg[p] != 0.0 {
+                        terms.push((cg[p], self.scratch.rows[p]));
+                    }
+                }
+                for (&c, &w) in slack_list.iter().zip(&ch) {
+                    terms.push((w, *f.dropper_row(check[c])));
+                }
+                f.add_point_responses(&mut rhist, &free, &terms);
+                let pad = f.pad();
+                kn.update_vector(
+                    &mut self.state.eta,
+                    &mut self.state.etad,
+                    &mut self.state.etadd,
+                    &rhist,
+                    &mut self.scratch.pa[pad..pad + n],
+                    &mut self.scratch.pv[pad..pad + n],
+                );
             }
-            kn.update_modal(
-                &self.model.dinv,
-                &terms,
-                &self.model.cmodal,
-                &mut self.state.eta,
-                &mut self.state.etad,
-                &mut self.state.etadd,
-                &mut rhist,
-            );
         }
         self.scratch.judged = judged;
         let st = &mut self.state;
@@ -963,10 +1210,12 @@ impl CatenaryPantographs {
     fn contact_stiffness_at(&self, p: usize, x: f64) -> f64 {
         let ks = self.pantographs[p].placement.params.contact_stiffness;
         if self.model.params.residual_flexibility && self.model.on_wire(x) {
-            let (i, w) = self.model.table_weights(x);
-            let r: f64 = (0..4)
-                .map(|k| w[k] * self.model.residual_table[i - 1 + k])
-                .sum();
+            let r = match &self.model.wires {
+                Wires::Ritz(r) => r.residual_at(x),
+                Wires::Fe(f) => {
+                    f.contact_residual_flexibility(self.model.params.contact_wire.tension, x)
+                }
+            };
             1.0 / (1.0 / ks + r.max(0.0))
         } else {
             ks
@@ -975,13 +1224,24 @@ impl CatenaryPantographs {
 
     fn refresh_history(&mut self) {
         let kn = self.model.newmark_constants();
-        kn.modal_histories(
-            &self.model.cmodal,
-            &self.state.eta,
-            &self.state.etad,
-            &self.state.etadd,
-            &mut self.scratch.rw,
-        );
+        let st = &self.state;
+        match &self.model.wires {
+            Wires::Ritz(r) => kn.modal_histories(
+                &r.cmodal,
+                &st.eta,
+                &st.etad,
+                &st.etadd,
+                &mut self.scratch.rw,
+            ),
+            Wires::Fe(f) => {
+                let pad = f.pad();
+                for i in 0..self.model.n {
+                    let (q, v, a) = (st.eta[i], st.etad[i], st.etadd[i]);
+                    self.scratch.pa[pad + i] = kn.acceleration_history(q, v, a);
+                    self.scratch.pv[pad + i] = kn.velocity_history(q, v, a);
+                }
+            }
+        }
     }
 
     fn pantograph_states(&self) -> Vec<PantographState> {
@@ -1034,12 +1294,18 @@ impl CatenaryPantographs {
     }
 
     /// Dynamic dropper elongations Δ = w_m − w_c at the droppers [m] (evaluated now for all
-    /// droppers: O(N) each).
+    /// droppers: O(N) each for the Ritz model, two reads for the FE one).
     pub fn dropper_elongations(&self) -> Vec<f64> {
         let n = self.model.n;
-        (0..self.state.slack.len())
-            .map(|d| dot(&self.model.h[d * n..(d + 1) * n], &self.state.eta))
-            .collect()
+        let eta = &self.state.eta;
+        match &self.model.wires {
+            Wires::Ritz(r) => (0..self.state.slack.len())
+                .map(|d| dot(&r.h[d * n..(d + 1) * n], eta))
+                .collect(),
+            Wires::Fe(f) => (0..self.state.slack.len())
+                .map(|d| f.dropper_row(d).apply(eta))
+                .collect(),
+        }
     }
 
     /// Total dropper forces (pre-tension + dynamic; κ-scaled when slack) [N].
@@ -1069,37 +1335,48 @@ impl CatenaryPantographs {
         out
     }
 
-    /// The modal coordinates η (q = Φη) of the current state.
+    /// The catenary's coordinates of the current state: the modal coordinates η of the Ritz
+    /// model (q = Φη), the nodal displacements of the FE model.
     pub fn modal_coordinates(&self) -> &[f64] {
         &self.state.eta
     }
 
     /// Contact wire uplift [m] at the steady arms `arms` (indices into the interior supports),
-    /// appended to `out` in their order, four arms per pass over the modal coordinates.
+    /// appended to `out` in their order (the Ritz model four arms per pass over the modal
+    /// coordinates, the FE model one read each).
     pub fn steady_arm_uplifts(&self, arms: &[usize], out: &mut Vec<f64>) {
         let n = self.model.n;
-        let row = |k: usize| &self.model.sa[arms[k] * n..(arms[k] + 1) * n];
-        kernels::dots_by_four(arms.len(), row, [&self.state.eta[..]], |_, [v]| out.push(v));
+        match &self.model.wires {
+            Wires::Ritz(r) => {
+                let row = |k: usize| &r.sa[arms[k] * n..(arms[k] + 1) * n];
+                kernels::dots_by_four(arms.len(), row, [&self.state.eta[..]], |_, [v]| out.push(v));
+            }
+            Wires::Fe(f) => out.extend(arms.iter().map(|&a| self.state.eta[f.arm_dof(a)])),
+        }
     }
 
-    /// Generalised (Ritz) coordinates q = Φη.
+    /// The generalised coordinates the wires' shapes are read from: the Ritz coordinates
+    /// q = Φη, or the FE model's nodal displacements.
     pub fn ritz_coordinates(&self) -> Vec<f64> {
-        (&self.model.phi * nalgebra::DVector::from_column_slice(&self.state.eta))
-            .as_slice()
-            .to_vec()
+        match &self.model.wires {
+            Wires::Ritz(r) => (&r.phi * nalgebra::DVector::from_column_slice(&self.state.eta))
+                .as_slice()
+                .to_vec(),
+            Wires::Fe(_) => self.state.eta.clone(),
+        }
     }
 
     /// Both wires' displacements (upward, from static equilibrium) at the given x [m]:
-    /// `(contact wire, messenger)`, from one evaluation of the Ritz coordinates (O(N²) + O(N)
-    /// per point: meant for the display rate, not every step).
+    /// `(contact wire, messenger)`, from one evaluation of the coordinates (for the Ritz model
+    /// O(N²) + O(N) per point: meant for the display rate, not every step).
     pub fn wire_shapes(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let q = self.ritz_coordinates();
         (
             xs.iter()
-                .map(|&x| self.model.basis.contact_displacement(&q, x))
+                .map(|&x| self.model.wire_value(WireName::ContactWire, &q, x))
                 .collect(),
             xs.iter()
-                .map(|&x| self.model.basis.messenger_displacement(&q, x))
+                .map(|&x| self.model.wire_value(WireName::Messenger, &q, x))
                 .collect(),
         )
     }
@@ -1108,7 +1385,7 @@ impl CatenaryPantographs {
     pub fn contact_wire_shape(&self, xs: &[f64]) -> Vec<f64> {
         let q = self.ritz_coordinates();
         xs.iter()
-            .map(|&x| self.model.basis.contact_displacement(&q, x))
+            .map(|&x| self.model.wire_value(WireName::ContactWire, &q, x))
             .collect()
     }
 
@@ -1116,7 +1393,7 @@ impl CatenaryPantographs {
     pub fn messenger_shape(&self, xs: &[f64]) -> Vec<f64> {
         let q = self.ritz_coordinates();
         xs.iter()
-            .map(|&x| self.model.basis.messenger_displacement(&q, x))
+            .map(|&x| self.model.wire_value(WireName::Messenger, &q, x))
             .collect()
     }
 
@@ -1133,8 +1410,8 @@ impl CatenaryPantographs {
                 (
                     x,
                     self.model.statics.messenger_height(x)
-                        + self.model.basis.messenger_displacement(&q, x),
-                    z + self.model.basis.contact_displacement(&q, x),
+                        + self.model.wire_value(WireName::Messenger, &q, x),
+                    z + self.model.wire_value(WireName::ContactWire, &q, x),
                 )
             })
             .collect()
@@ -1144,9 +1421,20 @@ impl CatenaryPantographs {
     /// contact springs) [J]; conserved by an undamped step without slack droppers.
     pub fn energy(&self) -> f64 {
         let mut e = 0.0;
-        for k in 0..self.model.n {
-            e += 0.5
-                * (self.state.etad[k].powi(2) + (self.model.omega[k] * self.state.eta[k]).powi(2));
+        match &self.model.wires {
+            Wires::Ritz(r) => {
+                for k in 0..self.model.n {
+                    e += 0.5
+                        * (self.state.etad[k].powi(2) + (r.omega[k] * self.state.eta[k]).powi(2));
+                }
+            }
+            Wires::Fe(f) => {
+                let mut y = vec![0.0; self.model.n];
+                f.mass_mul(&self.state.etad, &mut y);
+                e += 0.5 * dot(&y, &self.state.etad);
+                f.stiffness_mul(&self.state.eta, &mut y);
+                e += 0.5 * dot(&y, &self.state.eta);
+            }
         }
         for (p, pan) in self.pantographs.iter().enumerate() {
             let m = &pan.mats;
@@ -1208,9 +1496,23 @@ impl CatenaryPantographs {
                 let f = self.pantographs[p].placement.params.static_force
                     + self.contact_stiffness_at(p, x)
                         * (self.state.y[2 * p] - self.model.contact_reference_height(x));
-                let mut g = vec![0.0; self.model.n];
-                self.model.interpolate(x, &mut g);
-                axpy(f, &g, &mut self.state.etadd);
+                match &self.model.wires {
+                    Wires::Ritz(r) => {
+                        let mut g = vec![0.0; self.model.n];
+                        r.interpolate(x, &mut g);
+                        axpy(f, &g, &mut self.state.etadd);
+                    }
+                    Wires::Fe(fw) => {
+                        // q̈ = M⁻¹·f of the force on the wire at rest.
+                        let row = fw.mesh.contact_row(x);
+                        let mut acc = vec![0.0; self.model.n];
+                        for i in 0..2 {
+                            acc[row.dofs[i]] += row.weights[i] * f;
+                        }
+                        fw.mass_solve(&mut acc);
+                        axpy(1.0, &acc, &mut self.state.etadd);
+                    }
+                }
             }
         }
     }
@@ -1219,9 +1521,25 @@ impl CatenaryPantographs {
     pub fn set_modal_state(&mut self, eta: &[f64], etad: &[f64]) {
         self.state.eta.copy_from_slice(eta);
         self.state.etad.copy_from_slice(etad);
-        for k in 0..self.model.n {
-            self.state.etadd[k] = -self.model.omega[k].powi(2) * self.state.eta[k]
-                - self.model.cmodal[k] * self.state.etad[k];
+        match &self.model.wires {
+            Wires::Ritz(r) => {
+                for k in 0..self.model.n {
+                    self.state.etadd[k] =
+                        -r.omega[k].powi(2) * self.state.eta[k] - r.cmodal[k] * self.state.etad[k];
+                }
+            }
+            Wires::Fe(f) => {
+                // q̈ = −M⁻¹(K·q + C·q̇).
+                let n = self.model.n;
+                let (mut kq, mut cv) = (vec![0.0; n], vec![0.0; n]);
+                f.stiffness_mul(eta, &mut kq);
+                f.damping_mul(etad, &mut cv);
+                for i in 0..n {
+                    kq[i] = -(kq[i] + cv[i]);
+                }
+                f.mass_solve(&mut kq);
+                self.state.etadd.copy_from_slice(&kq);
+            }
         }
         self.refresh_history();
         self.state.last = self.pantograph_states();
@@ -1367,6 +1685,9 @@ fn validate_model(p: &CatenaryParams, dt: f64) -> Result<(), CatenaryError> {
         p.steady_arm.stiffness >= 0.0,
         ">= 0 N/m",
     )?;
+    if let Some(fe) = p.fe() {
+        super::fe::validate(p, fe)?;
+    }
     Ok(())
 }
 

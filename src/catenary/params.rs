@@ -126,6 +126,62 @@ pub struct CatenaryParams {
     /// shapes the drawn droppers), the model of ctsim before this option. Default true
     /// (docs/model.md §3.4).
     pub static_profile: bool,
+    /// How the wires are discretised: the paper's Ritz sine series (the default) or finite
+    /// elements (docs/model.md §3.8).
+    pub method: CatenaryMethod,
+}
+
+/// How the wires of the catenary are discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum CatenaryMethod {
+    /// The paper's Ritz sine series on one section of equal spans, diagonalised once by its
+    /// dense modes (docs/model.md §3.1, §3.5): the terms per span set the resolution.
+    #[default]
+    Ritz,
+    /// Finite elements along both wires, the Newmark effective matrix banded and factored once
+    /// (docs/model.md §3.8): cost proportional to the section's length.
+    Fe(FeParams),
+}
+
+/// The options of the finite-element catenary (docs/model.md §3.8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeParams {
+    /// Largest element length [m]; every bay between two holding points (section end, support,
+    /// dropper) is cut into equal elements no longer than this, so there is a node at every
+    /// dropper and support. Default 0.25 m (the convergence study of docs/model.md §3.8).
+    pub element_length: f64,
+    /// Bending stiffness EI of the contact wire [N·m²]; default 0, the string of the Ritz
+    /// model. When positive it is added by rotation-free (finite-difference curvature) beam
+    /// elements on the contact wire's nodes.
+    pub contact_wire_bending_stiffness: f64,
+    /// The two frequencies [Hz] at which the Rayleigh damping `C = αM + βK` of each wire equals
+    /// the wire's damping ratio (docs/model.md §3.8: the convention and its sensitivity).
+    pub damping_match: [f64; 2],
+}
+
+/// Default FE element length [m].
+pub const DEFAULT_ELEMENT_LENGTH: f64 = 0.25;
+/// Default frequencies [Hz] where the FE catenary's Rayleigh damping equals the wires' ratio.
+pub const DEFAULT_DAMPING_MATCH_HZ: [f64; 2] = [1.5, 15.0];
+
+impl Default for FeParams {
+    fn default() -> Self {
+        Self {
+            element_length: DEFAULT_ELEMENT_LENGTH,
+            contact_wire_bending_stiffness: 0.0,
+            damping_match: DEFAULT_DAMPING_MATCH_HZ,
+        }
+    }
+}
+
+impl CatenaryParams {
+    /// The FE options when the catenary is discretised by finite elements.
+    pub fn fe(&self) -> Option<&FeParams> {
+        match &self.method {
+            CatenaryMethod::Fe(f) => Some(f),
+            CatenaryMethod::Ritz => None,
+        }
+    }
 }
 
 /// Which droppers the per-step iteration re-judges.
@@ -183,6 +239,7 @@ impl Default for CatenaryParams {
             dropper_check: DropperCheck::default(),
             residual_flexibility: true,
             static_profile: true,
+            method: CatenaryMethod::Ritz,
         }
     }
 }

@@ -8,6 +8,8 @@
 //! product), like the steady arms' rows of the model; a step then costs one dot product of
 //! length N per point (four points per pass over η̈, [`crate::solver::kernels::dot4`]).
 //!
+//! The FE model (docs/model.md §3.8) reads a point's value from the two nodes of its element.
+//!
 //! What the truncated series gives at a point: the residual-flexibility correction
 //! (`CatenaryParams::residual_flexibility`) is a static correction at the moving contact and
 //! at the droppers; a fixed point's motion is the Ritz series alone. Accelerations of a
@@ -15,11 +17,8 @@
 //! is ω² times its displacement), so they are reported in frequency bands whose convergence is
 //! shown (README, "Catenary accelerations"; `tests/catenary_accelerations.rs`).
 
-use nalgebra::DMatrix;
-
-use super::model::CatenaryModel;
+use super::model::{CatenaryModel, PointRows};
 use super::params::CatenaryParams;
-use crate::solver::kernels::{dot, dot4};
 
 /// Which wire a point is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,35 +100,21 @@ pub fn window_points(params: &CatenaryParams, from: f64, to: f64) -> Vec<WirePoi
     points
 }
 
-/// Fixed points of the wires with their modal rows, to read the wires' motion there at every
-/// step at the cost of one dot product per point.
+/// Fixed points of the wires with their rows (modal for the Ritz model, nodal for the FE one),
+/// to read the wires' motion there at every step at the cost of one dot product (Ritz) or two
+/// reads (FE) per point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WirePoints {
-    n: usize,
     points: Vec<WirePoint>,
-    /// Point i's modal row `Φᵀψ(x_i)`, contiguous (row-major, points × N).
-    rows: Vec<f64>,
+    rows: PointRows,
 }
 
 impl WirePoints {
-    /// The modal rows of `points` on `model`, by one matrix product.
+    /// The rows of `points` on `model` ([`CatenaryModel::point_rows`]).
     pub fn new(model: &CatenaryModel, points: Vec<WirePoint>) -> Self {
-        let n = model.dofs();
-        let basis = model.basis();
-        let mut shapes = DMatrix::zeros(n, points.len());
-        for (i, p) in points.iter().enumerate() {
-            let v = match p.wire {
-                WireName::ContactWire => basis.contact_vector(p.x),
-                WireName::Messenger => basis.messenger_vector(p.x),
-            };
-            shapes.set_column(i, &v);
-        }
-        let rows = if points.is_empty() {
-            Vec::new()
-        } else {
-            model.modal_rows(&shapes)
-        };
-        Self { n, points, rows }
+        let at: Vec<(WireName, f64)> = points.iter().map(|p| (p.wire, p.x)).collect();
+        let rows = model.point_rows(&at, false);
+        Self { points, rows }
     }
 
     /// The points, in the order of [`Self::evaluate`].
@@ -147,21 +132,11 @@ impl WirePoints {
         self.points.is_empty()
     }
 
-    /// The value at every point of the functional whose modal coordinates are `modal` (η for
-    /// the displacements, η̇ for the velocities, η̈ for the accelerations), into `out`
-    /// (cleared first), in the order of [`Self::points`].
-    pub fn evaluate(&self, modal: &[f64], out: &mut Vec<f64>) {
+    /// The value at every point of the functional whose coordinates are `coords` (η, η̇, η̈ of
+    /// the Ritz model for the displacements, velocities, accelerations; q, q̇, q̈ of the FE
+    /// model), into `out` (cleared first), in the order of [`Self::points`].
+    pub fn evaluate(&self, coords: &[f64], out: &mut Vec<f64>) {
         out.clear();
-        let n = self.n;
-        let row = |i: usize| &self.rows[i * n..(i + 1) * n];
-        let m = self.points.len();
-        let mut i = 0;
-        while i + 4 <= m {
-            out.extend(dot4([row(i), row(i + 1), row(i + 2), row(i + 3)], modal));
-            i += 4;
-        }
-        for j in i..m {
-            out.push(dot(row(j), modal));
-        }
+        self.rows.evaluate(coords, out);
     }
 }

@@ -238,9 +238,24 @@ pub struct ValidateArgs {
     /// Run only this reference case: 250 or 300 [km/h].
     #[arg(long, value_name = "KMH")]
     pub speed_kmh: Option<f64>,
+    /// The catenary method: the paper's Ritz series, finite elements, or both side by side
+    /// with their relative differences.
+    #[arg(long, value_enum, default_value_t = ValidateMethod::Ritz)]
+    pub method: ValidateMethod,
     /// The memory limit.
     #[command(flatten)]
     pub limit: LimitArgs,
+}
+
+/// `ctsim validate --method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ValidateMethod {
+    /// The Ritz model of the built-in scenarios (120 terms per span).
+    Ritz,
+    /// The finite-element catenary (0.25 m elements).
+    Fe,
+    /// Both, the tables side by side with the relative differences.
+    Both,
 }
 
 /// `ctsim run`

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs};
+use super::args::{CheckArgs, RunArgs, Sink, StudyArgs, ValidateArgs, ValidateMethod};
 use super::bug_report;
 use super::limits::{self, MemoryLimit};
 use super::outputs;
@@ -105,52 +105,135 @@ pub fn validate_command(args: &ValidateArgs) -> anyhow::Result<ExitCode> {
             .into())
         }
     };
-    // Both cases run side by side (one catenary model between them: counted twice, an upper
-    // estimate).
+    let methods: Vec<validation::Method> = match args.method {
+        ValidateMethod::Ritz => vec![validation::Method::Ritz],
+        ValidateMethod::Fe => vec![validation::Method::Fe],
+        ValidateMethod::Both => vec![validation::Method::Ritz, validation::Method::Fe],
+    };
+    // Both cases of a method run side by side (one catenary model between them: counted
+    // twice, an upper estimate); the methods one after the other.
     let limit = MemoryLimit::resolve(args.limit.memory_limit_gb);
-    let mut estimates = Vec::new();
-    for &v in &speeds {
-        let s = validation::reference_scenario(v)?;
-        match check_memory(&s, false, &limit) {
-            Ok(e) => estimates.push(e),
-            Err(message) => return refuse(message),
+    for &method in &methods {
+        let mut estimates = Vec::new();
+        for &v in &speeds {
+            let mut s = validation::reference_scenario(v)?;
+            s.params = validation::reference_params(v, method)?;
+            match check_memory(&s, false, &limit) {
+                Ok(e) => estimates.push(e),
+                Err(message) => return refuse(message),
+            }
+        }
+        let both = limits::side_by_side_peak(&estimates);
+        let what = "running both EN 50318 cases side by side";
+        if let Err(message) = limit.check(what, both, "the two runs' estimates together") {
+            return refuse(message);
         }
     }
-    let both = limits::side_by_side_peak(&estimates);
-    let what = "running both EN 50318 cases side by side";
-    if let Err(message) = limit.check(what, both, "the two runs' estimates together") {
-        return refuse(message);
+    print!("{}", format_validation_header(&methods));
+    let mut tables: Vec<Vec<Vec<ValidationRow>>> = Vec::new();
+    for &method in &methods {
+        // One catenary model serves both speeds (built by the first thread, awaited by the
+        // other).
+        let models = ctsim::catenary::ModelCache::new();
+        let results: Vec<Result<Vec<ValidationRow>, ValidationError>> =
+            std::thread::scope(|scope| {
+                let models = &models;
+                let handles: Vec<_> = speeds
+                    .iter()
+                    .map(|&v| scope.spawn(move || validation::validate_with(v, method, models)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("the validation thread panicked"))
+                    .collect()
+            });
+        let mut per_speed = Vec::new();
+        for (&v, rows) in speeds.iter().zip(results) {
+            per_speed.push(rows.with_context(|| {
+                format!("the EN 50318 case at {v} km/h ({}) failed", method.name())
+            })?);
+        }
+        tables.push(per_speed);
     }
-    print!("{}", format_validation_header());
-    // One catenary model serves both speeds (built by the first thread, awaited by the other).
-    let models = ctsim::catenary::ModelCache::new();
-    let tables: Vec<Result<Vec<ValidationRow>, ValidationError>> = std::thread::scope(|scope| {
-        let models = &models;
-        let handles: Vec<_> = speeds
-            .iter()
-            .map(|&v| scope.spawn(move || validation::validate_with(v, models)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("the validation thread panicked"))
-            .collect()
-    });
-    let (mut pass, mut total) = (0, 0);
-    for (&v, rows) in speeds.iter().zip(tables) {
-        let rows = rows.with_context(|| format!("the EN 50318 case at {v} km/h failed"))?;
-        pass += rows.iter().filter(|r| r.pass).count();
-        total += rows.len();
-        print!("{}", format_validation(v, &rows));
+    for (i, &method) in methods.iter().enumerate() {
+        let (mut pass, mut total) = (0, 0);
+        if methods.len() == 1 {
+            for (&v, rows) in speeds.iter().zip(&tables[i]) {
+                pass += rows.iter().filter(|r| r.pass).count();
+                total += rows.len();
+                print!("{}", format_validation(v, rows));
+            }
+        } else {
+            for rows in &tables[i] {
+                pass += rows.iter().filter(|r| r.pass).count();
+                total += rows.len();
+            }
+        }
+        if methods.len() > 1 && i == 0 {
+            for (k, &v) in speeds.iter().enumerate() {
+                print!(
+                    "{}",
+                    format_validation_pair(v, &tables[0][k], &tables[1][k])
+                );
+            }
+        }
+        println!(
+            "total {:<5}  {pass} of {total} rows pass, {} fail (a report: the exit code is 0 either way)",
+            method.name(),
+            total - pass
+        );
     }
-    println!(
-        "total        {pass} of {total} rows pass, {} fail (a report: the exit code is 0 either way)",
-        total - pass
-    );
     Ok(ExitCode::SUCCESS)
 }
 
+/// The tables of one reference case by both methods, side by side: each quantity's Ritz and FE
+/// values, their relative difference (FE − Ritz over |Ritz|; over the mean force for the
+/// statistical minimum, a difference of two large numbers) and both results.
+pub fn format_validation_pair(
+    speed_kmh: f64,
+    ritz: &[ValidationRow],
+    fe: &[ValidationRow],
+) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "EN 50318, {speed_kmh} km/h: Ritz and FE");
+    let _ = writeln!(
+        o,
+        "  {:<30} {:>9} {:>9} {:>8} {:<3} {:<16}  Ritz / FE",
+        "quantity", "Ritz", "FE", "FE−Ritz", "", "range"
+    );
+    let mean = ritz.first().map_or(1.0, |r| r.value.abs().max(1e-12));
+    for (r, f) in ritz.iter().zip(fe) {
+        let scale = if r.quantity.contains("minimum") && r.quantity.contains("statistical") {
+            mean
+        } else {
+            r.value.abs()
+        };
+        let diff = if scale > 0.0 {
+            format!("{:+.2} %", 100.0 * (f.value - r.value) / scale)
+        } else {
+            "–".to_string()
+        };
+        let verdict = |p: bool| if p { "pass" } else { "FAIL" };
+        let _ = writeln!(
+            o,
+            "  {:<30} {:>9.2} {:>9.2} {:>8} {:<3} [{}, {}]  {} / {}",
+            r.quantity,
+            r.value,
+            f.value,
+            diff,
+            r.unit,
+            r.range.0,
+            r.range.1,
+            verdict(r.pass),
+            verdict(f.pass)
+        );
+    }
+    let _ = writeln!(o);
+    o
+}
+
 /// What `ctsim validate` compares, printed before the tables.
-pub fn format_validation_header() -> String {
+pub fn format_validation_header(methods: &[validation::Method]) -> String {
     // The reference scenarios' own catenary (both speeds share it).
     let p = validation::reference_scenario(validation::SPEEDS_KMH[0])
         .ok()
@@ -158,21 +241,33 @@ pub fn format_validation_header() -> String {
         .map(|c| c.params)
         .unwrap_or_default();
     let (from, to) = en50318::evaluation_window(&p);
+    let discretisation: Vec<String> = methods
+        .iter()
+        .map(|m| match m {
+            validation::Method::Ritz => format!("{} Ritz terms per span", p.terms_per_span),
+            validation::Method::Fe => {
+                let f = ctsim::catenary::FeParams::default();
+                format!(
+                    "finite elements of {} m (Rayleigh damping matched at {} and {} Hz)",
+                    f.element_length, f.damping_match[0], f.damping_match[1]
+                )
+            }
+        })
+        .collect();
     format!(
         "EN 50318:2002 reference model: {} spans of {} m, catenary and pantograph of Table 2, \
-         immovable base, dt = {} s,\n{} Ritz terms per span; contact force low-pass filtered at \
+         immovable base, dt = {} s,\n{}; contact force low-pass filtered at \
          {} Hz and evaluated over {from}–{to} m;\nuplift: the largest at the steady arms of \
          that window.\ncontact kinematics: {}.\n\n",
         p.spans,
         p.span_length,
         en50318::DT,
-        p.terms_per_span,
+        discretisation.join("; and "),
         FILTER_HZ,
         contact_kinematics(&p)
     )
 }
 
-/// Which contact kinematics a catenary runs with, in words (`check` and `validate` say it).
 pub fn contact_kinematics(p: &ctsim::catenary::CatenaryParams) -> &'static str {
     if p.static_profile {
         "the head meets the contact wire at its static profile under its own weight \
@@ -406,22 +501,49 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
         "catenary     {} spans of {} m, x = {} to {} m along the track",
         cp.spans, cp.span_length, info.start, info.end
     )?;
-    writeln!(
-        o,
-        "  Ritz coordinates {} ({} + {} sine terms per span, contact wire + messenger{})",
-        info.ritz_coordinates,
-        cp.terms_per_span,
-        cp.messenger_terms_per_span,
-        if cp.residual_flexibility {
-            ", residual-flexibility correction"
-        } else {
-            ""
-        }
-    )?;
+    if let Some(fe) = cp.fe() {
+        writeln!(
+            o,
+            "  FE coordinates {} (both wires, elements of at most {} m with a node at every \
+             dropper and support{}{}; Rayleigh damping equal to the wires' ratio at {} and {} Hz)",
+            info.fe_coordinates,
+            fe.element_length,
+            if fe.contact_wire_bending_stiffness > 0.0 {
+                format!(
+                    ", contact wire EI {} N·m²",
+                    fe.contact_wire_bending_stiffness
+                )
+            } else {
+                String::new()
+            },
+            if cp.residual_flexibility {
+                ", the elements' residual flexibility at the contact"
+            } else {
+                ""
+            },
+            fe.damping_match[0],
+            fe.damping_match[1]
+        )?;
+    } else {
+        writeln!(
+            o,
+            "  Ritz coordinates {} ({} + {} sine terms per span, contact wire + messenger{})",
+            info.ritz_coordinates,
+            cp.terms_per_span,
+            cp.messenger_terms_per_span,
+            if cp.residual_flexibility {
+                ", residual-flexibility correction"
+            } else {
+                ""
+            }
+        )?;
+    }
     writeln!(
         o,
         "  modes      {}",
-        if cp.mirror_symmetric() {
+        if cp.fe().is_some() {
+            "none: the FE model steps its banded matrices, factored once (docs/model.md §3.8)"
+        } else if cp.mirror_symmetric() {
             "the section is symmetric about its centre (droppers mirror-wise in the span): \
              symmetric and antisymmetric modes computed apart (docs/model.md §3.5)"
         } else {

@@ -144,13 +144,17 @@ pub fn memory_parts(e: &ResourceEstimate) -> String {
     } else {
         let _ = write!(o, "track (drawn only) {}", bytes(e.track_bytes));
     }
-    if e.ritz_coordinates > 0 {
+    if e.ritz_coordinates > 0 || e.fe_coordinates > 0 {
+        let (n, what) = if e.fe_coordinates > 0 {
+            (e.fe_coordinates, "FE")
+        } else {
+            (e.ritz_coordinates, "Ritz")
+        };
         let _ = write!(
             o,
-            "; catenary (A) {} (+{} while it is built): {} Ritz coordinates",
+            "; catenary (A) {} (+{} while it is built): {n} {what} coordinates",
             bytes(e.catenary_bytes),
-            bytes(e.catenary_bytes),
-            e.ritz_coordinates
+            bytes(e.catenary_build_bytes),
         );
         let _ = write!(o, "; statistics {}", bytes(e.kept_bytes));
     }

@@ -45,6 +45,7 @@ builtins!(
     "paper_reference_v100",
     "en50318_250kmh",
     "en50318_300kmh",
+    "default_20spans_fe",
 );
 
 /// The built-in named `name`.

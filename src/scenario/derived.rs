@@ -105,8 +105,11 @@ pub struct CatenaryInfo {
     pub start: f64,
     /// Section end along the track \[m\].
     pub end: f64,
-    /// Ritz coordinates: `spans × (terms_per_span + messenger_terms_per_span)`.
+    /// Ritz coordinates: `spans × (terms_per_span + messenger_terms_per_span)` (0 with the FE
+    /// method).
     pub ritz_coordinates: usize,
+    /// FE coordinates of both wires (0 with the Ritz method).
+    pub fe_coordinates: usize,
     /// Contact wire wave speed `√(T/ρ)` \[m/s\].
     pub contact_wave_speed: f64,
     /// Messenger wave speed `√(T/ρ)` \[m/s\].
@@ -199,8 +202,8 @@ impl std::fmt::Display for Warning {
                 f,
                 "speed {speed:.1} m/s is {:.2} of the contact wire wave speed {wave_speed:.1} m/s \
                  (EN 50318 practice: at most {MAX_WAVE_SPEED_RATIO}); the contact force grows \
-                 sharply there and needs more Ritz terms (the paper's catenary at 100 m/s: at \
-                 least 120 per span)",
+                 sharply there and needs a finer discretisation (the paper's catenary at \
+                 100 m/s: at least 120 Ritz terms per span, or FE elements of 0.25 m)",
                 speed / wave_speed
             ),
             Self::DisplayRateRounded { requested, effective } => write!(
@@ -238,7 +241,14 @@ fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<Ca
         spans: cp.spans,
         start: c.start,
         end: c.start + cp.length(),
-        ritz_coordinates: cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span),
+        ritz_coordinates: if cp.fe().is_some() {
+            0
+        } else {
+            cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span)
+        },
+        fe_coordinates: cp.fe().map_or(0, |f| {
+            crate::catenary::fe::coordinates(cp, f.element_length)
+        }),
         contact_wave_speed,
         messenger_wave_speed: wave(&cp.messenger),
         wave_speed_ratio,

@@ -7,7 +7,7 @@
 //! * subsystem (B), the track: the mesh, the three banded matrices, the Newmark effective
 //!   matrix and its two factorisations, the band product of the right-hand side, the state —
 //!   each O(n·b) for n beam DOFs and the half-bandwidth b = 3 — and the band of the inverse
-//!   of the effective matrix ([`crate::train_track::inverse_band`]), O(n·k), whose columns the
+//!   of the effective matrix ([`crate::solver::inverse_band`]), O(n·k), whose columns the
 //!   build holds once more before packing them. Its half-width k is estimated from the decay
 //!   length of the beam's Green's function under the effective "foundation"
 //!   ([`inverse_half_width`]);
@@ -52,8 +52,8 @@ use crate::simulation::{
     TRACK_BATCH,
 };
 
+use crate::solver::inverse_band::{TRUNCATION, WINDOW_GUARD};
 use crate::train_track::beam::TrackMesh;
-use crate::train_track::inverse_band::{TRUNCATION, WINDOW_GUARD};
 use crate::train_track::vehicle::WHEELSETS;
 
 /// Memory of the process before any model is built: the code, the Rerun SDK and its threads
@@ -75,6 +75,14 @@ pub const CATENARY_BUILD_S_PER_N3: f64 = 2.9e-11;
 /// dropper or contact]. At 2400 coordinates and 90 droppers it gives 32 µs against 25 µs
 /// measured (only the droppers near the pantographs are judged in every step).
 pub const CATENARY_STEP_S: f64 = 8.0e-6 / (1200.0 * 46.0);
+
+/// The FE catenary's step per coordinate (both wires) [s]: 62 µs for the 20-span section of
+/// `default_20spans_fe` (9602 coordinates, 0.25 m elements, two pantographs) on the development
+/// machine with (A) alone (README, "Performance"), linear in the coordinates.
+pub const FE_STEP_S_PER_COORDINATE: f64 = 62e-6 / 9602.0;
+
+/// The FE catenary's build per coordinate [s]: 18 ms for the same section, linear.
+pub const FE_BUILD_S_PER_COORDINATE: f64 = 18e-3 / 9602.0;
 
 /// The track build: 0.34 s for 10 km of 0.25 m elements (79 998 DOFs), linear in the length
 /// (README, "Performance") [s per DOF], at the solve window of the paper's track; the columns
@@ -110,11 +118,16 @@ pub struct ResourceEstimate {
     pub track_bytes: u64,
     /// What the build of (B) needs besides.
     pub track_build_bytes: u64,
-    /// Ritz coordinates of (A) (0 without it).
+    /// Ritz coordinates of (A) (0 without it, or with the FE method).
     pub ritz_coordinates: usize,
-    /// The model of (A) ([`crate::catenary::model::memory_estimate`]); its build needs about
-    /// as much again.
+    /// FE coordinates of (A) (0 without it, or with the Ritz method).
+    pub fe_coordinates: usize,
+    /// The model of (A) ([`crate::catenary::model::memory_estimate`], or
+    /// [`crate::catenary::fe::memory_estimate`]).
     pub catenary_bytes: u64,
+    /// What the build of (A) needs besides (the Ritz model: about as much again, its work
+    /// matrices).
+    pub catenary_build_bytes: u64,
     /// The per-step data kept for the statistics (bounded in the duration).
     pub kept_bytes: u64,
     /// Frames and snapshots the recorder's channel holds when full, with a sink that stalls
@@ -146,7 +159,7 @@ impl ResourceEstimate {
             + self.head_start_bytes
             + self
                 .track_build_bytes
-                .max(self.catenary_bytes)
+                .max(self.catenary_build_bytes)
                 .max(self.kept_bytes + self.recording_bytes)
     }
 
@@ -300,8 +313,30 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         // Only drawn: the mesh and the node positions.
         (0, 0, 40 * nodes as u64, 0)
     };
+    let mut fe_coordinates = 0;
+    let mut catenary_build_bytes = 0;
     let (coordinates, catenary_bytes, catenary_step_s, catenary_build_s) = match &p.catenary {
         None => (0, 0, 0.0, 0.0),
+        Some(c) if c.params.fe().is_some() => {
+            let cp = &c.params;
+            let fe = cp.fe().expect("checked");
+            let n = crate::catenary::fe::coordinates(cp, fe.element_length);
+            let band = if fe.contact_wire_bending_stiffness > 0.0 {
+                4
+            } else {
+                2
+            };
+            let k = crate::catenary::fe::inverse_half_width(cp, fe.element_length, tt.dt);
+            let (bytes, build) = crate::catenary::fe::memory_estimate(n, band, k);
+            fe_coordinates = n;
+            catenary_build_bytes = build;
+            (
+                0,
+                bytes,
+                FE_STEP_S_PER_COORDINATE * n as f64,
+                FE_BUILD_S_PER_COORDINATE * n as f64,
+            )
+        }
         Some(c) => {
             let cp = &c.params;
             let contact_terms = cp.spans * cp.terms_per_span;
@@ -309,6 +344,11 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
             let coordinates = contact_terms + messenger_terms;
             let droppers = cp.spans * cp.droppers.positions.len();
             let n = coordinates as f64;
+            catenary_build_bytes = crate::catenary::model::memory_estimate(
+                contact_terms,
+                messenger_terms,
+                cp.mirror_symmetric(),
+            );
             (
                 coordinates,
                 crate::catenary::model::memory_estimate(
@@ -385,6 +425,8 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         track_bytes,
         track_build_bytes,
         ritz_coordinates: coordinates,
+        fe_coordinates,
+        catenary_build_bytes,
         catenary_bytes,
         kept_bytes,
         recording_bytes: if recording {

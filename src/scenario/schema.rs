@@ -190,6 +190,13 @@ tables! {
     pub struct CatenarySection {
         /// `"paper"` (5 spans, the default) or `"en50318"` (10 spans): the default of `spans`.
         pub preset: Key<String>,
+        /// `"ritz"` (the paper's sine series, the default) or `"fe"` (finite elements).
+        pub method: Key<String>,
+        /// Largest element length of the FE method \[m\].
+        pub element_length_m: Key<f64>,
+        /// The two frequencies where the FE method's Rayleigh damping equals the wires' ratio
+        /// \[Hz\].
+        pub damping_match_hz: Key<Vec<Key<f64>>>,
         /// Number of spans.
         pub spans: Key<i64>,
         /// Span length \[m\].
@@ -253,6 +260,8 @@ tables! {
         pub tension_n: Key<f64>,
         /// Modal damping ratio \[-\].
         pub damping_ratio: Key<f64>,
+        /// Bending stiffness EI \[N·m²\] (FE method only; default 0, a string).
+        pub bending_stiffness_n_m2: Key<f64>,
     }
 
     /// `[catenary.droppers]`

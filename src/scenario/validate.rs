@@ -14,8 +14,8 @@ use super::schema::{
 };
 use crate::catenary::en50318::evaluation_window;
 use crate::catenary::{
-    CatenaryError, CatenaryParams, CatenaryStatics, DropperCheck, Droppers, PantographParams,
-    PantographPlacement, SteadyArm, Wire,
+    CatenaryError, CatenaryMethod, CatenaryParams, CatenaryStatics, DropperCheck, Droppers,
+    FeParams, PantographParams, PantographPlacement, SteadyArm, Wire,
 };
 use crate::error::ScenarioError;
 use crate::simulation::{CatenarySetup, EndCondition, SimulationParams};
@@ -787,7 +787,8 @@ fn catenary(
         .messenger_terms_per_span
         .int(terms, 1, MAX_TERMS_PER_SPAN)?;
     let coordinates = spans as i64 * (terms + messenger_terms);
-    if coordinates > MAX_RITZ_COORDINATES {
+    let ritz = c.method.value().is_none_or(|m| m == "ritz");
+    if ritz && coordinates > MAX_RITZ_COORDINATES {
         let key = first_written(&[&c.terms_per_span, &c.messenger_terms_per_span, &c.spans])
             .unwrap_or(&c.terms_per_span);
         return Err(key.conflict(
@@ -809,6 +810,7 @@ fn catenary(
     let residual_flexibility = c.residual_flexibility.flag(base.residual_flexibility);
     let static_profile = c.static_profile.flag(base.static_profile);
     let dropper_check = dropper_check(c)?;
+    let method = catenary_method(c, table, &droppers, span_length)?;
 
     let params = CatenaryParams {
         spans,
@@ -825,6 +827,7 @@ fn catenary(
         dropper_check,
         residual_flexibility,
         static_profile,
+        method,
     };
 
     // Every dropper has a positive length in the static state.
@@ -918,6 +921,84 @@ fn catenary(
         start,
         evaluation: (from, to),
     })
+}
+
+/// `[catenary] method` and its keys: the Ritz method refuses the FE keys and the FE method the
+/// Ritz terms (each names the method it belongs to).
+fn catenary_method(
+    c: &CatenarySection,
+    table: Option<usize>,
+    droppers: &Droppers,
+    span_length: f64,
+) -> Result<CatenaryMethod, ScenarioError> {
+    let method = c.method.word("ritz", &["ritz", "fe"])?;
+    let blame = c.method.line().or(table);
+    let fe_keys: [&Place; 3] = [
+        &c.element_length_m,
+        &c.damping_match_hz,
+        &c.contact_wire.bending_stiffness_n_m2,
+    ];
+    if method == "ritz" {
+        if let Some(k) = first_written(&fe_keys) {
+            return Err(k.conflict(
+                blame,
+                "belongs to the finite-element catenary: set `catenary.method = \"fe\"` (the \
+                 Ritz method, the default, has no elements)",
+            ));
+        }
+        return Ok(CatenaryMethod::Ritz);
+    }
+    if let Some(k) = first_written(&[&c.terms_per_span, &c.messenger_terms_per_span]) {
+        return Err(k.conflict(
+            blame,
+            "belongs to the Ritz catenary; with `catenary.method = \"fe\"` the wires are \
+             resolved by `catenary.element_length_m`",
+        ));
+    }
+    let d = FeParams::default();
+    // The shortest bay between two holding points (droppers, supports) bounds the element.
+    let mut holding = vec![0.0];
+    holding.extend(droppers.positions.iter().copied());
+    holding.push(span_length);
+    let bay = holding
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min);
+    let element_length = c.element_length_m.real(
+        d.element_length.min(bay),
+        Interval::closed(
+            crate::catenary::fe::MIN_ELEMENT_LENGTH,
+            crate::catenary::fe::MAX_ELEMENT_LENGTH,
+        ),
+    )?;
+    if element_length > bay * (1.0 + 1e-9) {
+        return Err(c.element_length_m.out_of_range(format!(
+            "at most {bay} m, the shortest distance between two droppers or a dropper and a \
+             support (every dropper and support is a node)"
+        )));
+    }
+    let contact_wire_bending_stiffness = c
+        .contact_wire
+        .bending_stiffness_n_m2
+        .real(d.contact_wire_bending_stiffness, Interval::NON_NEGATIVE)?;
+    let damping_match = match c.damping_match_hz.value() {
+        None => d.damping_match,
+        Some(list) => {
+            if list.len() != 2 {
+                return Err(c
+                    .damping_match_hz
+                    .out_of_range(format!("two frequencies [f1, f2] (found {})", list.len())));
+            }
+            let f1 = list[0].real(0.0, Interval::open(0.0, 1000.0))?;
+            let f2 = list[1].real(0.0, Interval::open_closed(f1, 1000.0))?;
+            [f1, f2]
+        }
+    };
+    Ok(CatenaryMethod::Fe(FeParams {
+        element_length,
+        contact_wire_bending_stiffness,
+        damping_match,
+    }))
 }
 
 /// A wire: `[mass_kg_m, tension_n, damping_ratio]`.

@@ -23,7 +23,7 @@ pub use pipeline::{HEAD_START_BYTES, HEAD_START_MAX_STEPS, TRACK_AHEAD, TRACK_BA
 
 use crate::catenary::{
     points, CatenaryError, CatenaryModel, CatenaryPantographs, CatenaryParams, ModelCache,
-    PantographParams, PantographPlacement, WirePoints,
+    PantographParams, PantographPlacement, PointRows, WireName, WirePoints,
 };
 use crate::report::{DropperIteration, PantographSummary, StopReason, Summary, WheelRailSummary};
 use crate::train_track::beam::TrackMesh;
@@ -247,46 +247,37 @@ impl WireShapes {
     }
 }
 
-/// Modal rows of the points a snapshot samples, computed once: a snapshot then costs one dot
-/// product of length N per point instead of a synthesis of the Ritz series (N sines) per point.
+/// Rows of the points a snapshot samples, computed once: a snapshot then costs one dot product
+/// of length N per point (Ritz: instead of a synthesis of the series, N sines per point) or two
+/// reads (FE).
 #[derive(Debug, Clone)]
 struct WireSampler {
-    n: usize,
-    /// Contact wire at each sample point, then messenger at each sample point.
-    contact: Vec<f64>,
-    messenger: Vec<f64>,
+    contact: PointRows,
+    messenger: PointRows,
     /// Messenger (top) and contact wire (bottom) at each dropper.
-    dropper_top: Vec<f64>,
-    dropper_bottom: Vec<f64>,
+    dropper_top: PointRows,
+    dropper_bottom: PointRows,
 }
 
 impl WireSampler {
     fn new(model: &CatenaryModel, xs: &[f64]) -> Self {
-        let basis = model.basis();
-        let n = model.dofs();
-        let rows = |f: &dyn Fn(f64) -> nalgebra::DVector<f64>, xs: &[f64]| -> Vec<f64> {
-            let mut shapes = nalgebra::DMatrix::zeros(n, xs.len());
-            for (i, &x) in xs.iter().enumerate() {
-                shapes.set_column(i, &f(x));
-            }
-            // Point i's modal row contiguous, as `sample` reads it. On this thread alone: it
-            // is the recorder's, at its first snapshot, while the simulation steps.
-            model.modal_rows_here(&shapes)
+        // On this thread alone: it is the recorder's, at its first snapshot, while the
+        // simulation steps.
+        let rows = |wire: WireName, xs: &[f64]| -> PointRows {
+            let at: Vec<(WireName, f64)> = xs.iter().map(|&x| (wire, x)).collect();
+            model.point_rows(&at, true)
         };
-        let dx: Vec<f64> = model.statics().dropper_x.clone();
+        let dx = &model.statics().dropper_x;
         Self {
-            n,
-            contact: rows(&|x| basis.contact_vector(x), xs),
-            messenger: rows(&|x| basis.messenger_vector(x), xs),
-            dropper_top: rows(&|x| basis.messenger_vector(x), &dx),
-            dropper_bottom: rows(&|x| basis.contact_vector(x), &dx),
+            contact: rows(WireName::ContactWire, xs),
+            messenger: rows(WireName::Messenger, xs),
+            dropper_top: rows(WireName::Messenger, dx),
+            dropper_bottom: rows(WireName::ContactWire, dx),
         }
     }
 
-    fn sample(&self, rows: &[f64], eta: &[f64]) -> Vec<f64> {
-        rows.chunks_exact(self.n)
-            .map(|r| crate::solver::banded::dot(r, eta))
-            .collect()
+    fn sample(&self, rows: &PointRows, eta: &[f64]) -> Vec<f64> {
+        rows.evaluate_each(eta)
     }
 }
 
