@@ -4,14 +4,23 @@
 //! track). Targets: the 1200-coordinate build ≤ 0.5 s, 4800 ≤ 10 s; the 10 km track build ≤ 2 s;
 //! at 3 and 10 km ≥ 2× real time over the loop (≤ 50 µs per step).
 //!
-//! `cargo bench --bench scaling -- build` or `-- track_step` runs a part.
+//! The finite-element catenary (docs/model.md §3.8): its build and its step (catenary and two
+//! pantographs 175 m apart at 100 m/s, immovable base, dt = 1e-4 s, 0.25 m elements) on 5, 10,
+//! 20 and 40 spans (EN 50318 catenary: 2400 to 19 200 coordinates). Targets: the EN 50318
+//! section's build ≤ 50 ms, 20 spans ≤ 100 ms; the step linear in the length.
+//!
+//! `cargo bench --bench scaling -- build`, `-- track_step` or `-- fe_step` runs a part.
 
 use std::time::Duration;
 
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use ctsim::catenary::{CatenaryModel, CatenaryParams};
+use ctsim::catenary::{
+    CatenaryMethod, CatenaryModel, CatenaryPantographs, CatenaryParams, FeParams, PantographParams,
+    PantographPlacement,
+};
+use ctsim::coupling::BaseMotion;
 use ctsim::train_track::params::{
     DiscontinuityType, Suspension, TrainTrackParams, PRIMARY_ONLY_STIFFNESS_FACTOR,
 };
@@ -93,5 +102,73 @@ fn track_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, catenary_build, track_build, track_step);
+/// The EN 50318 catenary on `spans` spans by finite elements of 0.25 m.
+fn fe_catenary(spans: usize) -> CatenaryParams {
+    CatenaryParams {
+        spans,
+        method: CatenaryMethod::Fe(FeParams::default()),
+        ..CatenaryParams::default()
+    }
+}
+
+const FE_SPANS: [usize; 4] = [5, 10, 20, 40];
+
+fn fe_build(c: &mut Criterion) {
+    let mut group = c.benchmark_group("build/fe_catenary_spans");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    for spans in FE_SPANS {
+        let p = fe_catenary(spans);
+        group.bench_with_input(BenchmarkId::from_parameter(spans), &p, |b, p| {
+            b.iter(|| CatenaryModel::new(p, 1e-4).expect("model"))
+        });
+    }
+    group.finish();
+}
+
+fn fe_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fe_step/spans");
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(5));
+    for spans in FE_SPANS {
+        let p = fe_catenary(spans);
+        // Two pantographs 175 m apart: after 2 s the leading one is at 200 m, the trailing
+        // one at 25 m, both on the wire for the next 0.5 s on every length.
+        let pantographs = PantographPlacement::pair(PantographParams::default(), 175.0);
+        let mut run = CatenaryPantographs::new(&p, &pantographs, 100.0, 1e-4).expect("model");
+        let base = [BaseMotion::default(); 2];
+        for _ in 0..20_000 {
+            run.step(&base).expect("step");
+        }
+        group.bench_with_input(BenchmarkId::from_parameter(spans), &run, |b, run| {
+            // Restarted from the warmed state every 5000 steps (0.5 s, 50 m), untimed, so
+            // that the pantographs stay on the wire whatever the iteration count.
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let chunk = left.min(5000);
+                    let mut r = run.clone();
+                    let t = std::time::Instant::now();
+                    for _ in 0..chunk {
+                        criterion::black_box(r.step(&base).expect("step"));
+                    }
+                    total += t.elapsed();
+                    left -= chunk;
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    catenary_build,
+    track_build,
+    track_step,
+    fe_build,
+    fe_step
+);
 criterion_main!(benches);
