@@ -489,3 +489,40 @@ fn bad_fe_input_is_refused_with_its_key() {
         assert!(e.contains(key), "{key} not in {e}");
     }
 }
+
+/// What a user does with an FE run: record it, describe it, run the recording again and
+/// compare the two (the scenario the recording carries names the method, so the rerun is the
+/// same run); `check` names the FE coordinates.
+#[test]
+fn an_fe_recording_is_described_rerun_and_compared_equal() {
+    let dir = std::env::temp_dir().join(format!("ctsim-fe-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |args: &[&str]| {
+        let o = common::ctsim(args, &dir);
+        let text = String::from_utf8_lossy(&o.stdout).to_string();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        text
+    };
+    let check = run(&["check", "default_20spans_fe"]);
+    assert!(check.contains("FE coordinates"), "{check}");
+    assert!(!check.contains("Ritz coordinates"), "{check}");
+    run(&[
+        "run",
+        "default_20spans_fe",
+        "--duration-s",
+        "0.3",
+        "--save",
+        "a.rrd",
+        "-q",
+    ]);
+    let info = run(&["info", "a.rrd"]);
+    assert!(info.contains("default_20spans_fe"), "{info}");
+    run(&["run", "a.rrd", "--save", "b.rrd", "-q"]);
+    let compare = run(&["compare", "a.rrd", "b.rrd"]);
+    assert!(compare.contains("EQUAL"), "{compare}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,7 +1,7 @@
 //! The finite-element catenary (docs/model.md §3.8): both wires as tensioned strings of linear
 //! elements on one mesh along x, droppers as springs between the wires' nodes at the same x,
 //! steady arms as a lumped mass and a spring on the contact wire's node at each support, the
-//! messenger's EA as the rank-one term of the Ritz model on the mesh's static messenger shape.
+//! messenger's EA as the rank-one term of the Ritz model (on the same parabolic route).
 //!
 //! **Mesh.** Every bay between two holding points (section end, support, dropper) is cut into
 //! equal elements no longer than [`FeParams::element_length`], so both wires have a node at every
@@ -505,15 +505,15 @@ impl FeWires {
         let mass_factor = mass
             .factor()
             .map_err(|_| CatenaryError::Singular("FE mass matrix"))?;
-        // The messenger's EA term (docs/model.md §3.1) on the mesh's static shape z₀:
-        // ∫z₀′·w′ dx = Σ_j (s_left − s_right)_j·w_j, the slope jumps of z₀ at its nodes.
+        // The messenger's EA term as in the Ritz model (docs/model.md §3.1): Irvine's linear
+        // theory on the parabolic route of the same total load per span, sag f, so that
+        // ∫z₀′·w′ dx = −(8f/l²)∫w dx, exactly −(8f/l²)·(a₋ + a₊)/2 per messenger node for linear
+        // elements.
         let mut ea_g = vec![0.0; n];
-        let zm = &fe_statics.messenger_height;
+        let curvature = 8.0 * statics.messenger_sag / (params.span_length * params.span_length);
         for k in 1..xs.len() - 1 {
             if let Some(m) = mesh.messenger[k] {
-                let sl = (zm[k] - zm[k - 1]) / (xs[k] - xs[k - 1]);
-                let sr = (zm[k + 1] - zm[k]) / (xs[k + 1] - xs[k]);
-                ea_g[m] = sl - sr;
+                ea_g[m] = -curvature * 0.5 * (xs[k + 1] - xs[k - 1]);
             }
         }
         let l = params.span_length;
