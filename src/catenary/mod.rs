@@ -3,9 +3,14 @@
 //! * [`params`]: [`CatenaryParams`], [`PantographParams`], [`PantographPlacement`] with
 //!   sourced defaults (Table 2 of the paper = EN 50318:2002 reference model).
 //! * [`statics`]: the static equilibrium (dropper pre-tensions, messenger sag, geometry).
-//! * [`ritz`]: the sine bases of both wires and the matrices of the linear catenary.
-//! * [`fe`]: the finite-element wires (a mesh along x, banded matrices factored once), the
+//! * [`ritz`]: the Ritz method: the sine bases of both wires, the matrices of the linear
+//!   catenary, and (`ritz::wires`) their modal decomposition, rows and contact-point table.
+//! * [`fe`]: the finite-element method (a mesh along x, banded matrices factored once), the
 //!   second method beside the Ritz one (`[catenary] method`, docs/model.md §3.8).
+//!
+//! What both methods share — the statics, the pantographs, the contact and the dropper
+//! iteration, the outputs — lives here and in [`model`], the method-specific wire dynamics in
+//! [`ritz`] and [`fe`] (docs/architecture.md, "The catenary's two methods").
 //! * [`pantograph`]: the two-mass pantograph.
 //! * [`model`]: [`CatenaryPantographs`], built once and stepped by Newmark's
 //!   average-acceleration method with the dropper iteration, in modal coordinates with
@@ -31,7 +36,6 @@ pub mod params;
 pub mod points;
 pub mod ritz;
 pub mod statics;
-mod table;
 
 pub use cache::ModelCache;
 pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, PointRows, MAX_PANTOGRAPHS};

@@ -18,6 +18,9 @@
 //! length `L_e = L(1 + 8(f/l)²)`. The sine terms are orthogonal, so the wires alone give diagonal
 //! matrices; the tension increment (rank 1), the steady arms and the droppers couple them.
 
+pub(crate) mod table;
+pub mod wires;
+
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
