@@ -308,35 +308,47 @@ fn rows(s: &ctsim::report::Summary) -> Vec<(&'static str, f64)> {
     out
 }
 
+/// Prints every compared row of the two methods' summaries and their traces' correlation, and
+/// when `check`, holds them: the filtered head acceleration's peak, one extreme sample and the
+/// quantity most sensitive to the damping convention (docs/model.md §3.8: halving the Ritz
+/// model's damping moves it by 6–7 %, the Rayleigh fits span 11–16 %), within 6 %; every other
+/// row within 3 %; the statistical minimum, a difference of two large numbers, measured against
+/// the mean force (as tests/ritz_convergence.rs does); the traces correlated ≥ 0.99.
+fn compare(
+    label: &str,
+    (ritz, ritz_trace): &(ctsim::report::Summary, Vec<f64>),
+    (fe, fe_trace): &(ctsim::report::Summary, Vec<f64>),
+    check: bool,
+) {
+    let mean = rows(ritz)[0].1;
+    for ((name, r), (_, f)) in rows(ritz).into_iter().zip(rows(fe)) {
+        let scale = if name == "Fm-3s" { mean } else { r };
+        let d = (f - r) / scale.abs();
+        println!(
+            "{label} {name:>16}: Ritz {r:9.3} FE {f:9.3} ({:+.2} %)",
+            100.0 * d
+        );
+        let limit = if name == "head 20 Hz peak" {
+            0.06
+        } else {
+            0.03
+        };
+        assert!(
+            !check || d.abs() < limit,
+            "{label} {name}: Ritz {r}, FE {f}"
+        );
+    }
+    let rho = correlation(ritz_trace, fe_trace);
+    println!("{label}: filtered traces correlated {rho:.4}");
+    assert!(!check || rho >= 0.99, "{label}: correlation {rho}");
+}
+
 #[test]
 fn fe_agrees_with_ritz_on_the_en50318_cases() {
     for v in [250.0, 300.0] {
-        let (ritz, ritz_trace) = en50318(v, CatenaryMethod::Ritz);
-        let (fe, fe_trace) = en50318(v, CatenaryMethod::Fe(FeParams::default()));
-        let mean = rows(&ritz)[0].1;
-        for ((name, r), (_, f)) in rows(&ritz).into_iter().zip(rows(&fe)) {
-            // The statistical minimum is a difference of two large numbers: measured against
-            // the mean force, as tests/ritz_convergence.rs does.
-            let scale = if name == "Fm-3s" { mean } else { r };
-            let d = (f - r) / scale.abs();
-            println!(
-                "{v} km/h {name:>16}: Ritz {r:9.3} FE {f:9.3} ({:+.2} %)",
-                100.0 * d
-            );
-            // The filtered head acceleration's peak, one extreme sample, is the quantity most
-            // sensitive to the damping convention (docs/model.md §3.8: halving the Ritz
-            // model's damping moves it by 6-7 %, the Rayleigh fits span 11-16 %): within 6 %;
-            // every other row within 3 %.
-            let limit = if name == "head 20 Hz peak" {
-                0.06
-            } else {
-                0.03
-            };
-            assert!(d.abs() < limit, "{v} km/h {name}: Ritz {r}, FE {f}");
-        }
-        let rho = correlation(&ritz_trace, &fe_trace);
-        println!("{v} km/h: filtered traces correlated {rho:.4}");
-        assert!(rho >= 0.99, "{v} km/h: correlation {rho}");
+        let ritz = en50318(v, CatenaryMethod::Ritz);
+        let fe = en50318(v, CatenaryMethod::Fe(FeParams::default()));
+        compare(&format!("{v} km/h"), &ritz, &fe, true);
     }
 }
 
@@ -367,34 +379,14 @@ fn fe_agrees_with_ritz_on_the_default_coupled_case() {
     };
     let fe = CatenaryMethod::Fe(FeParams::default());
     for checked in [true, false] {
-        let (ritz_summary, ritz_trace) = traced(&with(CatenaryMethod::Ritz, checked));
-        let (fe_summary, fe_trace) = traced(&with(fe, checked));
-        let mean = rows(&ritz_summary)[0].1;
+        let ritz = traced(&with(CatenaryMethod::Ritz, checked));
+        let fe = traced(&with(fe, checked));
         let label = if checked {
-            "nearly undamped, converged"
+            "default, nearly undamped, converged,"
         } else {
-            "as built in"
+            "default, as built in,"
         };
-        for ((name, r), (_, f)) in rows(&ritz_summary).into_iter().zip(rows(&fe_summary)) {
-            let scale = if name == "Fm-3s" { mean } else { r };
-            let d = (f - r) / scale.abs();
-            println!(
-                "default, {label}, {name:>16}: Ritz {r:9.3} FE {f:9.3} ({:+.2} %)",
-                100.0 * d
-            );
-            let limit = if name == "head 20 Hz peak" {
-                0.06
-            } else {
-                0.03
-            };
-            assert!(
-                !checked || d.abs() < limit,
-                "default {name}: Ritz {r}, FE {f}"
-            );
-        }
-        let rho = correlation(&ritz_trace, &fe_trace);
-        println!("default, {label}: filtered traces correlated {rho:.4}");
-        assert!(!checked || rho >= 0.99, "default: correlation {rho}");
+        compare(label, &ritz, &fe, checked);
     }
 }
 
