@@ -518,3 +518,22 @@ fn an_fe_recording_is_described_rerun_and_compared_equal() {
     assert!(compare.contains("EQUAL"), "{compare}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// EN 50318 with the FE catenary: `ctsim validate --method both` passes every row with both
+/// methods and prints them side by side.
+#[test]
+fn validate_passes_sixteen_of_sixteen_rows_with_both_methods() {
+    let dir = std::env::temp_dir();
+    let o = common::ctsim(&["validate", "--method", "both"], &dir);
+    let text = String::from_utf8_lossy(&o.stdout);
+    println!("{text}");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("Ritz and FE"), "{text}");
+    for method in ["ritz", "fe"] {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with(&format!("total {method} ")))
+            .unwrap_or_else(|| panic!("no total line for {method}: {text}"));
+        assert!(line.contains("16 of 16 rows pass, 0 fail"), "{line}");
+    }
+}

@@ -214,16 +214,16 @@ pub fn format_validation_pair(
             "–".to_string()
         };
         let verdict = |p: bool| if p { "pass" } else { "FAIL" };
+        let range = format!("[{}, {}]", r.range.0, r.range.1);
         let _ = writeln!(
             o,
-            "  {:<30} {:>9.2} {:>9.2} {:>8} {:<3} [{}, {}]  {} / {}",
+            "  {:<30} {:>9.2} {:>9.2} {:>8} {:<3} {:<16}  {} / {}",
             r.quantity,
             r.value,
             f.value,
             diff,
             r.unit,
-            r.range.0,
-            r.range.1,
+            range,
             verdict(r.pass),
             verdict(f.pass)
         );
