@@ -873,6 +873,8 @@ impl CatenaryPantographs {
         }
         // Newmark update, the new displacements formed from the last solve's parts.
         let kn = self.model.newmark_constants();
+        // The FE update sums the new rates in its pass (the non-finite check below).
+        let mut rates_sum = None;
         match &self.model.wires {
             Wires::Ritz(r) => {
                 let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(np + ch.len());
@@ -908,16 +910,19 @@ impl CatenaryPantographs {
                 for (&c, &w) in slack_list.iter().zip(&ch) {
                     terms.push((w, *f.dropper_row(check[c])));
                 }
-                f.add_point_responses(&mut rhist, &free, &terms);
-                let pad = f.pad();
-                kn.update_vector(
-                    &mut self.state.eta,
-                    &mut self.state.etad,
-                    &mut self.state.etadd,
-                    &rhist,
-                    &mut self.scratch.pa[pad..pad + n],
-                    &mut self.scratch.pv[pad..pad + n],
-                );
+                rates_sum = Some(f.update(
+                    &mut rhist,
+                    &free,
+                    &terms,
+                    &kn,
+                    (
+                        &mut self.state.eta,
+                        &mut self.state.etad,
+                        &mut self.state.etadd,
+                    ),
+                    &mut self.scratch.pa,
+                    &mut self.scratch.pv,
+                ));
             }
         }
         self.scratch.judged = judged;
@@ -946,7 +951,8 @@ impl CatenaryPantographs {
         }
         // The modal sum covers the whole catenary (also the modes no pantograph or judged
         // dropper sees in this step), the states the pantographs.
-        let modal_check = kernels::sum(&self.state.etad) + kernels::sum(&self.state.etadd);
+        let modal_check = rates_sum
+            .unwrap_or_else(|| kernels::sum(&self.state.etad) + kernels::sum(&self.state.etadd));
         let finite = modal_check.is_finite()
             && states
                 .iter()

@@ -555,6 +555,54 @@ dispatch! {
     pub fn newmark_update(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_new: &[f64], pa: &mut [f64], pv: &mut [f64]) -> () => newmark_kernel
 }
 
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn newmark_axpy_kernel<M: MulAdd>(
+    c: &[f64; 6],
+    q: &mut [f64],
+    qd: &mut [f64],
+    qdd: &mut [f64],
+    x_base: &[f64],
+    coef: f64,
+    w: &[f64],
+    pa: &mut [f64],
+    pv: &mut [f64],
+) -> f64 {
+    // As `newmark_kernel` with the new displacements `x_base + coef·w` formed on the way, and
+    // the sum of the new velocities and accelerations (the step's non-finite check) taken in
+    // the same pass, in eight accumulators so that it vectorises.
+    let [a0, a1, a2, a3, a4, a5] = *c;
+    let n = q.len();
+    let (qd, qdd, x_base, w, pa, pv) = (
+        &mut qd[..n],
+        &mut qdd[..n],
+        &x_base[..n],
+        &w[..n],
+        &mut pa[..n],
+        &mut pv[..n],
+    );
+    let mut acc = [0.0f64; 8];
+    for i in 0..n {
+        let x = M::mul_add(coef, w[i], x_base[i]);
+        let dx = x - q[i];
+        let a_new = M::mul_add(a0, dx, -M::mul_add(a2, qd[i], a3 * qdd[i]));
+        let v_new = M::mul_add(a1, dx, -M::mul_add(a4, qd[i], a5 * qdd[i]));
+        q[i] = x;
+        qd[i] = v_new;
+        qdd[i] = a_new;
+        pa[i] = M::mul_add(a0, x, M::mul_add(a2, v_new, a3 * a_new));
+        pv[i] = M::mul_add(a1, x, M::mul_add(a4, v_new, a5 * a_new));
+        acc[i % 8] += v_new + a_new;
+    }
+    acc.iter().sum()
+}
+
+dispatch! {
+    /// [`newmark_update`] of the new displacements `x_base + coef·w` (formed in the same pass),
+    /// returning the sum of the new velocities and accelerations (non-finite when any is).
+    pub fn newmark_update_axpy(c: &[f64; 6], q: &mut [f64], qd: &mut [f64], qdd: &mut [f64], x_base: &[f64], coef: f64, w: &[f64], pa: &mut [f64], pv: &mut [f64]) -> f64 => newmark_axpy_kernel
+}
+
 /// Block length of [`modal_newmark_kernel`]: short enough for the block of new
 /// displacements it forms to stay in the first-level cache, long enough to vectorise.
 const COMBINE_BLOCK: usize = 64;

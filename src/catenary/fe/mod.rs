@@ -645,14 +645,23 @@ impl FeWires {
         s - self.ea_sigma * u.apply(&self.ea_w) * v.apply(&self.ea_w)
     }
 
-    /// The new coordinates `x = A⁻¹(r + Σ c_j·v_j)` from the free response (`zb` and its
-    /// scalars) and the point forces `(c_j, v_j)`, in place of `zb`.
-    pub fn add_point_responses(
+    /// The Newmark update to the new coordinates `x = A⁻¹(r + Σ c_j·v_j)`, from the free
+    /// response (`zb` and its scalars) and the point forces `(c_j, v_j)`: the point forces'
+    /// responses from the band of `B⁻¹` added to `zb` (a few entries each), the EA term's
+    /// multiple of `w` formed inside the update's pass, which writes the next step's padded
+    /// histories. Returns the sum of the new velocities and accelerations (the step's
+    /// non-finite check).
+    #[allow(clippy::too_many_arguments)]
+    pub fn update(
         &self,
         zb: &mut [f64],
         free: &FreeResponse,
         terms: &[(f64, NodalRow)],
-    ) {
+        nm: &Newmark,
+        state: (&mut [f64], &mut [f64], &mut [f64]),
+        pa: &mut [f64],
+        pv: &mut [f64],
+    ) -> f64 {
         let mut total = free.ez;
         for (c, v) in terms {
             for i in 0..2 {
@@ -662,7 +671,19 @@ impl FeWires {
             }
             total += c * v.apply(&self.ea_w);
         }
-        kernels::axpy(free.cw - self.ea_sigma * total, &self.ea_w, zb);
+        let (pad, n) = (self.pad(), self.dofs());
+        let (q, qd, qdd) = state;
+        kernels::newmark_update_axpy(
+            &nm.coefficients(),
+            q,
+            qd,
+            qdd,
+            zb,
+            free.cw - self.ea_sigma * total,
+            &self.ea_w,
+            &mut pa[pad..pad + n],
+            &mut pv[pad..pad + n],
+        )
     }
 
     /// `M⁻¹·f` in place (the accelerations of forces on the system at rest).
