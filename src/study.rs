@@ -891,7 +891,7 @@ fn events_text(e: &[LossEvent]) -> String {
 /// The loss events of a row as `ctsim study` prints them: those of the evaluation window, then
 /// those of the zone that are not within one of them, in order along the track. The two
 /// windows may overlap — the paper's scenarios evaluate 30–270 m and the zone is 240–270 m —
-/// and an event in both is the same event, listed once (issue 9: the last event of each
+/// and an event in both is the same event, listed once (once the last event of each
 /// 100 m/s case was printed twice, "245.89-246.46, 245.89-246.46"). The CSV and the JSON keep
 /// the two lists apart, each complete for its window.
 fn printed_loss_events(row: &StudyRow) -> Vec<LossEvent> {
@@ -1498,7 +1498,7 @@ mod tests {
         );
     }
 
-    /// Issue 9: with the evaluation window (30–270 m) holding the zone (240–270 m), the event
+    /// With the evaluation window (30–270 m) holding the zone (240–270 m), the event
     /// at 245.89 m is in both lists; `ctsim study` printed it twice.
     #[test]
     fn an_event_in_both_the_window_and_the_zone_is_printed_once() {

@@ -1,4 +1,4 @@
-//! The meshes of `assets/` (issue 9): the checked-in files are what the generator
+//! The meshes of `assets/`: the checked-in files are what the generator
 //! (`ctsim::recording::assets::generate`, run by `examples/make_assets.rs`) makes for the
 //! default vehicle, so they cannot drift; each is a well-formed binary glTF 2.0 file whose
 //! bounding box is the vehicle dimension it claims (`VehicleParams::default()` for the car

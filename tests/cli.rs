@@ -391,7 +391,7 @@ fn validate_and_run_of_the_reference_scenario_give_the_same_statistics() {
     }
 }
 
-/// Issue 9, "results on screen": `ctsim run` of the coupled default prints, besides the base
+/// Results on screen: `ctsim run` of the coupled default prints, besides the base
 /// peaks, the contact-force statistics over the evaluation window, the loss events (the first
 /// ones and their count) and the steady-arm uplift with its place — the numbers of the summary
 /// JSON, rounded as printed. `--quiet` prints none of it.
@@ -488,7 +488,7 @@ fn run_prints_the_contact_force_statistics_loss_events_and_uplift() {
 /// A scenario of 100 km of 1 mm elements: 2e8 beam DOFs.
 const HUGE: &str = "name = \"huge\"\n[track]\nlength_m = 100000\nelement_length_m = 0.001\n";
 
-/// Issue 9, "honest limits": `check` prints the estimated peak memory, the steps and a time
+/// Honest limits (README, "Limits"): `check` prints the estimated peak memory, the steps and a time
 /// labelled as an estimate, and says that `run` refuses a scenario over the limit (exit 2).
 #[test]
 fn check_prints_the_memory_steps_and_time_estimates() {
@@ -528,7 +528,7 @@ fn check_prints_the_memory_steps_and_time_estimates() {
     assert!(text(&out.stdout).contains("50.0 MB (--memory-limit-gb): EXCEEDED"));
 }
 
-/// Issue 9: the 2e8-DOF scenario is refused by `run` with exit code 2 and a message naming the
+/// The 2e8-DOF scenario is refused by `run` with exit code 2 and a message naming the
 /// estimate and the limit, before anything is allocated: under a 1 GB address-space limit
 /// (`ulimit -v`) the refusal comes out the same, while the same run let through
 /// (`--memory-limit-gb 1e9`) dies on its first large allocation there. Nothing is written.
@@ -573,7 +573,7 @@ fn run_refuses_a_scenario_over_the_memory_limit_before_allocating() {
     assert!(e.contains("memory allocation of"), "{e}");
 }
 
-/// Issue 9, "fail fast on outputs": a `--save` or `--summary-json` in a missing folder, or a
+/// Fail fast on outputs: a `--save` or `--summary-json` in a missing folder, or a
 /// file that cannot be written, is an error within a second naming the flag and the path,
 /// before the model is built; nothing is left behind.
 #[test]

@@ -1,4 +1,4 @@
-//! The lockstep coupling of (B) and (A) in `Simulation` (issue 4) and the catenary snapshot it
+//! The lockstep coupling of (B) and (A) in `Simulation` and the catenary snapshot it
 //! emits. References: the catenary model's own shape synthesis (`wire_shapes`,
 //! `dropper_endpoints`), which the snapshot's precomputed modal rows must reproduce to rounding;
 //! and the one-way coupling itself: with (B) off the base never moves, with (B) on the base

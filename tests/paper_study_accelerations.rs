@@ -1,4 +1,4 @@
-//! The paper's open question answered with numbers (issue 11; README, "Catenary
+//! The paper's open question answered with numbers (README, "Catenary
 //! accelerations"): does the track stiffness step show more clearly in the accelerations of
 //! the catenary than in its displacements?
 //!

@@ -1,4 +1,4 @@
-//! Recordings as files (issue 9), through the command line as a user makes them:
+//! Recordings as files, through the command line as a user makes them:
 //!
 //! - deterministic: two runs of the same scenario with the same binary save files whose data
 //!   are equal chunk for chunk, in order, as `rerun rrd compare` judges them (Rerun's own

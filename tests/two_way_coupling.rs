@@ -1,4 +1,4 @@
-//! The paper's other assumption checked (issue 11): **one-way coupling**. The paper lets the
+//! The paper's other assumption checked: **one-way coupling**. The paper lets the
 //! train–track subsystem (B) drive the pantograph base and neglects what the pantograph does
 //! to the car body. `[run] coupling = "two_way"` feeds the force of each pantograph's lower
 //! stage on the roof, `−(k_l(y_f − W) + c_l(ẏ_f − Ẇ))` downward, back into (B) at the base

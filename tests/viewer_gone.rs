@@ -1,4 +1,4 @@
-//! A viewer that goes away mid-stream (issue 9): `ctsim run --connect` to a local gRPC server
+//! A viewer that goes away mid-stream: `ctsim run --connect` to a local gRPC server
 //! that is shut down while the run streams to it. Expected: a warning that names the simulated
 //! time at which the viewer went away, the run stopped there (the documented choice: what it
 //! would compute after that could not reach the viewer), exit code 1, and the final messages

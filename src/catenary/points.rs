@@ -1,5 +1,5 @@
-//! Fixed points of the wires whose motion is read at every step (issue 11: the accelerations
-//! of the catenary).
+//! Fixed points of the wires whose motion is read at every step (the accelerations of
+//! the catenary, docs/model.md §3.5).
 //!
 //! The vertical displacement of a wire at a fixed x is a linear functional of the Ritz
 //! coordinates, `w(x) = ψ(x)ᵀ q = ψ(x)ᵀ Φ η`, so its acceleration is `ψ(x)ᵀ Φ η̈`, with η̈ the

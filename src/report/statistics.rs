@@ -740,7 +740,7 @@ mod tests {
         assert!((s.loss_events[0].from_m - 40.0).abs() < 1e-9);
         assert!((s.loss_events[0].to_m - 41.9).abs() < 1e-9);
     }
-    /// The bug of issue 9 was not here (it was the study's merged list, `study.rs`), but the
+    /// A doubled loss event once came from the study's merged list (`study.rs`), not from here, but the
     /// extraction is where an event at the end of the window or of the run would be closed
     /// twice or not at all: a series that ends inside a loss has that loss once, ending at its
     /// last sample, in the batch statistics and in the stream.

@@ -508,8 +508,8 @@ mod tests {
         }
     }
 
-    /// Issue 9: 100 km of 1 mm elements (2e8 DOFs) passed `check` and aborted `run` on a failed
-    /// allocation. Its estimate is far beyond any machine, and it is computed without building.
+    /// 100 km of 1 mm elements (2e8 DOFs) once passed `check` and aborted `run` on a failed
+    /// allocation (README, "Limits"). Its estimate is far beyond any machine, and it is computed without building.
     #[test]
     fn a_track_of_two_hundred_million_dofs_is_estimated_beyond_any_machine() {
         let p = params("[track]\nlength_m = 100000\nelement_length_m = 0.001\n");

@@ -436,7 +436,7 @@ mod tests {
         assert!(o.contact_force_statistics(0, 14.0, 15.0).is_none());
     }
 
-    /// Issue 9: what the observer keeps for the statistics does not grow with the run. A
+    /// What the observer keeps for the statistics does not grow with the run. A
     /// catenary run of one simulated hour holds no more contact-force samples at its peak than
     /// one of a minute (both are bounded by the stream's capacity, 2.5 s of samples), and its
     /// statistics still cover the whole window. dt = 1 ms keeps the 3.6 million frames quick.

@@ -1,4 +1,4 @@
-//! Subsystem (B) on a worker thread ahead of (A) (issue 8: both cores in the coupled loop).
+//! Subsystem (B) on a worker thread ahead of (A) (both cores in the coupled loop, docs/architecture.md).
 //!
 //! The coupling is one way: (B) never needs (A). A [`Worker`] steps its own copy of the
 //! [`TrainTrack`] on a thread, `ctsim-train-track`, which sends each step's [`TrackStep`] (or
