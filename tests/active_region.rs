@@ -2,7 +2,7 @@
 //! region"): solving the beam only where the train and its wake are must give the results of
 //! solving the whole beam every step. References:
 //! - one step from the same state, active region against the whole beam by the same factor:
-//!   what the region leaves out, alone. The issue asks for 1e-12 relative; the bound here is
+//!   what the region leaves out, alone. The target is 1e-12 relative; the bound here is
 //!   1e-15 in every quantity (measured: 5e-24 in q, 4e-19 in q'', exactly 0 in the forces);
 //! - a whole run (3500 steps): two whole-beam solves that differ only in the order of their
 //!   arithmetic (the plain and the split factor) set the rounding level of the scheme itself
