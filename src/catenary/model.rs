@@ -359,10 +359,7 @@ impl CatenaryModel {
             }
             Wires::Fe(fw) => {
                 let mut f = vec![0.0; self.n];
-                let row = fw.mesh.contact_row(x_force);
-                for i in 0..2 {
-                    f[row.dofs[i]] += row.weights[i] * force;
-                }
+                fw.mesh.contact_row(x_force).scatter(force, &mut f);
                 fw.static_solve(&f)
             }
         }
@@ -374,10 +371,11 @@ impl CatenaryModel {
         if !self.params.residual_flexibility {
             return 0.0;
         }
-        let t = self.params.contact_wire.tension;
         match &self.wires {
-            Wires::Ritz(r) => r.basis.contact_residual_flexibility(t, x),
-            Wires::Fe(f) => f.contact_residual_flexibility(t, x),
+            Wires::Ritz(r) => r
+                .basis
+                .contact_residual_flexibility(self.params.contact_wire.tension, x),
+            Wires::Fe(f) => f.contact_residual_flexibility(x),
         }
     }
 
@@ -424,7 +422,8 @@ impl PointRows {
 
     /// The value at every point of the functional whose coordinates are `coords` (displacements,
     /// velocities or accelerations), appended to `out` in the order of the points; the modal
-    /// rows four at a time in one pass over the coordinates ([`kernels::dots_by_four`]).
+    /// rows four at a time in one pass over the coordinates ([`kernels::dot4`]), the last ones
+    /// by one dot product each.
     pub fn evaluate(&self, coords: &[f64], out: &mut Vec<f64>) {
         match self {
             Self::Modal { n, rows } => {
@@ -979,9 +978,7 @@ impl CatenaryPantographs {
         if self.model.params.residual_flexibility && self.model.on_wire(x) {
             let r = match &self.model.wires {
                 Wires::Ritz(r) => r.residual_at(x),
-                Wires::Fe(f) => {
-                    f.contact_residual_flexibility(self.model.params.contact_wire.tension, x)
-                }
+                Wires::Fe(f) => f.contact_residual_flexibility(x),
             };
             1.0 / (1.0 / ks + r.max(0.0))
         } else {
@@ -1271,11 +1268,8 @@ impl CatenaryPantographs {
                     }
                     Wires::Fe(fw) => {
                         // q̈ = M⁻¹·f of the force on the wire at rest.
-                        let row = fw.mesh.contact_row(x);
                         let mut acc = vec![0.0; self.model.n];
-                        for i in 0..2 {
-                            acc[row.dofs[i]] += row.weights[i] * f;
-                        }
+                        fw.mesh.contact_row(x).scatter(f, &mut acc);
                         fw.mass_solve(&mut acc);
                         axpy(1.0, &acc, &mut self.state.etadd);
                     }

@@ -957,13 +957,7 @@ fn catenary_method(
     }
     let d = FeParams::default();
     // The shortest bay between two holding points (droppers, supports) bounds the element.
-    let mut holding = vec![0.0];
-    holding.extend(droppers.positions.iter().copied());
-    holding.push(span_length);
-    let bay = holding
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min);
+    let bay = crate::catenary::fe::shortest_bay(&droppers.positions, span_length);
     let element_length = c.element_length_m.real(
         d.element_length.min(bay),
         Interval::closed(

@@ -71,6 +71,21 @@ impl SymBandMatrix {
         out
     }
 
+    /// The same matrix stored with the half-bandwidth `p` when that is wider than its own (a
+    /// solver that wants a given band, e.g. [`SplitLdlt`]'s 3); else a copy.
+    pub fn widened(&self, p: usize) -> Self {
+        if self.p >= p {
+            return self.clone();
+        }
+        let mut out = Self::zeros(self.n, p);
+        for i in 0..self.n {
+            for j in i.saturating_sub(self.p)..=i {
+                out.add(i, j, self.get(i, j));
+            }
+        }
+        out
+    }
+
     /// `self·α + other·β`, for matrices of the same shape.
     pub fn linear_combination(&self, alpha: f64, other: &Self, beta: f64) -> Self {
         assert_eq!((self.n, self.p), (other.n, other.p));

@@ -533,19 +533,34 @@ fn newmark_kernel<M: MulAdd>(
     pa: &mut [f64],
     pv: &mut [f64],
 ) {
-    let [a0, a1, a2, a3, a4, a5] = *c;
     let state = q.iter_mut().zip(qd.iter_mut()).zip(qdd.iter_mut());
     let out = x_new.iter().zip(pa.iter_mut().zip(pv.iter_mut()));
     for (((q, qd), qdd), (x, (pa, pv))) in state.zip(out) {
-        let dx = *x - *q;
-        let a_new = M::mul_add(a0, dx, -M::mul_add(a2, *qd, a3 * *qdd));
-        let v_new = M::mul_add(a1, dx, -M::mul_add(a4, *qd, a5 * *qdd));
-        *q = *x;
-        *qd = v_new;
-        *qdd = a_new;
-        *pa = M::mul_add(a0, *x, M::mul_add(a2, v_new, a3 * a_new));
-        *pv = M::mul_add(a1, *x, M::mul_add(a4, v_new, a5 * a_new));
+        newmark_row::<M>(c, *x, q, qd, qdd, pa, pv);
     }
+}
+
+/// One DOF of the Newmark update to its new displacement `x`, and its histories: the
+/// arithmetic of [`newmark_update`] and [`newmark_update_axpy`].
+#[inline(always)]
+fn newmark_row<M: MulAdd>(
+    c: &[f64; 6],
+    x: f64,
+    q: &mut f64,
+    qd: &mut f64,
+    qdd: &mut f64,
+    pa: &mut f64,
+    pv: &mut f64,
+) {
+    let [a0, a1, a2, a3, a4, a5] = *c;
+    let dx = x - *q;
+    let a_new = M::mul_add(a0, dx, -M::mul_add(a2, *qd, a3 * *qdd));
+    let v_new = M::mul_add(a1, dx, -M::mul_add(a4, *qd, a5 * *qdd));
+    *q = x;
+    *qd = v_new;
+    *qdd = a_new;
+    *pa = M::mul_add(a0, x, M::mul_add(a2, v_new, a3 * a_new));
+    *pv = M::mul_add(a1, x, M::mul_add(a4, v_new, a5 * a_new));
 }
 
 dispatch! {
@@ -571,7 +586,6 @@ fn newmark_axpy_kernel<M: MulAdd>(
     // As `newmark_kernel` with the new displacements `x_base + coef·w` formed on the way, and
     // the sum of the new velocities and accelerations (the step's non-finite check) taken in
     // the same pass, in eight accumulators so that it vectorises.
-    let [a0, a1, a2, a3, a4, a5] = *c;
     let n = q.len();
     let (qd, qdd, x_base, w, pa, pv) = (
         &mut qd[..n],
@@ -584,15 +598,16 @@ fn newmark_axpy_kernel<M: MulAdd>(
     let mut acc = [0.0f64; 8];
     for i in 0..n {
         let x = M::mul_add(coef, w[i], x_base[i]);
-        let dx = x - q[i];
-        let a_new = M::mul_add(a0, dx, -M::mul_add(a2, qd[i], a3 * qdd[i]));
-        let v_new = M::mul_add(a1, dx, -M::mul_add(a4, qd[i], a5 * qdd[i]));
-        q[i] = x;
-        qd[i] = v_new;
-        qdd[i] = a_new;
-        pa[i] = M::mul_add(a0, x, M::mul_add(a2, v_new, a3 * a_new));
-        pv[i] = M::mul_add(a1, x, M::mul_add(a4, v_new, a5 * a_new));
-        acc[i % 8] += v_new + a_new;
+        newmark_row::<M>(
+            c,
+            x,
+            &mut q[i],
+            &mut qd[i],
+            &mut qdd[i],
+            &mut pa[i],
+            &mut pv[i],
+        );
+        acc[i % 8] += qd[i] + qdd[i];
     }
     acc.iter().sum()
 }

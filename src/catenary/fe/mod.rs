@@ -13,17 +13,18 @@
 //!
 //! **Elements.** A string element of length `a` has the stiffness `T/a·[1 −1; −1 1]` and the
 //! mass `ρa/12·[5 1; 1 5]`, the mean of the consistent and the lumped mass: its dispersion error
-//! is of fourth order in `k·a` instead of second (Marfurt, Geophysics 49(5), 1984), so a wave of
-//! 1 m is resolved by 0.25 m elements to 0.1 % in frequency. The statics of a string under point
+//! is of fourth order in `k·a` instead of second (Marfurt, Geophysics 49(5), 1984): the discrete
+//! string has `ω²a²/c² = 12(1 − cos ka)/(5 + cos ka)`, so 0.25 m elements give a wave of 2 m its
+//! frequency to 0.09 % and a wave of 1 m to 1.4 % (low). The statics of a string under point
 //! loads are exact at the nodes with linear elements, so the dropper pre-tensions on the mesh are
 //! those of the closed form (docs/model.md §3.2) to rounding.
 //!
 //! **The step** is the Ritz model's (docs/model.md §3.5) with the banded effective matrix
 //! `B = a0·M + a1·C + K` (wires, steady arms, all droppers taut) in place of the diagonal modal
-//! one: `B` is factored once, and its inverse decays so fast away from the diagonal (the
-//! disturbance of one step spreads over `c·dt`, a centimetre) that its band, computed once
-//! ([`InverseBand`], as for the track), gives every coupling the step needs between droppers and
-//! contacts. The EA term `s·g·gᵀ` couples the whole section and is a permanent rank-one
+//! one: `B` is factored once, and its inverse decays fast away from the diagonal (by about a
+//! factor of ten per element at dt = 1e-4 s, the mass matrix's coupling of neighbours dominating
+//! `B`), so its band, computed once ([`InverseBand`], as for the track: 32 coordinates each side
+//! at 0.25 m), gives every coupling the step needs between droppers and contacts. The EA term `s·g·gᵀ` couples the whole section and is a permanent rank-one
 //! correction by Sherman–Morrison with the precomputed `w = B⁻¹g`. Per step: one banded solve of
 //! the history right-hand side, a few reads of it, the point responses from the band of `B⁻¹`,
 //! one pass of the Newmark update: O(N) for N nodes, no dense N × N matrix anywhere.
@@ -41,7 +42,7 @@ pub const MIN_ELEMENT_LENGTH: f64 = 0.02;
 /// Longest element length accepted [m] (also at most the shortest bay between holding points).
 pub const MAX_ELEMENT_LENGTH: f64 = 5.0;
 /// Largest number of FE coordinates (both wires): 100 km of line at 0.25 m, a bound on memory
-/// (the band of the inverse holds about 20 values per coordinate at dt = 1e-4 s).
+/// (the band of the inverse holds 65 values per coordinate at 0.25 m and dt = 1e-4 s).
 pub const MAX_FE_COORDINATES: usize = 1_000_000;
 
 /// A linear functional of the FE coordinates that reads at most two of them (a wire's value at
@@ -60,6 +61,15 @@ impl NodalRow {
     #[inline]
     pub fn apply(&self, x: &[f64]) -> f64 {
         self.weights[0] * x[self.dofs[0]] + self.weights[1] * x[self.dofs[1]]
+    }
+
+    /// Adds `alpha` times the functional to `out`: the nodal forces of a point force `alpha`
+    /// on the wire where the row reads it.
+    #[inline]
+    pub fn scatter(&self, alpha: f64, out: &mut [f64]) {
+        for i in 0..2 {
+            out[self.dofs[i]] += self.weights[i] * alpha;
+        }
     }
 }
 
@@ -210,41 +220,30 @@ pub struct FeStatics {
 }
 
 /// Solves the string `T·(z_{j+1} − z_j)/a_j − T·(z_j − z_{j−1})/a_{j−1} = f_j` on the stations
-/// `from..=to` with `z` given at both ends (the tridiagonal system of the interior nodes, by
-/// elimination), writing the interior values of `z`.
+/// `from..=to` with `z` given at both ends, writing the interior values of `z`: the stiffness of
+/// the interior nodes, symmetric positive definite and tridiagonal, by the banded LDLᵀ.
 fn string_between(xs: &[f64], tension: f64, loads: &[f64], z: &mut [f64], from: usize, to: usize) {
-    let m = to - from;
-    if m < 2 {
+    if to - from < 2 {
         return;
     }
-    // Unknowns j = from+1 .. to-1: diag_j = −T(1/a_{j−1} + 1/a_j), off = T/a.
-    let len = m - 1;
-    let mut c = vec![0.0; len];
-    let mut d = vec![0.0; len];
+    let len = to - from - 1;
+    let mut k = SymBandMatrix::zeros(len, 1);
+    let mut rhs = vec![0.0; len];
     for r in 0..len {
         let j = from + 1 + r;
-        let (al, ar) = (xs[j] - xs[j - 1], xs[j + 1] - xs[j]);
-        let (lo, up) = (tension / al, tension / ar);
-        let mut diag = -(lo + up);
-        let mut rhs = loads[j];
-        if r == 0 {
-            rhs -= lo * z[j - 1];
-        } else {
-            diag -= lo * c[r - 1];
-            rhs -= lo * d[r - 1];
+        let (lo, up) = (tension / (xs[j] - xs[j - 1]), tension / (xs[j + 1] - xs[j]));
+        k.add(r, r, lo + up);
+        if r > 0 {
+            k.add(r, r - 1, -lo);
         }
-        if r + 1 == len {
-            rhs -= up * z[j + 1];
-            c[r] = 0.0;
-        } else {
-            c[r] = up / diag;
-        }
-        d[r] = rhs / diag;
+        rhs[r] = -loads[j];
     }
-    for r in (0..len).rev() {
-        let j = from + 1 + r;
-        z[j] = d[r] - if r + 1 < len { c[r] * z[j + 1] } else { 0.0 };
-    }
+    rhs[0] += tension / (xs[from + 1] - xs[from]) * z[from];
+    rhs[len - 1] += tension / (xs[to] - xs[to - 1]) * z[to];
+    k.factor()
+        .expect("a tensioned string between fixed ends is positive definite")
+        .solve_in_place(&mut rhs);
+    z[from + 1..to].copy_from_slice(&rhs);
 }
 
 impl FeStatics {
@@ -345,6 +344,8 @@ pub struct FeWires {
     arm_dofs: Vec<usize>,
     /// Rayleigh `(α, β)` of the contact wire and the messenger.
     rayleigh: [(f64, f64); 2],
+    /// The contact wire's tension [N].
+    contact_tension: f64,
 }
 
 /// The free response of a step beyond the vector `B⁻¹(M·p_a + C_band·p_v)`
@@ -371,21 +372,6 @@ pub fn rayleigh(zeta: f64, f: [f64; 2]) -> (f64, f64) {
 pub fn rayleigh_ratio((alpha, beta): (f64, f64), f: f64) -> f64 {
     let w = 2.0 * std::f64::consts::PI * f;
     alpha / (2.0 * w) + beta * w / 2.0
-}
-
-/// `a` stored with the half-bandwidth `p` if that is wider than its own (the same matrix).
-fn widened(a: &SymBandMatrix, p: usize) -> SymBandMatrix {
-    let q = a.half_bandwidth();
-    if q >= p {
-        return a.clone();
-    }
-    let mut out = SymBandMatrix::zeros(a.n(), p);
-    for i in 0..a.n() {
-        for j in i.saturating_sub(q)..=i {
-            out.add(i, j, a.get(i, j));
-        }
-    }
-    out
 }
 
 /// Adds the 2 × 2 element matrix `v·[d o; o d]` on the coordinates `(i, j)` (either may be
@@ -492,12 +478,10 @@ impl FeWires {
             .linear_combination(1.0, &stiff_m, rayleigh_m.1)
             .linear_combination(1.0, &stiff_d, beta_d);
         let nm = Newmark::average_acceleration(dt);
-        let b = widened(
-            &mass
-                .linear_combination(nm.a0, &damping, nm.a1)
-                .linear_combination(1.0, &stiffness, 1.0),
-            3,
-        );
+        let b = mass
+            .linear_combination(nm.a0, &damping, nm.a1)
+            .linear_combination(1.0, &stiffness, 1.0)
+            .widened(3);
         let singular = |_| CatenaryError::Singular("FE effective matrix");
         let factor = b.factor().map_err(singular)?;
         let solver = EffectiveSolver::new(&b, &factor).map_err(singular)?;
@@ -546,6 +530,7 @@ impl FeWires {
             dropper_rows,
             arm_dofs,
             rayleigh: [rayleigh_c, rayleigh_m],
+            contact_tension: tc,
         })
     }
 
@@ -599,12 +584,12 @@ impl FeWires {
     /// miss [m/N]: a string element under a point force at ξ deflects `ξ(1 − ξ)·a/T` more than
     /// its nodes' interpolation (exact for the string; none with bending stiffness, whose
     /// elements are not strings).
-    pub fn contact_residual_flexibility(&self, tension: f64, x: f64) -> f64 {
+    pub fn contact_residual_flexibility(&self, x: f64) -> f64 {
         if self.options.contact_wire_bending_stiffness > 0.0 {
             return 0.0;
         }
         let (i, xi) = self.mesh.locate(x);
-        xi * (1.0 - xi) * self.mesh.element_length[i] / tension
+        xi * (1.0 - xi) * self.mesh.element_length[i] / self.contact_tension
     }
 
     /// The free response of the step, `A⁻¹r` with the history right-hand side
@@ -771,6 +756,19 @@ pub fn memory_estimate(n: usize, p: usize, k: usize) -> (u64, u64) {
     (8 * n * per, 8 * n * build)
 }
 
+/// The shortest distance between two holding points of a span (its supports and the droppers
+/// at `positions` from its left support) [m]: the longest element every dropper and support
+/// can be a node of. Every span is the same, so it is the section's.
+pub fn shortest_bay(positions: &[f64], span_length: f64) -> f64 {
+    let mut holding = vec![0.0];
+    holding.extend(positions.iter().copied());
+    holding.push(span_length);
+    holding
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Checks the FE options against the section (docs/model.md §3.8), naming the offending key.
 pub fn validate(params: &CatenaryParams, fe: &FeParams) -> Result<(), CatenaryError> {
     let h = fe.element_length;
@@ -784,16 +782,7 @@ pub fn validate(params: &CatenaryParams, fe: &FeParams) -> Result<(), CatenaryEr
     if !(h.is_finite() && (MIN_ELEMENT_LENGTH..=MAX_ELEMENT_LENGTH).contains(&h)) {
         return fail("element_length", h, "0.02 to 5 m");
     }
-    // The shortest bay between holding points.
-    let mut holding: Vec<f64> = vec![0.0];
-    holding.extend(params.dropper_positions());
-    holding.extend(params.support_positions());
-    holding.push(params.length());
-    holding.sort_by(f64::total_cmp);
-    let bay = holding
-        .windows(2)
-        .map(|w| w[1] - w[0])
-        .fold(f64::INFINITY, f64::min);
+    let bay = shortest_bay(&params.droppers.positions, params.span_length);
     if h > bay * (1.0 + 1e-9) {
         return fail(
             "element_length",
