@@ -175,6 +175,18 @@ impl Default for FeParams {
 }
 
 impl CatenaryParams {
+    /// The number of coordinates of the catenary's model: `spans × (terms_per_span +
+    /// messenger_terms_per_span)` Ritz coordinates, or the FE mesh's nodal coordinates of both
+    /// wires ([`crate::catenary::fe::coordinates`], which builds the mesh only).
+    pub fn coordinates(&self) -> usize {
+        match &self.method {
+            CatenaryMethod::Ritz => {
+                self.spans * (self.terms_per_span + self.messenger_terms_per_span)
+            }
+            CatenaryMethod::Fe(f) => super::fe::coordinates(self, f.element_length),
+        }
+    }
+
     /// The FE options when the catenary is discretised by finite elements.
     pub fn fe(&self) -> Option<&FeParams> {
         match &self.method {

@@ -244,11 +244,13 @@ fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<Ca
         ritz_coordinates: if cp.fe().is_some() {
             0
         } else {
-            cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span)
+            cp.coordinates()
         },
-        fe_coordinates: cp.fe().map_or(0, |f| {
-            crate::catenary::fe::coordinates(cp, f.element_length)
-        }),
+        fe_coordinates: if cp.fe().is_some() {
+            cp.coordinates()
+        } else {
+            0
+        },
         contact_wave_speed,
         messenger_wave_speed: wave(&cp.messenger),
         wave_speed_ratio,

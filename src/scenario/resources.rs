@@ -257,7 +257,7 @@ fn snapshot_bytes(p: &SimulationParams, nodes: usize) -> u64 {
     let mut bytes = size_of::<Snapshot>() + 8 * nodes + units * size_of::<UnitPose>();
     if let Some(c) = &p.catenary {
         let cp = &c.params;
-        let coordinates = cp.spans * (cp.terms_per_span + cp.messenger_terms_per_span);
+        let coordinates = cp.coordinates();
         let droppers = cp.spans * cp.droppers.positions.len();
         bytes += 8 * coordinates + droppers;
     }
@@ -321,7 +321,7 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         Some(c) if c.params.fe().is_some() => {
             let cp = &c.params;
             let fe = cp.fe().expect("checked");
-            let n = crate::catenary::fe::coordinates(cp, fe.element_length);
+            let n = cp.coordinates();
             let band = if fe.contact_wire_bending_stiffness > 0.0 {
                 4
             } else {
@@ -509,7 +509,8 @@ mod tests {
     }
 
     /// 100 km of 1 mm elements (2e8 DOFs) once passed `check` and aborted `run` on a failed
-    /// allocation (README, "Limits"). Its estimate is far beyond any machine, and it is computed without building.
+    /// allocation (README, "Limits"). Its estimate is far beyond any machine, and it is
+    /// computed without building.
     #[test]
     fn a_track_of_two_hundred_million_dofs_is_estimated_beyond_any_machine() {
         let p = params("[track]\nlength_m = 100000\nelement_length_m = 0.001\n");

@@ -73,9 +73,10 @@ pub struct SimulationParams {
     /// Spacing of the points where a snapshot samples the wire shapes [m] (an output
     /// resolution, like the display rate: the physics does not depend on it).
     pub wire_sample_spacing: f64,
-    /// Two-way coupling (the paper's one-way assumption checked, tests/two_way_coupling.rs): the force of each
-    /// pantograph's lower stage on the car roof is fed back into (B) at the base point. The
-    /// paper (and the default, false) couple one way: (B) drives (A) and feels nothing of it.
+    /// Two-way coupling (the paper's one-way assumption checked, tests/two_way_coupling.rs):
+    /// the force of each pantograph's lower stage on the car roof is fed back into (B) at the
+    /// base point. The paper (and the default, false) couple one way: (B) drives (A) and feels
+    /// nothing of it.
     /// A two-way run steps (B) and (A) on one thread ([`run`] does not pipeline it).
     pub two_way_coupling: bool,
 }
