@@ -108,7 +108,7 @@ pub enum Method {
     /// The built-in scenarios as written: the Ritz model, 120 terms per span.
     Ritz,
     /// The same catenary by finite elements, with the FE method's defaults (docs/model.md
-    /// §3.8: 0.25 m elements, Rayleigh damping matched at 1.5 and 15 Hz).
+    /// §3.8: 0.25 m elements, the band damping over 1–30 Hz).
     Fe,
 }
 

@@ -21,7 +21,7 @@ mod common;
 use common::bare_wires;
 use ctsim::catenary::fe::{FeMesh, FeStatics};
 use ctsim::catenary::{
-    CatenaryMethod, CatenaryPantographs, CatenaryParams, CatenaryStatics, FeParams,
+    CatenaryMethod, CatenaryPantographs, CatenaryParams, CatenaryStatics, FeDamping, FeParams,
     PantographParams, PantographPlacement,
 };
 use ctsim::coupling::BaseMotion;
@@ -229,6 +229,114 @@ fn an_undamped_fe_catenary_conserves_its_energy() {
     assert!((e1 - e0).abs() < 1e-9 * e0, "{e0} -> {e1}");
 }
 
+/// The bare contact wire (no droppers, no steady arms: a uniform mesh of a taut string between
+/// fixed ends) with the damping convention `damping`, and its `k`-th sine on the contact wire's
+/// nodes (the messenger at rest): an exact eigenvector of the discrete string's stiffness and
+/// mass (tridiagonal Toeplitz matrices), the EA term acting on the messenger alone.
+fn contact_wire_mode(damping: FeDamping, k: usize) -> (CatenaryParams, Vec<f64>) {
+    let p = CatenaryParams {
+        method: CatenaryMethod::Fe(FeParams {
+            damping,
+            ..FeParams::default()
+        }),
+        ..bare_wires(60)
+    };
+    let statics = CatenaryStatics::new(&p);
+    let mesh = FeMesh::new(&p, &statics, 0.25);
+    let l = p.length();
+    let mut x = vec![0.0; mesh.n];
+    for (s, xs) in mesh.x.iter().enumerate() {
+        if let Some(c) = mesh.contact[s] {
+            x[c] = (k as f64 * std::f64::consts::PI * xs / l).sin();
+        }
+    }
+    (p, x)
+}
+
+/// The frequency [Hz] and the damping ratio of the eigenvector `x`: `ω² = xᵀKx/xᵀMx`,
+/// `ζ = xᵀCx/(2ω·xᵀMx)`.
+fn frequency_and_ratio(m: &CatenaryPantographs, x: &[f64]) -> (f64, f64) {
+    let f = m.model().fe().unwrap();
+    let n = x.len();
+    let (mut kx, mut mx, mut cx) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    f.stiffness_mul(x, &mut kx);
+    f.mass_mul(x, &mut mx);
+    f.damping_mul(x, &mut cx);
+    let d = |a: &[f64]| a.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+    let w = (d(&kx) / d(&mx)).sqrt();
+    (
+        w / (2.0 * std::f64::consts::PI),
+        d(&cx) / (2.0 * w * d(&mx)),
+    )
+}
+
+/// The band convention (docs/model.md §3.8) gives a mode of the linear catenary the ratio of
+/// its fit, `ζ₀·(p/f + a·x/(1 + x²))`, to rounding (the operator is diagonal on the modes), within
+/// the fit's ripple of the wires' ratio over the band and less above it, where Rayleigh damping
+/// grows in proportion to the frequency; and the step dissipates the energy of a free mode at
+/// that rate (the energy after 20 periods against `exp(−2ζωt)`, to 2 %: the energy's own ripple
+/// over a period is of order ζ), for both conventions, so the explicit part of the band
+/// convention is applied as the operator says.
+#[test]
+fn the_band_damping_gives_each_mode_its_ratio_and_the_step_dissipates_at_it() {
+    let zeta0 = CatenaryParams::default().contact_wire.damping_ratio;
+    let band = FeDamping::Band(ctsim::catenary::params::DEFAULT_DAMPING_BAND_HZ);
+    let rayleigh = FeDamping::Rayleigh(ctsim::catenary::params::DEFAULT_DAMPING_MATCH_HZ);
+    let fit = ctsim::catenary::fe::damping::BandFit::new(
+        ctsim::catenary::params::DEFAULT_DAMPING_BAND_HZ,
+    );
+    // Modes of about 0.3 to 150 Hz of the 180 m contact wire (k/(2L)·c).
+    for k in [1usize, 3, 6, 12, 30, 60, 90, 150, 300, 450] {
+        let (p, x) = contact_wire_mode(band, k);
+        let m = CatenaryPantographs::new(&p, &[], 0.0, 1e-4).unwrap();
+        let (f, zeta) = frequency_and_ratio(&m, &x);
+        let expected = zeta0 * fit.ratio(f);
+        let (_, zr) = {
+            let (p, x) = contact_wire_mode(rayleigh, k);
+            frequency_and_ratio(&CatenaryPantographs::new(&p, &[], 0.0, 1e-4).unwrap(), &x)
+        };
+        println!("k {k:3}: {f:8.3} Hz, band ζ {zeta:.5} (fit {expected:.5}), Rayleigh ζ {zr:.5}");
+        assert!(
+            (zeta - expected).abs() < 1e-9 * expected,
+            "{zeta} {expected}"
+        );
+        if (1.0..=30.0).contains(&f) {
+            assert!(
+                (zeta / zeta0 - 1.0).abs() <= fit.ripple + 1e-9,
+                "{f} Hz: {zeta}"
+            );
+        }
+        if f > 30.0 {
+            assert!(
+                zeta < zeta0 && zeta < zr,
+                "{f} Hz: band {zeta}, Rayleigh {zr}"
+            );
+        }
+    }
+    for damping in [band, rayleigh] {
+        for k in [30usize, 150] {
+            let (p, x) = contact_wire_mode(damping, k);
+            let dt = 1e-4;
+            let mut m = CatenaryPantographs::new(&p, &[], 0.0, dt).unwrap();
+            let (f, zeta) = frequency_and_ratio(&m, &x);
+            let q: Vec<f64> = x.iter().map(|v| 1e-3 * v).collect();
+            m.set_modal_state(&q, &vec![0.0; q.len()]);
+            let e0 = m.energy();
+            let steps = (20.0 / f / dt).round() as usize;
+            for _ in 0..steps {
+                m.step(&[]).unwrap();
+            }
+            let t = steps as f64 * dt;
+            let measured = -(m.energy() / e0).ln() / (2.0 * 2.0 * std::f64::consts::PI * f * t);
+            println!(
+                "{} k {k}: {f:.3} Hz, ζ {zeta:.5}, from the energy's decay {measured:.5}",
+                damping.word()
+            );
+            assert!((measured / zeta - 1.0).abs() < 0.02, "{measured} {zeta}");
+        }
+    }
+}
+
 /// The EN 50318 case at `speed_kmh` run by `method` (the built-in scenario, to 30 m past the
 /// evaluation window): the summary and the 20 Hz filtered contact force over the window.
 fn en50318(speed_kmh: f64, method: CatenaryMethod) -> (ctsim::report::Summary, Vec<f64>) {
@@ -352,42 +460,63 @@ fn fe_agrees_with_ritz_on_the_en50318_cases() {
     }
 }
 
-/// The default coupled case (100 m/s, 82 % of the contact wire's wave speed) compares the
-/// methods' physics with both nearly undamped (ratio 1e-4) and each converged (240 Ritz terms
-/// per span, 0.125 m elements: without damping the short waves ahead of the pantograph persist
-/// and neither 120 terms nor 0.25 m resolve them). At this speed the damping convention itself
-/// moves σ by several per cent (docs/model.md §3.8: the Ritz model's modal 0.5 % lowers σ by
-/// 4.7 % from the undamped value, the FE model's Rayleigh damping raises it by 3 %): the built-in
-/// settings are compared too, printed, not asserted.
+/// The default coupled case (100 m/s, 82 % of the contact wire's wave speed), where the short
+/// waves compressed ahead of the pantograph need a finer discretisation than the built-in
+/// settings (120 Ritz terms per span, 0.25 m elements) give (docs/model.md §3.8). The test shows
+/// both methods converged at the wires' 0.5 % (σ moves by less than 0.5 % from 240 to 480 terms
+/// and from 0.125 to 0.0625 m) and holds the converged pair as `compare` does; then the same
+/// nearly undamped (ratio 1e-4), where the damping conventions drop out. The built-in settings
+/// are compared too, printed, not asserted (their discretisation errors, +2 % and −2.4 % in σ,
+/// have opposite signs).
 #[test]
 fn fe_agrees_with_ritz_on_the_default_coupled_case() {
     let base = ctsim::scenario::load("default").unwrap().params;
-    let with = |method: CatenaryMethod, converged: bool| {
+    let with = |method: CatenaryMethod, terms: usize, h: f64, zeta: f64| {
         let mut p = base.clone();
         let c = &mut p.catenary.as_mut().unwrap().params;
         c.method = method;
-        if converged {
-            c.contact_wire.damping_ratio = 1e-4;
-            c.messenger.damping_ratio = 1e-4;
-            c.terms_per_span = 240;
-            c.messenger_terms_per_span = 240;
-            if let CatenaryMethod::Fe(f) = &mut c.method {
-                f.element_length = 0.125;
-            }
+        if terms > 0 {
+            c.terms_per_span = terms;
+            c.messenger_terms_per_span = terms;
+        }
+        c.contact_wire.damping_ratio = zeta;
+        c.messenger.damping_ratio = zeta;
+        if let CatenaryMethod::Fe(f) = &mut c.method {
+            f.element_length = h;
         }
         p
     };
     let fe = CatenaryMethod::Fe(FeParams::default());
-    for checked in [true, false] {
-        let ritz = traced(&with(CatenaryMethod::Ritz, checked));
-        let fe = traced(&with(fe, checked));
-        let label = if checked {
-            "default, nearly undamped, converged,"
-        } else {
-            "default, as built in,"
-        };
-        compare(label, &ritz, &fe, checked);
+    let sigma = |r: &(ctsim::report::Summary, Vec<f64>)| rows(&r.0)[1].1;
+    let ritz_240 = traced(&with(CatenaryMethod::Ritz, 240, 0.0, 0.005));
+    let ritz_480 = traced(&with(CatenaryMethod::Ritz, 480, 0.0, 0.005));
+    let fe_125 = traced(&with(fe, 0, 0.125, 0.005));
+    let fe_0625 = traced(&with(fe, 0, 0.0625, 0.005));
+    for (label, coarse, fine) in [
+        ("Ritz 240 -> 480 terms", &ritz_240, &ritz_480),
+        ("FE 0.125 -> 0.0625 m", &fe_125, &fe_0625),
+    ] {
+        let change = sigma(fine) / sigma(coarse) - 1.0;
+        println!(
+            "default, {label}: sigma {:.3} -> {:.3} N ({:+.2} %)",
+            sigma(coarse),
+            sigma(fine),
+            100.0 * change
+        );
+        assert!(change.abs() < 0.005, "{label}: {change}");
     }
+    compare("default, converged,", &ritz_240, &fe_125, true);
+    let ritz = traced(&with(CatenaryMethod::Ritz, 240, 0.0, 1e-4));
+    let fe_undamped = traced(&with(fe, 0, 0.125, 1e-4));
+    compare(
+        "default, nearly undamped, converged,",
+        &ritz,
+        &fe_undamped,
+        true,
+    );
+    let ritz = traced(&with(CatenaryMethod::Ritz, 120, 0.0, 0.005));
+    let fe_built_in = traced(&with(fe, 0, 0.25, 0.005));
+    compare("default, as built in,", &ritz, &fe_built_in, false);
 }
 
 #[test]
@@ -467,6 +596,9 @@ fn bad_fe_input_is_refused_with_its_key() {
         ("element_length_m = 0.25\n", "catenary.element_length_m"),
         ("method = \"fem\"\n", "catenary.method"),
         ("method = \"fe\"\ndamping_match_hz = [10.0, 2.0]\n", "catenary.damping_match_hz"),
+        ("method = \"fe\"\ndamping_match_hz = [1.0]\n", "catenary.damping_match_hz"),
+        ("method = \"fe\"\ndamping_model = \"modal\"\n", "catenary.damping_model"),
+        ("damping_model = \"band\"\n", "catenary.damping_model"),
         // An element longer than the distance between two droppers.
         (
             "method = \"fe\"\nelement_length_m = 0.25\n[catenary.droppers]\npositions_m = [5.0, 5.2, 55.0]\n",

@@ -43,7 +43,7 @@ pub use model::{CatenaryModel, CatenaryPantographs, CatenaryState, PointRows, MA
 pub use output::{CatenaryStep, PantographState};
 pub use pantograph::{named_pantograph, NamedPantograph, NAMED_PANTOGRAPHS};
 pub use params::{
-    CatenaryMethod, CatenaryParams, DropperCheck, Droppers, FeParams, PantographParams,
+    CatenaryMethod, CatenaryParams, DropperCheck, Droppers, FeDamping, FeParams, PantographParams,
     PantographPlacement, SteadyArm, Uplift, Wire, MAX_PANTOGRAPH_MASSES,
 };
 pub use points::{PointPlace, WireName, WirePoint, WirePoints};

@@ -125,6 +125,8 @@ struct Scratch {
     /// for [`crate::solver::BandPair`] (written by each Newmark update).
     pa: Vec<f64>,
     pv: Vec<f64>,
+    /// FE, band damping: the response to the predicted velocity (docs/model.md §3.8).
+    dy: Vec<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -281,7 +283,7 @@ impl CatenaryModel {
     }
 
     /// Modal damping ratios, in the order of the modes (`None` for the FE model: its damping
-    /// is Rayleigh's, [`FeWires::rayleigh`]).
+    /// is a matrix, docs/model.md §3.8).
     pub fn damping_ratios(&self) -> Option<&[f64]> {
         self.ritz().map(|r| &r.zeta[..])
     }
@@ -584,9 +586,9 @@ impl CatenaryPantographs {
             })
             .collect();
         let (n, nd, np) = (model.n, model.n0.len(), pantographs.len());
-        let (modal, padded) = match &model.wires {
-            Wires::Ritz(_) => (n, 0),
-            Wires::Fe(f) => (0, f.padded_len()),
+        let (modal, padded, band) = match &model.wires {
+            Wires::Ritz(_) => (n, 0, 0),
+            Wires::Fe(f) => (0, f.padded_len(), f.band_scratch_len()),
         };
         let scratch = Scratch {
             g: vec![vec![0.0; modal]; np],
@@ -598,6 +600,7 @@ impl CatenaryPantographs {
             rows: [NodalRow::default(); MAX_PANTOGRAPHS],
             pa: vec![0.0; padded],
             pv: vec![0.0; padded],
+            dy: vec![0.0; band],
         };
         let mut run = Self {
             state: initial_state(&model, np, offset),
@@ -651,7 +654,8 @@ impl CatenaryPantographs {
         let mut rhist = std::mem::take(&mut self.scratch.rw);
         let mut free = FreeResponse::default();
         if let Wires::Fe(f) = &self.model.wires {
-            free = f.free_response(&self.scratch.pa, &self.scratch.pv, &mut rhist);
+            let sc = &mut self.scratch;
+            free = f.free_response(&mut sc.pa, &sc.pv, &mut sc.dy, &mut rhist);
         }
         let rp_hist = self.pantograph_history(base);
         let check = self.judged_droppers(&xs[..np]);

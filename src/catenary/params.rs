@@ -154,13 +154,59 @@ pub struct FeParams {
     /// model. When positive it is added by rotation-free (finite-difference curvature) beam
     /// elements on the contact wire's nodes.
     pub contact_wire_bending_stiffness: f64,
-    /// The two frequencies [Hz] at which the Rayleigh damping `C = αM + βK` of each wire equals
-    /// the wire's damping ratio (docs/model.md §3.8: the convention and its sensitivity).
-    pub damping_match: [f64; 2],
+    /// How the wires' damping ratios are applied (docs/model.md §3.8: the conventions and their
+    /// sensitivity).
+    pub damping: FeDamping,
+}
+
+/// The FE catenary's damping convention (docs/model.md §3.8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FeDamping {
+    /// The band convention (the default): a viscous damping of the linear catenary whose ratio
+    /// is the wires' ratio within a ripple over the band `[f₁, f₂]` [Hz] and falls off outside
+    /// it (`crate::catenary::fe::damping`), the FE counterpart of the Ritz model's modal
+    /// damping.
+    Band([f64; 2]),
+    /// Rayleigh damping `C = αM + βK` per wire, equal to the wire's ratio at the two
+    /// frequencies [Hz] (the 2015 pantograph–catenary benchmark's convention).
+    Rayleigh([f64; 2]),
+}
+
+impl FeDamping {
+    /// The convention's key word (`damping_model`).
+    pub fn word(&self) -> &'static str {
+        match self {
+            Self::Band(_) => "band",
+            Self::Rayleigh(_) => "rayleigh",
+        }
+    }
+
+    /// A sentence for `check` and `validate`.
+    pub fn describe(&self) -> String {
+        match *self {
+            Self::Band([f1, f2]) => format!(
+                "band damping: the wires' ratio within ±{:.0} % over {f1} to {f2} Hz, falling \
+                 off outside",
+                100.0 * super::fe::damping::BandFit::new([f1, f2]).ripple
+            ),
+            Self::Rayleigh([f1, f2]) => {
+                format!("Rayleigh damping equal to the wires' ratio at {f1} and {f2} Hz")
+            }
+        }
+    }
+
+    /// Its two frequencies [Hz] (`damping_match_hz`).
+    pub fn frequencies(&self) -> [f64; 2] {
+        match *self {
+            Self::Band(f) | Self::Rayleigh(f) => f,
+        }
+    }
 }
 
 /// Default FE element length [m].
 pub const DEFAULT_ELEMENT_LENGTH: f64 = 0.25;
+/// Default band [Hz] of the FE catenary's band damping.
+pub const DEFAULT_DAMPING_BAND_HZ: [f64; 2] = [1.0, 30.0];
 /// Default frequencies [Hz] where the FE catenary's Rayleigh damping equals the wires' ratio.
 pub const DEFAULT_DAMPING_MATCH_HZ: [f64; 2] = [1.5, 15.0];
 
@@ -169,7 +215,7 @@ impl Default for FeParams {
         Self {
             element_length: DEFAULT_ELEMENT_LENGTH,
             contact_wire_bending_stiffness: 0.0,
-            damping_match: DEFAULT_DAMPING_MATCH_HZ,
+            damping: FeDamping::Band(DEFAULT_DAMPING_BAND_HZ),
         }
     }
 }

@@ -291,8 +291,9 @@ pub fn format_validation_header(methods: &[validation::Method]) -> String {
             validation::Method::Fe => {
                 let f = ctsim::catenary::FeParams::default();
                 format!(
-                    "finite elements of {} m (Rayleigh damping matched at {} and {} Hz)",
-                    f.element_length, f.damping_match[0], f.damping_match[1]
+                    "finite elements of {} m ({})",
+                    f.element_length,
+                    f.damping.describe()
                 )
             }
         })
@@ -669,7 +670,7 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
         writeln!(
             o,
             "  FE coordinates {} (both wires, elements of at most {} m with a node at every \
-             dropper and support{}{}; Rayleigh damping equal to the wires' ratio at {} and {} Hz)",
+             dropper and support{}{}; {})",
             info.fe_coordinates,
             fe.element_length,
             if fe.contact_wire_bending_stiffness > 0.0 {
@@ -685,8 +686,7 @@ fn write_catenary(o: &mut String, p: &SimulationParams, d: &Derived) -> std::fmt
             } else {
                 ""
             },
-            fe.damping_match[0],
-            fe.damping_match[1]
+            fe.damping.describe()
         )?;
     } else {
         writeln!(

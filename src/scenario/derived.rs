@@ -203,7 +203,8 @@ impl std::fmt::Display for Warning {
                 "speed {speed:.1} m/s is {:.2} of the contact wire wave speed {wave_speed:.1} m/s \
                  (EN 50318 practice: at most {MAX_WAVE_SPEED_RATIO}); the contact force grows \
                  sharply there and needs a finer discretisation (the paper's catenary at \
-                 100 m/s: at least 120 Ritz terms per span, or FE elements of 0.25 m)",
+                 100 m/s: 240 Ritz terms per span or FE elements of 0.125 m for σ of the contact \
+                 force within 1 %; 120 terms leave it 2 % high, 0.25 m 2.4 % low)",
                 speed / wave_speed
             ),
             Self::DisplayRateRounded { requested, effective } => write!(

@@ -203,8 +203,10 @@ tables! {
         pub method: Key<String>,
         /// Largest element length of the FE method \[m\].
         pub element_length_m: Key<f64>,
-        /// The two frequencies where the FE method's Rayleigh damping equals the wires' ratio
-        /// \[Hz\].
+        /// The FE method's damping convention: `"band"` (the default) or `"rayleigh"`.
+        pub damping_model: Key<String>,
+        /// The FE method's damping frequencies \[Hz\]: the band `[f₁, f₂]` of the band
+        /// convention, or the two frequencies where Rayleigh damping equals the wires' ratio.
         pub damping_match_hz: Key<Vec<Key<f64>>>,
         /// Number of spans.
         pub spans: Key<i64>,

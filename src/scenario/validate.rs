@@ -16,7 +16,7 @@ use crate::catenary::en50318::evaluation_window;
 use crate::catenary::named_pantograph;
 use crate::catenary::{
     CatenaryError, CatenaryMethod, CatenaryParams, CatenaryStatics, DropperCheck, Droppers,
-    FeParams, PantographParams, PantographPlacement, SteadyArm, Uplift, Wire,
+    FeDamping, FeParams, PantographParams, PantographPlacement, SteadyArm, Uplift, Wire,
     MAX_PANTOGRAPH_MASSES, NAMED_PANTOGRAPHS,
 };
 use crate::error::ScenarioError;
@@ -958,8 +958,9 @@ fn catenary_method(
 ) -> Result<CatenaryMethod, ScenarioError> {
     let method = c.method.word("ritz", &["ritz", "fe"])?;
     let blame = c.method.line().or(table);
-    let fe_keys: [&Place; 3] = [
+    let fe_keys: [&Place; 4] = [
         &c.element_length_m,
+        &c.damping_model,
         &c.damping_match_hz,
         &c.contact_wire.bending_stiffness_n_m2,
     ];
@@ -1000,8 +1001,10 @@ fn catenary_method(
         .contact_wire
         .bending_stiffness_n_m2
         .real(d.contact_wire_bending_stiffness, Interval::NON_NEGATIVE)?;
+    let band = c.damping_model.word("band", &["band", "rayleigh"])? == "band";
     let damping_match = match c.damping_match_hz.value() {
-        None => d.damping_match,
+        None if band => crate::catenary::params::DEFAULT_DAMPING_BAND_HZ,
+        None => crate::catenary::params::DEFAULT_DAMPING_MATCH_HZ,
         Some(list) => {
             if list.len() != 2 {
                 return Err(c
@@ -1016,7 +1019,11 @@ fn catenary_method(
     Ok(CatenaryMethod::Fe(FeParams {
         element_length,
         contact_wire_bending_stiffness,
-        damping_match,
+        damping: if band {
+            FeDamping::Band(damping_match)
+        } else {
+            FeDamping::Rayleigh(damping_match)
+        },
     }))
 }
 

@@ -28,7 +28,9 @@
 //! the history right-hand side, a few reads of it, the point responses from the band of `B⁻¹`,
 //! one pass of the Newmark update: O(N) for N nodes, no dense N × N matrix anywhere.
 
-use super::params::{CatenaryParams, FeParams};
+pub mod damping;
+
+use super::params::{CatenaryParams, FeDamping, FeParams};
 use super::statics::CatenaryStatics;
 use super::CatenaryError;
 use crate::constants::GRAVITY;
@@ -341,8 +343,11 @@ pub struct FeWires {
     dropper_rows: Vec<NodalRow>,
     /// The contact wire's coordinate at each steady arm.
     arm_dofs: Vec<usize>,
-    /// Rayleigh `(α, β)` of the contact wire and the messenger.
+    /// The banded damping's `(α, β)` of the contact wire and the messenger (Rayleigh's; with the
+    /// band convention `β = 0` and `α` its mass-proportional part).
     rayleigh: [(f64, f64); 2],
+    /// The band convention's non-banded part, applied explicitly each step.
+    band: Option<damping::BandDamping>,
     /// The contact wire's tension [N].
     contact_tension: f64,
 }
@@ -464,13 +469,64 @@ impl FeWires {
             mass_c.add(c, c, params.steady_arm.mass);
             stiff_c.add(c, c, params.steady_arm.stiffness);
         }
-        let rayleigh_c = rayleigh(params.contact_wire.damping_ratio, options.damping_match);
-        let rayleigh_m = rayleigh(params.messenger.damping_ratio, options.damping_match);
-        let beta_d = 0.5 * (rayleigh_c.1 + rayleigh_m.1);
+        let (zc, zm) = (
+            params.contact_wire.damping_ratio,
+            params.messenger.damping_ratio,
+        );
         let mass = mass_c.linear_combination(1.0, &mass_m, 1.0);
         let stiffness = stiff_c
             .linear_combination(1.0, &stiff_m, 1.0)
             .linear_combination(1.0, &stiff_d, 1.0);
+        // The messenger's EA term as in the Ritz model (docs/model.md §3.1): Irvine's linear
+        // theory on the parabolic route of the same total load per span, sag f, so that
+        // ∫z₀′·w′ dx = −(8f/l²)∫w dx, exactly −(8f/l²)·(a₋ + a₊)/2 per messenger node for linear
+        // elements.
+        let mut ea_g = vec![0.0; n];
+        let curvature = 8.0 * statics.messenger_sag / (params.span_length * params.span_length);
+        for k in 1..xs.len() - 1 {
+            if let Some(m) = mesh.messenger[k] {
+                ea_g[m] = -curvature * 0.5 * (xs[k + 1] - xs[k - 1]);
+            }
+        }
+        let l = params.span_length;
+        let effective_length = params.length() * (1.0 + 8.0 * (statics.messenger_sag / l).powi(2));
+        let ea_s = params.messenger_axial_stiffness / effective_length;
+        // The damping: the banded part's (α, β) per wire and, with the band convention, the
+        // explicit part (docs/model.md §3.8).
+        let (rayleigh_c, rayleigh_m, band) = match options.damping {
+            FeDamping::Rayleigh(f) => (rayleigh(zc, f), rayleigh(zm, f), None),
+            FeDamping::Band(f) => {
+                let zmax = zc.max(zm);
+                if zmax > 0.0 {
+                    let scale = (zc != zm).then(|| {
+                        let mut d = vec![0.0; n];
+                        for k in 0..xs.len() {
+                            if let Some(c) = mesh.contact[k] {
+                                d[c] = (zc / zmax).sqrt();
+                            }
+                            if let Some(m) = mesh.messenger[k] {
+                                d[m] = (zm / zmax).sqrt();
+                            }
+                        }
+                        d
+                    });
+                    let band = damping::BandDamping::new(
+                        zmax,
+                        f,
+                        &mass,
+                        &stiffness,
+                        (&ea_g, ea_s),
+                        scale,
+                        dt,
+                    )?;
+                    let alpha = band.alpha / zmax;
+                    ((alpha * zc, 0.0), (alpha * zm, 0.0), Some(band))
+                } else {
+                    ((0.0, 0.0), (0.0, 0.0), None)
+                }
+            }
+        };
+        let beta_d = 0.5 * (rayleigh_c.1 + rayleigh_m.1);
         let damping = mass_c
             .linear_combination(rayleigh_c.0, &mass_m, rayleigh_m.0)
             .linear_combination(1.0, &stiff_c, rayleigh_c.1)
@@ -487,20 +543,6 @@ impl FeWires {
         let mass_factor = mass
             .factor()
             .map_err(|_| CatenaryError::Singular("FE mass matrix"))?;
-        // The messenger's EA term as in the Ritz model (docs/model.md §3.1): Irvine's linear
-        // theory on the parabolic route of the same total load per span, sag f, so that
-        // ∫z₀′·w′ dx = −(8f/l²)∫w dx, exactly −(8f/l²)·(a₋ + a₊)/2 per messenger node for linear
-        // elements.
-        let mut ea_g = vec![0.0; n];
-        let curvature = 8.0 * statics.messenger_sag / (params.span_length * params.span_length);
-        for k in 1..xs.len() - 1 {
-            if let Some(m) = mesh.messenger[k] {
-                ea_g[m] = -curvature * 0.5 * (xs[k + 1] - xs[k - 1]);
-            }
-        }
-        let l = params.span_length;
-        let effective_length = params.length() * (1.0 + 8.0 * (statics.messenger_sag / l).powi(2));
-        let ea_s = params.messenger_axial_stiffness / effective_length;
         let ea_beta = rayleigh_m.1;
         let mut ea_w = ea_g.clone();
         solver.solve_in_place(&mut ea_w);
@@ -528,6 +570,7 @@ impl FeWires {
             dropper_rows,
             arm_dofs,
             rayleigh: [rayleigh_c, rayleigh_m],
+            band,
             contact_tension: tc,
         })
     }
@@ -542,9 +585,21 @@ impl FeWires {
         &self.options
     }
 
-    /// Rayleigh `(α, β)` of the contact wire and the messenger.
+    /// The banded damping's `(α, β)` of the contact wire and the messenger (with the band
+    /// convention, its mass-proportional part and `β = 0`).
     pub fn rayleigh(&self) -> [(f64, f64); 2] {
         self.rayleigh
+    }
+
+    /// Length of the scratch vector of [`Self::free_response`] (0 without the band
+    /// convention's explicit part).
+    pub fn band_scratch_len(&self) -> usize {
+        self.band.as_ref().map_or(0, |_| self.mesh.n)
+    }
+
+    /// The band convention's explicit part (`None` with Rayleigh damping or undamped wires).
+    pub fn band_damping(&self) -> Option<&damping::BandDamping> {
+        self.band.as_ref()
     }
 
     /// Half-width of the band of the effective matrix's inverse kept [coordinates].
@@ -594,11 +649,22 @@ impl FeWires {
     /// `r = M·p_a + C·p_v` of the padded histories `pa`, `pv`: into `r` goes `B⁻¹(M·p_a +
     /// C_band·p_v)`; the EA term's damping `c·g` (`C = C_band + β_m·s·g gᵀ`) and the EA
     /// correction are kept as the scalars of [`FreeResponse`] (`B⁻¹(c·g) = c·w`), so that
-    /// neither costs a pass of its own.
-    pub fn free_response(&self, pa: &[f64], pv: &[f64], r: &mut [f64]) -> FreeResponse {
-        self.history.apply(pa, pv, r);
+    /// neither costs a pass of its own. With the band convention its explicit force of the
+    /// predicted velocity `q̇ + (Δt/2)·q̈` is added to `p_a` first (`−f = M·e`; `scratch`: N
+    /// values, [`Self::band_scratch_len`]).
+    pub fn free_response(
+        &self,
+        pa: &mut [f64],
+        pv: &[f64],
+        scratch: &mut [f64],
+        r: &mut [f64],
+    ) -> FreeResponse {
         let pad = self.pad();
         let n = self.dofs();
+        if let Some(band) = &self.band {
+            band.add_force(&self.ea_g, pa, pv, scratch);
+        }
+        self.history.apply(pa, pv, r);
         let c = self.ea_beta * self.ea_s * kernels::dot(&self.ea_g, &pv[pad..pad + n]);
         self.solver.solve_in_place(r);
         FreeResponse {
@@ -679,11 +745,14 @@ impl FeWires {
         self.mass.mul_vec(x, y);
     }
 
-    /// `y = C·x` (the EA term's damping included).
+    /// `y = C·x` (the EA term's damping and the band convention's explicit part included).
     pub fn damping_mul(&self, x: &[f64], y: &mut [f64]) {
         self.damping.mul_vec(x, y);
         let c = self.ea_beta * self.ea_s * kernels::dot(&self.ea_g, x);
         kernels::axpy(c, &self.ea_g, y);
+        if let Some(band) = &self.band {
+            band.mul_add(&self.mass, &self.ea_g, x, y);
+        }
     }
 
     /// `y = K·x` (wires, droppers taut, steady arms, EA).
@@ -792,7 +861,7 @@ pub fn validate(params: &CatenaryParams, fe: &FeParams) -> Result<(), CatenaryEr
     if !(ei.is_finite() && ei >= 0.0) {
         return fail("contact_wire.bending_stiffness", ei, ">= 0 N·m²");
     }
-    let [f1, f2] = fe.damping_match;
+    let [f1, f2] = fe.damping.frequencies();
     if !(f1.is_finite() && f1 > 0.0) {
         return fail("damping_match_hz", f1, "0 < f1 < f2 <= 1000 Hz");
     }
