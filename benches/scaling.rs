@@ -16,9 +16,10 @@ use std::time::Duration;
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use ctsim::catenary::params::{DEFAULT_DAMPING_BAND_HZ, DEFAULT_DAMPING_MATCH_HZ};
 use ctsim::catenary::{
-    CatenaryMethod, CatenaryModel, CatenaryPantographs, CatenaryParams, FeParams, PantographParams,
-    PantographPlacement,
+    CatenaryMethod, CatenaryModel, CatenaryPantographs, CatenaryParams, FeDamping, FeParams,
+    PantographParams, PantographPlacement,
 };
 use ctsim::coupling::BaseMotion;
 use ctsim::train_track::params::{
@@ -127,11 +128,28 @@ fn fe_build(c: &mut Criterion) {
 }
 
 fn fe_step(c: &mut Criterion) {
-    let mut group = c.benchmark_group("fe_step/spans");
+    fe_step_group(c, "fe_step/spans", &FE_SPANS, FeDamping::Band(DEFAULT_DAMPING_BAND_HZ));
+    // The Rayleigh convention, all banded: what the band convention's explicit part costs.
+    fe_step_group(
+        c,
+        "fe_step_rayleigh/spans",
+        &[20],
+        FeDamping::Rayleigh(DEFAULT_DAMPING_MATCH_HZ),
+    );
+}
+
+fn fe_step_group(c: &mut Criterion, name: &str, spans_list: &[usize], damping: FeDamping) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(20);
     group.measurement_time(Duration::from_secs(5));
-    for spans in FE_SPANS {
-        let p = fe_catenary(spans);
+    for &spans in spans_list {
+        let p = CatenaryParams {
+            method: CatenaryMethod::Fe(FeParams {
+                damping,
+                ..FeParams::default()
+            }),
+            ..fe_catenary(spans)
+        };
         // Two pantographs 175 m apart: after 2 s the leading one is at 200 m, the trailing
         // one at 25 m, both on the wire for the next 0.5 s on every length.
         let pantographs = PantographPlacement::pair(PantographParams::default(), 175.0);

@@ -417,16 +417,16 @@ fn rows(s: &ctsim::report::Summary) -> Vec<(&'static str, f64)> {
 }
 
 /// Prints every compared row of the two methods' summaries and their traces' correlation, and
-/// when `check`, holds them: the filtered head acceleration's peak, one extreme sample and the
-/// quantity most sensitive to the damping convention (docs/model.md §3.8: halving the Ritz
-/// model's damping moves it by 6–7 %, the Rayleigh fits span 11–16 %), within 6 %; every other
-/// row within 3 %; the statistical minimum, a difference of two large numbers, measured against
-/// the mean force (as tests/ritz_convergence.rs does); the traces correlated ≥ 0.99.
+/// when `check`, holds them: every row within 3 %, but the filtered head acceleration's peak
+/// within `peak_limit` (one extreme sample: nearly undamped, the short waves that persist ahead
+/// of the head set it); the statistical minimum, a difference of two large numbers, measured
+/// against the mean force (as tests/ritz_convergence.rs does); the traces correlated ≥ 0.99.
 fn compare(
     label: &str,
     (ritz, ritz_trace): &(ctsim::report::Summary, Vec<f64>),
     (fe, fe_trace): &(ctsim::report::Summary, Vec<f64>),
     check: bool,
+    peak_limit: f64,
 ) {
     let mean = rows(ritz)[0].1;
     for ((name, r), (_, f)) in rows(ritz).into_iter().zip(rows(fe)) {
@@ -437,7 +437,7 @@ fn compare(
             100.0 * d
         );
         let limit = if name == "head 20 Hz peak" {
-            0.06
+            peak_limit
         } else {
             0.03
         };
@@ -456,7 +456,7 @@ fn fe_agrees_with_ritz_on_the_en50318_cases() {
     for v in [250.0, 300.0] {
         let ritz = en50318(v, CatenaryMethod::Ritz);
         let fe = en50318(v, CatenaryMethod::Fe(FeParams::default()));
-        compare(&format!("{v} km/h"), &ritz, &fe, true);
+        compare(&format!("{v} km/h"), &ritz, &fe, true, 0.03);
     }
 }
 
@@ -505,7 +505,7 @@ fn fe_agrees_with_ritz_on_the_default_coupled_case() {
         );
         assert!(change.abs() < 0.005, "{label}: {change}");
     }
-    compare("default, converged,", &ritz_240, &fe_125, true);
+    compare("default, converged,", &ritz_240, &fe_125, true, 0.03);
     let ritz = traced(&with(CatenaryMethod::Ritz, 240, 0.0, 1e-4));
     let fe_undamped = traced(&with(fe, 0, 0.125, 1e-4));
     compare(
@@ -516,7 +516,7 @@ fn fe_agrees_with_ritz_on_the_default_coupled_case() {
     );
     let ritz = traced(&with(CatenaryMethod::Ritz, 120, 0.0, 0.005));
     let fe_built_in = traced(&with(fe, 0, 0.25, 0.005));
-    compare("default, as built in,", &ritz, &fe_built_in, false);
+    compare("default, as built in,", &ritz, &fe_built_in, false, 0.03);
 }
 
 #[test]

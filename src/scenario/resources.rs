@@ -328,7 +328,9 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
                 2
             };
             let k = crate::catenary::fe::inverse_half_width(cp, fe.element_length, tt.dt);
-            let (bytes, build) = crate::catenary::fe::memory_estimate(n, band, k);
+            let band_damping = matches!(fe.damping, crate::catenary::FeDamping::Band(_))
+                && cp.contact_wire.damping_ratio.max(cp.messenger.damping_ratio) > 0.0;
+            let (bytes, build) = crate::catenary::fe::memory_estimate(n, band, k, band_damping);
             fe_coordinates = n;
             catenary_build_bytes = build;
             (

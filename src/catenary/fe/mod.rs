@@ -811,15 +811,20 @@ pub fn inverse_half_width(params: &CatenaryParams, h: f64, dt: f64) -> usize {
 
 /// Bytes an FE model of `n` coordinates with half-bandwidth `p` and the band of the inverse of
 /// half-width `k` holds (three band matrices, the history product's streams, three factors, the
-/// band of the inverse, the EA vectors, the mesh; the state and scratch of a run), and what its
-/// build needs besides (the effective matrix, the combinations and the inverse's columns before
-/// they are packed).
-pub fn memory_estimate(n: usize, p: usize, k: usize) -> (u64, u64) {
+/// band of the inverse, the EA vectors, the mesh; the state and scratch of a run; with the band
+/// damping's explicit part, its factor of `K + t²M`, its product's streams and three vectors
+/// more), and what its build needs besides (the effective matrix, the combinations and the
+/// inverse's columns before they are packed).
+pub fn memory_estimate(n: usize, p: usize, k: usize, band_damping: bool) -> (u64, u64) {
     let (n, p, k) = (n as u64, p as u64, k as u64);
     // The factors' band: at least 3.
     let f = p.max(3);
-    let per = 5 * (p + 1) + 3 * (2 * f + 3) + (2 * k + 1) + 11;
-    let build = 6 * (p + 1) + (2 * k + 1) + 6;
+    let mut per = 5 * (p + 1) + 3 * (2 * f + 3) + (2 * k + 1) + 11;
+    let mut build = 6 * (p + 1) + (2 * k + 1) + 6;
+    if band_damping {
+        per += 2 * (p + 1) + (2 * f + 3) + 3;
+        build += 2 * (p + 1);
+    }
     (8 * n * per, 8 * n * build)
 }
 
