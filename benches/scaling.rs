@@ -128,7 +128,12 @@ fn fe_build(c: &mut Criterion) {
 }
 
 fn fe_step(c: &mut Criterion) {
-    fe_step_group(c, "fe_step/spans", &FE_SPANS, FeDamping::Band(DEFAULT_DAMPING_BAND_HZ));
+    fe_step_group(
+        c,
+        "fe_step/spans",
+        &FE_SPANS,
+        FeDamping::Band(DEFAULT_DAMPING_BAND_HZ),
+    );
     // The Rayleigh convention, all banded: what the band convention's explicit part costs.
     fe_step_group(
         c,

@@ -513,6 +513,7 @@ fn fe_agrees_with_ritz_on_the_default_coupled_case() {
         &ritz,
         &fe_undamped,
         true,
+        0.06,
     );
     let ritz = traced(&with(CatenaryMethod::Ritz, 120, 0.0, 0.005));
     let fe_built_in = traced(&with(fe, 0, 0.25, 0.005));

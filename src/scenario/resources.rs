@@ -329,7 +329,11 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
             };
             let k = crate::catenary::fe::inverse_half_width(cp, fe.element_length, tt.dt);
             let band_damping = matches!(fe.damping, crate::catenary::FeDamping::Band(_))
-                && cp.contact_wire.damping_ratio.max(cp.messenger.damping_ratio) > 0.0;
+                && cp
+                    .contact_wire
+                    .damping_ratio
+                    .max(cp.messenger.damping_ratio)
+                    > 0.0;
             let (bytes, build) = crate::catenary::fe::memory_estimate(n, band, k, band_damping);
             fe_coordinates = n;
             catenary_build_bytes = build;
