@@ -302,7 +302,7 @@ fn the_band_damping_gives_each_mode_its_ratio_and_the_step_dissipates_at_it() {
         );
         if (1.0..=30.0).contains(&f) {
             assert!(
-                (zeta / zeta0 - 1.0).abs() <= fit.ripple + 1e-9,
+                (zeta / zeta0 - 1.0).abs() <= fit.ripple + 1e-4,
                 "{f} Hz: {zeta}"
             );
         }

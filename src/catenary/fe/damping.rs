@@ -112,9 +112,11 @@ impl BandFit {
             peak_hz: best.1.exp(),
             ripple: 0.0,
         };
-        let ripple = fs
-            .iter()
-            .map(|&f| (fit.ratio(f) - 1.0).abs())
+        // The ripple on a grid finer than the fit's (the extremes between its points).
+        let fine = (decades * 1000.0).ceil() as usize + 1;
+        let ripple = (0..fine)
+            .map(|i| f1 * (f2 / f1).powf(i as f64 / (fine - 1) as f64))
+            .map(|f| (fit.ratio(f) - 1.0).abs())
             .fold(0.0, f64::max);
         Self { ripple, ..fit }
     }
@@ -262,9 +264,9 @@ mod tests {
     fn the_default_band_fit_keeps_the_ratio_within_its_ripple_and_falls_off_outside() {
         let fit = BandFit::new([1.0, 30.0]);
         assert!(fit.ripple < 0.25, "{fit:?}");
-        for i in 0..=100 {
-            let f = 30f64.powf(i as f64 / 100.0);
-            assert!((fit.ratio(f) - 1.0).abs() <= fit.ripple * (1.0 + 1e-12));
+        for i in 0..=1000 {
+            let f = 30f64.powf(i as f64 / 1000.0);
+            assert!((fit.ratio(f) - 1.0).abs() <= fit.ripple + 1e-4, "{f} Hz");
         }
         // Above the band the bell falls as 1/f; it never exceeds its in-band maximum.
         assert!(fit.ratio(300.0) < 0.15 && fit.ratio(300.0) > 0.0);
