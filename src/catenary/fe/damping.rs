@@ -214,17 +214,19 @@ impl BandDamping {
         let (b, bt2, h) = (self.b, self.b * self.t2, self.half_dt);
         let w = &self.ea_w[..n];
         let (pa, pv) = (&mut pa[pad..pad + n], &pv[pad..pad + n]);
+        // Zipped, so that the pass vectorises (no bounds checks).
+        let rows = pa.iter_mut().zip(pv).zip(y.iter().zip(w));
         match &self.scale {
             None => {
-                for i in 0..n {
-                    let v = h * pa[i] - pv[i];
-                    pa[i] += bt2 * (y[i] - c * w[i]) - b * v;
+                for ((a, v), (yi, wi)) in rows {
+                    let v = h * *a - v;
+                    *a += bt2 * (yi - c * wi) - b * v;
                 }
             }
             Some(d) => {
-                for i in 0..n {
-                    let v = d[i] * (h * pa[i] - pv[i]);
-                    pa[i] += d[i] * (bt2 * (y[i] - c * w[i]) - b * v);
+                for (((a, v), (yi, wi)), di) in rows.zip(d) {
+                    let v = di * (h * *a - v);
+                    *a += di * (bt2 * (yi - c * wi) - b * v);
                 }
             }
         }
