@@ -125,8 +125,10 @@ struct Scratch {
     /// for [`crate::solver::BandPair`] (written by each Newmark update).
     pa: Vec<f64>,
     pv: Vec<f64>,
-    /// FE, band damping: the response to the predicted velocity (docs/model.md §3.8).
+    /// FE, band damping: the response to the predicted velocity and the force held
+    /// (docs/model.md §3.8), and the steps since the force was computed (0: compute it).
     dy: Vec<f64>,
+    band_age: u64,
 }
 
 #[derive(Debug, Clone)]
@@ -601,6 +603,7 @@ impl CatenaryPantographs {
             pa: vec![0.0; padded],
             pv: vec![0.0; padded],
             dy: vec![0.0; band],
+            band_age: 0,
         };
         let mut run = Self {
             state: initial_state(&model, np, offset),
@@ -655,7 +658,11 @@ impl CatenaryPantographs {
         let mut free = FreeResponse::default();
         if let Wires::Fe(f) = &self.model.wires {
             let sc = &mut self.scratch;
-            free = f.free_response(&mut sc.pa, &sc.pv, &mut sc.dy, &mut rhist);
+            let fresh = sc.band_age == 0;
+            if let Some(band) = f.band_damping() {
+                sc.band_age = (sc.band_age + 1) % band.refresh;
+            }
+            free = f.free_response(&mut sc.pa, &sc.pv, &mut sc.dy, fresh, &mut rhist);
         }
         let rp_hist = self.pantograph_history(base);
         let check = self.judged_droppers(&xs[..np]);
@@ -1208,6 +1215,8 @@ impl CatenaryPantographs {
     }
 
     fn refresh_history(&mut self) {
+        // A new state: the band damping's held force is computed again at the next step.
+        self.scratch.band_age = 0;
         let kn = self.model.newmark_constants();
         let st = &self.state;
         match &self.model.wires {

@@ -122,6 +122,27 @@ impl BandFit {
     }
 }
 
+/// The bound on `(α + b)·k·Δt` for holding the explicit force over `k` steps. Held over `k` steps
+/// after a predictor at the half step, the force lags the velocity by about `k·Δt/2` on
+/// average, which shifts a mode's frequency by `c_n·k·Δt/4` relative (a lagged viscous force
+/// `c·v(t − τ) ≈ c·v − c·τ·q̈` is a stiffness `c·τ·ω²`), and `c_n ≤ α + b` for every mode: so
+/// no mode moves by more than 2.5e-4, and the damping itself by `cos(ω·k·Δt/2)` (0.97 at the
+/// FE mesh's highest contact wire mode, 190 Hz at 0.25 m, with the defaults: k = 4).
+pub const REFRESH_LAG: f64 = 1e-3;
+/// The longest hold [steps].
+pub const MAX_REFRESH: u64 = 4;
+
+/// The number of steps the explicit force is held: the largest `k ≤` [`MAX_REFRESH`] with
+/// `rate·k·Δt ≤` [`REFRESH_LAG`] (at least 1).
+pub fn refresh_interval(rate: f64, dt: f64) -> u64 {
+    let k = (REFRESH_LAG / (rate * dt)).floor();
+    if k.is_finite() {
+        (k as u64).clamp(1, MAX_REFRESH)
+    } else {
+        MAX_REFRESH
+    }
+}
+
 /// The non-banded part of the band convention, `b·K·(K + t²M)⁻¹·M` (scaled by `D` on both sides
 /// when the wires' ratios differ), applied explicitly each step.
 #[derive(Debug, Clone)]
@@ -143,6 +164,8 @@ pub struct BandDamping {
     pair: BandPair,
     /// `Δt/2` [s].
     half_dt: f64,
+    /// The force is computed every `refresh` steps and held between ([`REFRESH_LAG`]).
+    pub refresh: u64,
     /// The EA term of `K`, `s·g·gᵀ`, by Sherman–Morrison: `w = (K_band + t²M)⁻¹g`, and
     /// `s/(1 + s·gᵀw)`.
     ea_w: Vec<f64>,
@@ -188,6 +211,7 @@ impl BandDamping {
                 &mass.linear_combination(-1.0, mass, 0.0),
             ),
             half_dt: 0.5 * dt,
+            refresh: refresh_interval(alpha + b, dt),
             ea_w,
             ea_sigma,
         })
@@ -197,9 +221,25 @@ impl BandDamping {
     /// a3·q̈`, `pv = a1·q + a4·q̇ + a5·q̈` (Newmark average acceleration: `v* = (Δt/2)·pa − pv =
     /// q̇ + (Δt/2)·q̈`), added to `pa` as the vector `e` with `−f = M·e`: `f = b·D·M·(v′ −
     /// t²·y)`, `v′ = D·v*`, `y = (K + t²M)⁻¹·M·v′`, `e = b·D·(t²·y − v′)` (`D` commutes with
-    /// the mass matrix, which couples no coordinates of different wires). `y`: scratch of N;
-    /// `g`: the EA functional.
-    pub fn add_force(&self, g: &[f64], pa: &mut [f64], pv: &[f64], y: &mut [f64]) {
+    /// the mass matrix, which couples no coordinates of different wires). When `fresh`, `e` is
+    /// computed and kept; else the kept `e` is added (the force held for [`Self::refresh`]
+    /// steps). `y`: scratch of N; `g`: the EA functional.
+    pub fn add_force(
+        &self,
+        g: &[f64],
+        pa: &mut [f64],
+        pv: &[f64],
+        y: &mut [f64],
+        e: &mut [f64],
+        fresh: bool,
+    ) {
+        if !fresh {
+            let pad = self.pair.pad();
+            for (a, ei) in pa[pad..pad + e.len()].iter_mut().zip(e.iter()) {
+                *a += ei;
+            }
+            return;
+        }
         let n = y.len();
         let pad = self.pair.pad();
         self.pair.apply(pa, pv, y);
@@ -218,9 +258,10 @@ impl BandDamping {
         let rows = pa.iter_mut().zip(pv).zip(y.iter().zip(w));
         match &self.scale {
             None => {
-                for ((a, v), (yi, wi)) in rows {
+                for (((a, v), (yi, wi)), ei) in rows.zip(e.iter_mut()) {
                     let v = h * *a - v;
-                    *a += bt2 * (yi - c * wi) - b * v;
+                    *ei = bt2 * (yi - c * wi) - b * v;
+                    *a += *ei;
                 }
             }
             Some(d) => {
@@ -243,7 +284,8 @@ impl BandDamping {
         }
         let pv = vec![0.0; self.pair.padded_len()];
         let mut s = vec![0.0; n];
-        self.add_force(g, &mut pa, &pv, &mut s);
+        let mut e = vec![0.0; n];
+        self.add_force(g, &mut pa, &pv, &mut s, &mut e, true);
         let e: Vec<f64> = pa[pad..pad + n]
             .iter()
             .zip(x)
@@ -275,6 +317,17 @@ mod tests {
         for f in [40.0, 60.0, 100.0, 200.0, 1000.0] {
             assert!(fit.ratio(f) <= 1.0 + fit.ripple);
         }
+    }
+
+    #[test]
+    fn the_force_is_held_only_while_its_lag_stays_below_the_bound() {
+        // The defaults: α + b ≈ 1.7 s⁻¹ at dt = 1e-4 s allow 5 steps; at most 4 are taken.
+        assert_eq!(refresh_interval(1.7, 1e-4), MAX_REFRESH);
+        assert_eq!(refresh_interval(4.0, 1e-4), 2);
+        // Heavy damping or a long step: every step.
+        assert_eq!(refresh_interval(20.0, 1e-4), 1);
+        assert_eq!(refresh_interval(1.7, 1e-3), 1);
+        assert_eq!(refresh_interval(0.0, 1e-4), MAX_REFRESH);
     }
 
     #[test]
