@@ -43,7 +43,7 @@ use crate::recording::{RecorderConfig, Sink};
 use crate::report::statistics::{ContactForceStatistics, LossEvent, ACCELERATION_BANDS_HZ};
 use crate::report::{BaseSummary, StopReason, Summary};
 use crate::runner::{self, RunError, RunOptions};
-use crate::simulation::{Simulation, SimulationParams};
+use crate::simulation::{PantographTraces, Simulation, SimulationParams};
 use crate::train_track::params::Suspension;
 
 /// Length of the initial-transient window from the start of the run [s].
@@ -134,6 +134,9 @@ pub struct StudyOptions {
     pub recorder: RecorderConfig,
     /// What each case measures.
     pub config: StudyConfig,
+    /// The spacing along the track of the traces each case keeps for the comparison
+    /// recording [m] ([`crate::recording::study::trace_every`]); `None`: no traces.
+    pub trace_spacing_m: Option<f64>,
 }
 
 impl Default for StudyOptions {
@@ -143,6 +146,7 @@ impl Default for StudyOptions {
             out_dir: None,
             recorder: RecorderConfig::default(),
             config: StudyConfig::default(),
+            trace_spacing_m: None,
         }
     }
 }
@@ -212,6 +216,9 @@ pub struct CaseResult {
     pub measures: Vec<PantographMeasures>,
     /// The recording written, if any.
     pub recording: Option<PathBuf>,
+    /// Per pantograph, the traces kept for the comparison recording
+    /// ([`StudyOptions::trace_spacing_m`]; empty without).
+    pub traces: Vec<PantographTraces>,
 }
 
 impl CaseResult {
@@ -224,6 +231,7 @@ impl CaseResult {
             summary: None,
             measures: Vec::new(),
             recording: None,
+            traces: Vec::new(),
         }
     }
 }
@@ -307,11 +315,16 @@ pub fn run_case(
         summary: None,
         measures: Vec::new(),
         recording: None,
+        traces: Vec::new(),
     };
+    let every = options.trace_spacing_m.map_or(0, |spacing| {
+        crate::recording::study::trace_every(&params, spacing)
+    });
     let sim = match Simulation::with_models(&params, models) {
         Ok(sim) => sim
             .with_initial_window(options.config.transient_window_s)
-            .with_statistics_window(options.config.zone_m.0, options.config.zone_m.1),
+            .with_statistics_window(options.config.zone_m.0, options.config.zone_m.1)
+            .with_traces(every),
         Err(e) => {
             result.error = Some(format!("cannot build the model: {e}"));
             return result;
@@ -355,6 +368,7 @@ pub fn run_case(
             zone: observer.contact_force_statistics(p, zone.0, zone.1),
         })
         .collect();
+    result.traces = observer.traces();
     result.summary = Some(report.summary);
     result
 }
@@ -1307,6 +1321,7 @@ mod tests {
             }],
             params: Some(p),
             recording: None,
+            traces: Vec::new(),
         }
     }
 

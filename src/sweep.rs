@@ -176,6 +176,8 @@ pub struct Axis {
     pub key: String,
     /// Its values, in order.
     pub values: Vec<toml::Value>,
+    /// Whether its values are a geometric series (`scale = "log"`).
+    pub log: bool,
 }
 
 /// Whether a case is one of the grid's or the reference run of some of them.
@@ -420,6 +422,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         axes.push(Axis {
             key: a.key.clone(),
             values,
+            log: a.scale.as_deref() == Some("log"),
         });
     }
     let combos = combinations(&axes, combine).map_err(|(reason, allowed)| {
@@ -979,6 +982,12 @@ impl Sweep {
             file: self.file.display().to_string(),
             fingerprint: self.fingerprint.clone(),
             axes: self.axes.iter().map(|a| a.key.clone()).collect(),
+            log_axes: self
+                .axes
+                .iter()
+                .filter(|a| a.log)
+                .map(|a| a.key.clone())
+                .collect(),
             cases: self
                 .cases
                 .iter()
@@ -1162,6 +1171,10 @@ pub struct Manifest {
     pub fingerprint: String,
     /// The axis keys.
     pub axes: Vec<String>,
+    /// The keys of the axes with `scale = "log"` (the comparison recording plots against
+    /// their logarithm); absent in the results files of a ctsim from before it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub log_axes: Vec<String>,
     /// The cases.
     pub cases: Vec<CaseEntry>,
 }
@@ -1195,6 +1208,10 @@ pub struct Results {
     pub assigned: Vec<usize>,
     /// Whether the cases were recorded (a re-run does the same).
     pub recordings: bool,
+    /// The spacing of the traces its cases kept for the comparison recording
+    /// (`traces-<label>.bin`) [m]; absent in the results of a ctsim from before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace_spacing_m: Option<f64>,
     /// The cases it ran.
     pub case: Vec<CaseRecord>,
 }
@@ -1954,6 +1971,7 @@ mod tests {
             file: "m.toml".into(),
             fingerprint: "f".into(),
             axes: vec!["train.speed_m_s".into()],
+            log_axes: Vec::new(),
             cases: (1..=n)
                 .map(|i| CaseEntry {
                     index: i,
@@ -1975,6 +1993,7 @@ mod tests {
             summary: None,
             measures: Vec::new(),
             recording: None,
+            traces: Vec::new(),
         };
         CaseRecord::new(index, &result, &StudyConfig::default())
     }

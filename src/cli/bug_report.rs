@@ -11,6 +11,7 @@ use ctsim::build_info::BuildInfo;
 use ctsim::recording::compare::{self, Comparison};
 use ctsim::recording::paths;
 use ctsim::recording::reader::{self, EntityRows, ReadError, RecordingFile, Value};
+use ctsim::recording::study as study_recording;
 use ctsim::recording::text::format_number;
 use ctsim::scenario::{self, Scenario, Source};
 use ctsim::simulation::EndCondition;
@@ -87,6 +88,7 @@ fn unreadable(e: &ReadError) -> ExitCode {
 pub fn info_command(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let file = match reader::read(&args.file) {
         Ok(f) => f,
+        Err(ReadError::Study { .. }) => return study_info(args),
         Err(e) => return Ok(unreadable(&e)),
     };
     if args.json {
@@ -256,6 +258,11 @@ fn info_json(file: &RecordingFile) -> InfoJson<'_> {
 /// `ctsim compare A B [--tolerance REL]`: what differs. Exit code 0 when equal within the
 /// tolerance, 1 when not, 2 when either file cannot be read.
 pub fn compare_command(args: &CompareArgs) -> anyhow::Result<ExitCode> {
+    let study_a = matches!(reader::read(&args.a), Err(ReadError::Study { .. }));
+    let study_b = matches!(reader::read(&args.b), Err(ReadError::Study { .. }));
+    if study_a || study_b {
+        return study_compare(args, study_a, study_b);
+    }
     let a = match reader::read(&args.a) {
         Ok(f) => f,
         Err(e) => return Ok(unreadable(&e)),
@@ -462,4 +469,162 @@ pub fn format_comparison(a: &RecordingFile, b: &RecordingFile, c: &Comparison) -
         Ok(())
     })();
     o
+}
+
+/// `ctsim info` of a study's comparison recording: what kind, the cases, what it holds.
+fn study_info(args: &InfoArgs) -> anyhow::Result<ExitCode> {
+    let file = match study_recording::read(&args.file) {
+        Ok(f) => f,
+        Err(e) => return Ok(unreadable(&e)),
+    };
+    let text = |k: &str| match file.study_property(k) {
+        Some(Value::Texts(t)) => t.clone(),
+        _ => Vec::new(),
+    };
+    let number = |k: &str| match file.study_property(k) {
+        Some(Value::Numbers(n)) => n.first().copied(),
+        _ => None,
+    };
+    let kind = text("kind").first().cloned().unwrap_or_default();
+    let name = text("name").first().cloned().unwrap_or_default();
+    let not_recorded = text("not_recorded");
+    let count = |root: &str| file.series.keys().filter(|e| e.starts_with(root)).count();
+    let timelines: std::collections::BTreeSet<&String> = file
+        .series
+        .values()
+        .flat_map(|s| s.timelines.keys())
+        .collect();
+    if args.json {
+        let v = serde_json::json!({
+            "file": file.path.display().to_string(),
+            "kind": format!("{kind} comparison"),
+            "name": name,
+            "rerun_version": file.rerun_version,
+            "cases": number("cases"),
+            "recorded_cases": number("recorded_cases"),
+            "not_recorded": not_recorded,
+            "spacing_m": number("spacing_m"),
+            "filter_hz": number("filter_hz"),
+            "timelines": timelines,
+            "series": file.series.iter().map(|(e, s)| (e.clone(), s.values.len())).collect::<std::collections::BTreeMap<_, _>>(),
+            "entities": file.entities,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mut o = String::new();
+    let _ = writeln!(o, "file         {}", file.path.display());
+    let _ = writeln!(
+        o,
+        "kind         the comparison recording of a {kind} (`ctsim study`), not of one run"
+    );
+    let _ = writeln!(o, "name         {name}");
+    let _ = writeln!(
+        o,
+        "cases        {} ({} recorded)",
+        number("cases").map_or_else(|| "-".into(), format_number),
+        number("recorded_cases").map_or_else(|| "-".into(), format_number)
+    );
+    if !not_recorded.is_empty() {
+        let _ = writeln!(o, "not recorded {}", not_recorded.join(", "));
+    }
+    let _ = writeln!(
+        o,
+        "traces       the contact force low-pass filtered at {} Hz and the base motion over \
+         the evaluation window, every {} m",
+        number("filter_hz").map_or_else(|| "-".into(), format_number),
+        number("spacing_m").map_or_else(|| "-".into(), format_number)
+    );
+    let _ = writeln!(
+        o,
+        "series       {} contact force, {} differences, {} base motion, {} sweep results",
+        count(study_recording::CONTACT_FORCE),
+        count(study_recording::DIFFERENCE),
+        count(study_recording::BASE),
+        count(study_recording::SWEEP),
+    );
+    let bars = file
+        .entities
+        .keys()
+        .filter(|e| e.starts_with(study_recording::RATIOS))
+        .count();
+    let _ = writeln!(o, "bar charts   {bars} (ratios coupled / reference)");
+    let names: Vec<&str> = timelines.iter().map(|t| t.as_str()).collect();
+    let _ = writeln!(o, "timelines    {}", names.join(", "));
+    let _ = writeln!(o, "made with    Rerun {}", file.rerun_version);
+    if let Some(doc) = &file.summary_document {
+        let _ = writeln!(o, "\n{doc}");
+    }
+    print!("{o}");
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `ctsim compare` with a study's comparison recording: two of them are compared series by
+/// series; a study's against a run's is refused.
+fn study_compare(args: &CompareArgs, study_a: bool, study_b: bool) -> anyhow::Result<ExitCode> {
+    if study_a != study_b {
+        let (study, run) = if study_a {
+            (&args.a, &args.b)
+        } else {
+            (&args.b, &args.a)
+        };
+        eprintln!(
+            "error: {} is a study's comparison recording and {} is not: compare two study \
+             recordings, or two runs' recordings (a study's cases are recorded as <case>.rrd \
+             beside its study.rrd)",
+            study.display(),
+            run.display()
+        );
+        return Ok(ExitCode::from(2));
+    }
+    let a = match study_recording::read(&args.a) {
+        Ok(f) => f,
+        Err(e) => return Ok(unreadable(&e)),
+    };
+    let b = match study_recording::read(&args.b) {
+        Ok(f) => f,
+        Err(e) => return Ok(unreadable(&e)),
+    };
+    let c = study_recording::compare(&a, &b, args.tolerance);
+    let mut o = String::new();
+    let _ = writeln!(o, "A            {}", a.path.display());
+    let _ = writeln!(o, "B            {}", b.path.display());
+    let _ = writeln!(
+        o,
+        "series       {} in A, {} in B, {} differ",
+        a.series.len(),
+        b.series.len(),
+        c.series.len()
+    );
+    for (e, in_a) in &c.only {
+        let _ = writeln!(o, "  only in {}  {e}", if *in_a { "A" } else { "B" });
+    }
+    for (e, d) in &c.series {
+        if d.is_finite() {
+            let _ = writeln!(
+                o,
+                "  {e}: values differ by up to {} (relative)",
+                format_number(*d)
+            );
+        } else {
+            let _ = writeln!(o, "  {e}: rows differ");
+        }
+    }
+    if c.summary {
+        let _ = writeln!(o, "summary      differs");
+    }
+    if !c.properties.is_empty() {
+        let _ = writeln!(o, "study        {} differ", c.properties.join(", "));
+    }
+    let _ = writeln!(
+        o,
+        "result       {}",
+        if c.equal() { "equal" } else { "different" }
+    );
+    print!("{o}");
+    Ok(if c.equal() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -21,6 +21,7 @@ use super::limits::{self, MemoryLimit};
 use super::outputs;
 use ctsim::catenary::en50318::{self, ValidationRow};
 use ctsim::catenary::{Uplift, NAMED_PANTOGRAPHS};
+use ctsim::recording::study as study_recording;
 use ctsim::recording::{RecorderConfig, SeriesRates};
 use ctsim::report::statistics::FILTER_HZ;
 use ctsim::runner::{self, OnViewerStall, RunEvent, RunOptions, ViewerWatch};
@@ -1126,7 +1127,11 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     // Before anything is built: the folder and every file the study writes into it.
-    let mut files = vec!["study.csv".to_string(), "study.json".to_string()];
+    let mut files = vec![
+        "study.csv".to_string(),
+        "study.json".to_string(),
+        study_recording::FILE_NAME.to_string(),
+    ];
     if !args.no_recording {
         files.extend(cases.iter().filter_map(|c| match c {
             CaseInput::Ready { params, .. } => Some(format!("{}.rrd", params.name)),
@@ -1136,9 +1141,14 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     if let Err(e) = outputs::check_folder("--out", &args.out, files.iter().map(String::as_str)) {
         return refuse(e);
     }
+    let spacing = study_recording::trace_spacing(cases.iter().filter_map(|c| match c {
+        CaseInput::Ready { params, .. } => Some(params.as_ref()),
+        CaseInput::Invalid { .. } => None,
+    }));
     let options = StudyOptions {
         jobs: study_jobs(args.jobs, cases.len(), &mut estimates, &limit),
         out_dir: (!args.no_recording).then(|| args.out.clone()),
+        trace_spacing_m: Some(spacing),
         ..StudyOptions::default()
     };
     let stop = stop_on_ctrl_c("the recordings");
@@ -1170,9 +1180,16 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot write {}", csv.display()))?;
     std::fs::write(&json, study::to_json(&rows, &options.config))
         .with_context(|| format!("cannot write {}", json.display()))?;
+    let tables = study::format_table(&rows, &options.config);
+    let rrd = args.out.join(study_recording::FILE_NAME);
+    let started = std::time::Instant::now();
+    study_recording::write_study(&rrd, &results, &rows, tables.clone(), spacing)
+        .with_context(|| format!("cannot write {}", rrd.display()))?;
+    let rrd_line = comparison_line(&rrd, started.elapsed().as_secs_f64());
     if !args.quiet {
-        println!("{}", study::format_table(&rows, &options.config));
+        println!("{tables}");
         println!("table        {} and {}", csv.display(), json.display());
+        println!("{rrd_line}");
         if options.out_dir.is_some() {
             println!("recordings   {}/<scenario>.rrd", args.out.display());
         }
@@ -1196,6 +1213,15 @@ pub fn study_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The line that names the comparison recording: its path, size and the time it took.
+pub(crate) fn comparison_line(path: &std::path::Path, seconds: f64) -> String {
+    let mb = std::fs::metadata(path).map_or(0.0, |m| m.len() as f64 / 1e6);
+    format!(
+        "comparison   {} ({mb:.2} MB, written in {seconds:.2} s; `ctsim info` describes it)",
+        path.display()
+    )
 }
 
 /// The stop flag that Ctrl-C raises: installed before anything is built, so a Ctrl-C at any

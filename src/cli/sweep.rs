@@ -11,9 +11,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::Context as _;
 
 use super::args::{MergeArgs, StudyArgs, SweepCheckArgs, SweepSlurmArgs};
-use super::commands::{check_memory, refuse, seconds, stop_on_ctrl_c, study_jobs};
+use super::commands::{check_memory, comparison_line, refuse, seconds, stop_on_ctrl_c, study_jobs};
 use super::limits::{self, MemoryLimit};
 use super::outputs;
+use ctsim::recording::study as study_recording;
 use ctsim::scenario;
 use ctsim::study::{self, CaseInput, CaseStatus, StudyOptions};
 use ctsim::sweep::{self, CaseRecord, Results, Shard, Sweep};
@@ -270,9 +271,11 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     } else {
         format!("results-{label}.csv")
     };
-    let mut files = vec![results_name.clone(), csv_name.clone()];
+    let traces_name = study_recording::traces_file_name(&label);
+    let mut files = vec![results_name.clone(), csv_name.clone(), traces_name.clone()];
     if whole {
         files.push("study.json".into());
+        files.push(study_recording::FILE_NAME.into());
     }
     if recording {
         files.extend(
@@ -284,9 +287,17 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
     if let Err(e) = outputs::check_folder("--out", &args.out, files.iter().map(String::as_str)) {
         return refuse(e);
     }
+    // The spacing of the traces from every case of the sweep, so that every shard keeps the
+    // same.
+    let spacing = study_recording::trace_spacing(
+        s.cases
+            .iter()
+            .filter_map(|c| c.scenario.as_ref().ok().map(|sc| &sc.params)),
+    );
     let options = StudyOptions {
         jobs: study_jobs(args.jobs, inputs.len(), &mut estimates, &limit),
         out_dir: recording.then(|| args.out.clone()),
+        trace_spacing_m: Some(spacing),
         ..StudyOptions::default()
     };
     let stop = stop_on_ctrl_c("the recordings");
@@ -329,11 +340,22 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
         label: label.clone(),
         assigned: indices.clone(),
         recordings: recording,
+        trace_spacing_m: Some(spacing),
         case: records.values().cloned().collect(),
     };
     let results_path = args.out.join(&results_name);
     std::fs::write(&results_path, file.to_toml())
         .with_context(|| format!("cannot write {}", results_path.display()))?;
+    let traces_path = args.out.join(&traces_name);
+    study_recording::write_traces(
+        &traces_path,
+        indices
+            .iter()
+            .zip(&results)
+            .filter(|(_, r)| r.status == CaseStatus::Completed)
+            .map(|(&i, r)| (i, r.name.as_str(), r.traces.as_slice())),
+    )
+    .with_context(|| format!("cannot write {}", traces_path.display()))?;
     let rows = sweep::table(&manifest, &records);
     let csv = args.out.join(&csv_name);
     std::fs::write(&csv, sweep::to_csv(&manifest, &rows))
@@ -343,9 +365,26 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(&json, sweep::to_json(&manifest, &rows, &options.config))
             .with_context(|| format!("cannot write {}", json.display()))?;
     }
+    let plain: Vec<study::StudyRow> = rows.iter().map(|r| r.row.clone()).collect();
+    let tables = study::format_table(&plain, &options.config);
+    let mut rrd_line = None;
+    if whole {
+        let rrd = args.out.join(study_recording::FILE_NAME);
+        let started = std::time::Instant::now();
+        study_recording::write_sweep(
+            &rrd,
+            &manifest,
+            &records,
+            &rows,
+            tables.clone(),
+            spacing,
+            &[traces_path.clone()],
+        )
+        .with_context(|| format!("cannot write {}", rrd.display()))?;
+        rrd_line = Some(comparison_line(&rrd, started.elapsed().as_secs_f64()));
+    }
     if !args.quiet {
-        let plain: Vec<study::StudyRow> = rows.iter().map(|r| r.row.clone()).collect();
-        println!("{}", study::format_table(&plain, &options.config));
+        println!("{tables}");
         if whole {
             println!("table        {} and {}", csv.display(), json.display());
         } else {
@@ -360,6 +399,9 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
             results_path.display(),
             args.out.display()
         );
+        if let Some(line) = &rrd_line {
+            println!("{line}");
+        }
         if recording {
             println!("recordings   {}/{}-<index>.rrd", args.out.display(), s.name);
         }
@@ -408,6 +450,17 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         results.push((f.clone(), Results::read(f)?));
     }
     let recordings = results.iter().all(|(_, r)| r.recordings);
+    let spacing = results.iter().find_map(|(_, r)| r.trace_spacing_m);
+    // Each results file's traces beside it (`results-<label>.toml`, `traces-<label>.bin`).
+    let traces: Vec<PathBuf> = files
+        .iter()
+        .filter_map(|f| {
+            let name = f.file_name()?.to_str()?;
+            let label = name.strip_prefix("results-")?.strip_suffix(".toml")?;
+            Some(f.with_file_name(study_recording::traces_file_name(label)))
+        })
+        .filter(|t| t.is_file())
+        .collect();
     let m = sweep::merge(results)?;
     let out = match &args.out {
         Some(d) => d.clone(),
@@ -416,7 +469,11 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<ExitCode> {
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
     };
-    if let Err(e) = outputs::check_folder("--out", &out, ["study.csv", "study.json"]) {
+    if let Err(e) = outputs::check_folder(
+        "--out",
+        &out,
+        ["study.csv", "study.json", study_recording::FILE_NAME],
+    ) {
         return refuse(e);
     }
     let config = study::StudyConfig::default();
@@ -427,6 +484,20 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot write {}", csv.display()))?;
     std::fs::write(&json, sweep::to_json(&m.manifest, &rows, &config))
         .with_context(|| format!("cannot write {}", json.display()))?;
+    let plain: Vec<study::StudyRow> = rows.iter().map(|r| r.row.clone()).collect();
+    let rrd = out.join(study_recording::FILE_NAME);
+    let rrd_started = std::time::Instant::now();
+    study_recording::write_sweep(
+        &rrd,
+        &m.manifest,
+        &m.records,
+        &rows,
+        study::format_table(&plain, &config),
+        spacing.unwrap_or(f64::NAN),
+        &traces,
+    )
+    .with_context(|| format!("cannot write {}", rrd.display()))?;
+    let rrd_line = comparison_line(&rrd, rrd_started.elapsed().as_secs_f64());
     let total = m.manifest.cases.len();
     let completed = total - m.missing.len() - m.failed.len();
     let mut o = String::new();
@@ -482,6 +553,7 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         rows.len(),
         started.elapsed().as_secs_f64()
     );
+    let _ = writeln!(o, "{rrd_line}");
     let rerun = m.to_rerun();
     if !rerun.is_empty() {
         let _ = writeln!(

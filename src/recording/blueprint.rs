@@ -209,7 +209,7 @@ struct View {
 enum Node {
     Container {
         /// What the id is derived from: unique in a layout.
-        role: &'static str,
+        role: String,
         kind: ContainerKind,
         children: Vec<Node>,
         column_shares: Option<Vec<f32>>,
@@ -219,9 +219,9 @@ enum Node {
 }
 
 impl Node {
-    fn container(role: &'static str, kind: ContainerKind, children: Vec<Node>) -> Self {
+    fn container(role: impl Into<String>, kind: ContainerKind, children: Vec<Node>) -> Self {
         Self::Container {
-            role,
+            role: role.into(),
             kind,
             children,
             column_shares: None,
@@ -408,7 +408,7 @@ fn layout_tree(layout: &PlotLayout) -> (Node, Node) {
         texts
     } else {
         Node::Container {
-            role: "left",
+            role: "left".into(),
             kind: ContainerKind::Vertical,
             children: vec![scene.clone(), texts],
             column_shares: None,
@@ -460,7 +460,7 @@ fn layout_tree(layout: &PlotLayout) -> (Node, Node) {
         left
     } else {
         Node::Container {
-            role: "root",
+            role: "root".into(),
             kind: ContainerKind::Horizontal,
             children: vec![
                 left,
@@ -642,6 +642,121 @@ pub fn send_default_blueprint(
     let (messages, activation) = blueprint_messages(layout, follow, live)?;
     rec.send_blueprint(messages, activation);
     Ok(())
+}
+
+/// A view or container of a blueprint other than a run's (the comparison recording of a
+/// study, [`super::study`]), with the same stable ids as the run's layout ([`stable_id`] of the
+/// role of a container and of the title of a view: both unique in a layout).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LayoutNode {
+    node: Node,
+    /// Views whose legend is hidden (their blueprint paths).
+    hidden_legends: Vec<String>,
+}
+
+impl LayoutNode {
+    /// A view of Rerun's class `class` (`TimeSeries`, `BarChart`, `TextDocument`) titled
+    /// `title`, showing `contents` (entity paths or queries) under `origin`.
+    pub(crate) fn view(
+        class: &'static str,
+        title: impl Into<String>,
+        origin: &str,
+        contents: impl IntoIterator<Item = String>,
+    ) -> Self {
+        Self {
+            node: Node::view(class, title, origin, contents),
+            hidden_legends: Vec::new(),
+        }
+    }
+
+    /// This view without its legend (a plot of too many series for one).
+    pub(crate) fn without_legend(mut self) -> Self {
+        self.hidden_legends.push(self.node.path());
+        self
+    }
+
+    /// A container of `kind` (tabs, grid, horizontal, vertical) with a role unique in the
+    /// layout.
+    pub(crate) fn container(
+        role: impl Into<String>,
+        kind: ContainerKind,
+        children: Vec<LayoutNode>,
+    ) -> Self {
+        let hidden_legends = children
+            .iter()
+            .flat_map(|c| c.hidden_legends.iter().cloned())
+            .collect();
+        Self {
+            node: Node::container(role, kind, children.into_iter().map(|c| c.node).collect()),
+            hidden_legends,
+        }
+    }
+
+    /// The same container with the shares of its columns (horizontal) or rows (vertical).
+    pub(crate) fn with_shares(mut self, shares: Vec<f32>) -> Self {
+        if let Node::Container {
+            kind,
+            column_shares,
+            row_shares,
+            ..
+        } = &mut self.node
+        {
+            if *kind == ContainerKind::Vertical {
+                *row_shares = Some(shares);
+            } else {
+                *column_shares = Some(shares);
+            }
+        }
+        self
+    }
+}
+
+/// The blueprint store of the layout `root` (its id derived from `store_name`): the time panel
+/// collapsed on `timeline` and paused, the blueprint and selection panels collapsed.
+pub(crate) fn layout_messages(
+    root: &LayoutNode,
+    timeline: &str,
+    store_name: &str,
+) -> Result<BlueprintMessages, RecordingError> {
+    let store_id = uuid_string(&stable_id(&format!("ctsim blueprint store {store_name}")));
+    let (rec, storage) = RecordingStreamBuilder::new(paths::APPLICATION_ID)
+        .recording_id(store_id)
+        .blueprint()
+        .send_properties(false)
+        .enabled(true)
+        .memory()?;
+    rec.set_log_time_enabled(false);
+    rec.set_time_sequence("blueprint", 0);
+    root.node.log(&rec)?;
+    for path in &root.hidden_legends {
+        rec.log(
+            format!("{path}/PlotLegend"),
+            &rerun::external::re_sdk_types::blueprint::archetypes::PlotLegend::new()
+                .with_visible(false),
+        )?;
+    }
+    rec.log(
+        "viewport",
+        &ViewportBlueprint::new()
+            .with_root_container(RootContainer(rerun::datatypes::Uuid {
+                bytes: root.node.id(),
+            }))
+            .with_auto_views(AutoViews(Bool(false))),
+    )?;
+    for panel in ["blueprint_panel", "selection_panel"] {
+        rec.log(
+            panel,
+            &PanelBlueprint::new().with_state(PanelState::Collapsed),
+        )?;
+    }
+    rec.log(
+        "time_panel",
+        &TimePanelBlueprint::new()
+            .with_state(PanelState::Collapsed)
+            .with_timeline(TimelineName(timeline.into()))
+            .with_play_state(PlayState::Paused),
+    )?;
+    blueprint_store_messages(&rec, &storage)
 }
 
 #[cfg(test)]

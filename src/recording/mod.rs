@@ -69,6 +69,7 @@ pub mod reader;
 pub mod recorder;
 pub mod scene3d;
 mod series;
+pub mod study;
 pub mod text;
 
 use std::io::IsTerminal as _;
@@ -274,6 +275,9 @@ pub enum RecordingError {
     /// The blueprint builder produced no activation command (a change in Rerun's blueprint API).
     #[error("the Rerun blueprint builder produced no activation command")]
     Blueprint,
+    /// A timeline name Rerun does not take.
+    #[error("not a timeline name: {0}")]
+    Timeline(String),
     /// The recorder thread panicked (the stream was dropped while unwinding).
     #[error("the recorder thread panicked")]
     RecorderPanicked,

@@ -79,6 +79,10 @@ pub const PROPERTY_RESULTS: &str = "results";
 /// recording ([`crate::build_info`]): `version` and `build`.
 pub const PROPERTY_CTSIM: &str = "ctsim";
 
+/// Property (under `/__properties`) of a study's comparison recording (`study.rrd`): what the
+/// study was (its kind, cases, the sampling of the traces); a recording with it is a study's.
+pub const PROPERTY_STUDY: &str = "study";
+
 /// One of the three pantograph-base quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BaseQuantity {

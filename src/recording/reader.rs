@@ -90,6 +90,18 @@ pub enum ReadError {
         /// What the decoder said.
         what: String,
     },
+    /// A study's comparison recording where the recording of one run is needed.
+    #[error(
+        "{} is a study's comparison recording (`ctsim study` writes it beside study.csv), not \
+         the recording of one run: it holds the cases' filtered contact forces and results, \
+         no scenario to run or compare run by run (`ctsim info` describes it; compare the \
+         cases' own recordings, or two study recordings with `ctsim compare`)",
+        path.display()
+    )]
+    Study {
+        /// The file.
+        path: PathBuf,
+    },
     /// A readable recording that holds no ctsim scenario.
     #[error(
         "{} holds no ctsim scenario: it was made by another program ({what})",
@@ -212,8 +224,9 @@ pub fn looks_like_recording(path: &Path) -> bool {
 /// Length of the stream header: `RRF2`, the Rerun version (4 bytes), the encoding options.
 const HEADER_BYTES: usize = 12;
 
-/// Reads the ctsim recording at `path`.
-pub fn read(path: &Path) -> Result<RecordingFile, ReadError> {
+/// Decodes the ctsim recording store of the file at `path`: the Rerun version that wrote it
+/// and the chunks of its recording (application id `ctsim`; the blueprint is left out).
+pub(crate) fn decode(path: &Path) -> Result<(String, Vec<Chunk>), ReadError> {
     let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
         path: path.to_path_buf(),
         source,
@@ -248,20 +261,43 @@ pub fn read(path: &Path) -> Result<RecordingFile, ReadError> {
             LogMsg::BlueprintActivationCommand(_) => {}
         }
     }
+    if recording_store.is_none() {
+        return Err(ReadError::NotCtsim {
+            path: path.to_path_buf(),
+            what: if applications.is_empty() {
+                "no recording in it".to_owned()
+            } else {
+                format!(
+                    "application id `{}`, not `ctsim`",
+                    applications.join("`, `")
+                )
+            },
+        });
+    }
+    Ok((rerun_version, chunks))
+}
+
+/// Whether `chunks` are those of a study's comparison recording (`ctsim study`'s
+/// `study.rrd`, [`super::study`]): they carry the `study` property.
+pub(crate) fn is_study(chunks: &[Chunk]) -> bool {
+    let property = format!("__properties/{}", paths::PROPERTY_STUDY);
+    chunks
+        .iter()
+        .any(|c| c.entity_path().to_string().trim_start_matches('/') == property)
+}
+
+/// Reads the ctsim recording at `path`.
+pub fn read(path: &Path) -> Result<RecordingFile, ReadError> {
+    let (rerun_version, chunks) = decode(path)?;
+    if is_study(&chunks) {
+        return Err(ReadError::Study {
+            path: path.to_path_buf(),
+        });
+    }
     let not_ctsim = |what: String| ReadError::NotCtsim {
         path: path.to_path_buf(),
         what,
     };
-    if recording_store.is_none() {
-        return Err(not_ctsim(if applications.is_empty() {
-            "no recording in it".to_owned()
-        } else {
-            format!(
-                "application id `{}`, not `ctsim`",
-                applications.join("`, `")
-            )
-        }));
-    }
     let mut file = RecordingFile {
         path: path.to_path_buf(),
         rerun_version,
@@ -400,7 +436,7 @@ fn check_frame(path: &Path, bytes: &[u8]) -> Result<String, ReadError> {
 }
 
 /// The `Scalar` and `Text` components of a property chunk (its last row).
-fn read_property(chunk: &Chunk, values: &mut BTreeMap<String, Value>) {
+pub(crate) fn read_property(chunk: &Chunk, values: &mut BTreeMap<String, Value>) {
     for (id, column) in &chunk.components().0 {
         let key = id.to_string();
         if key.starts_with("RecordingInfo:") {
@@ -426,7 +462,7 @@ fn read_property(chunk: &Chunk, values: &mut BTreeMap<String, Value>) {
 }
 
 /// The last string of a static text component.
-fn last_string(chunk: &Chunk, component: ComponentIdentifier) -> Option<String> {
+pub(crate) fn last_string(chunk: &Chunk, component: ComponentIdentifier) -> Option<String> {
     let lists = &chunk.components().0.get(&component)?.list_array;
     let row = (0..lists.len()).rev().find(|&r| lists.is_valid(r))?;
     let array = lists.value(row);

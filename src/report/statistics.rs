@@ -382,6 +382,12 @@ pub struct ContactForceStream {
     /// Samples taken.
     samples: u64,
     windows: Vec<WindowAccumulator>,
+    /// Samples given out (to the windows or dropped), oldest first.
+    given: u64,
+    /// Every how many samples the trace keeps one (0: no trace, [`Self::with_trace`]).
+    trace_every: u64,
+    /// The kept samples of the first window: (1-based sample number, position, filtered).
+    trace: Vec<(u64, f64, f64)>,
 }
 
 impl ContactForceStream {
@@ -407,6 +413,44 @@ impl ContactForceStream {
             peak_held: 0,
             samples: 0,
             windows: Vec::new(),
+            given: 0,
+            trace_every: 0,
+            trace: Vec::new(),
+        }
+    }
+
+    /// Also keeps the filtered force of every `every`-th sample (the 1-based sample numbers
+    /// `every`, `2·every`, …) that falls in the first window: the trace `ctsim study` draws
+    /// ([`Self::trace`]). The same values the window's statistics read; before the first
+    /// sample.
+    pub fn with_trace(mut self, every: u64) -> Self {
+        assert_eq!(
+            self.samples, 0,
+            "a trace is asked for before the first sample"
+        );
+        self.trace_every = every;
+        self
+    }
+
+    /// The trace of [`Self::with_trace`] as if the signal ended here: `(sample number,
+    /// position, filtered force)` in order.
+    pub fn trace(&self) -> Vec<(u64, f64, f64)> {
+        let mut end = self.clone();
+        end.finish();
+        end.trace
+    }
+
+    /// Gives one sample out to the windows (and the trace).
+    fn give(&mut self, position: f64, force: f64, filtered: f64) {
+        self.given += 1;
+        for w in &mut self.windows {
+            w.push(position, force, filtered);
+        }
+        if self.trace_every > 0
+            && self.given % self.trace_every == 0
+            && self.windows.first().is_some_and(|w| w.contains(position))
+        {
+            self.trace.push((self.given, position, filtered));
         }
     }
 
@@ -422,9 +466,7 @@ impl ContactForceStream {
     pub fn push(&mut self, position: f64, force: f64) {
         self.samples += 1;
         let Some(sections) = self.sections else {
-            for w in &mut self.windows {
-                w.push(position, force, force);
-            }
+            self.give(position, force, force);
             return;
         };
         let forward = if self.forward.is_some() {
@@ -486,11 +528,15 @@ impl ContactForceStream {
             .any(|s| self.windows.iter().any(|w| w.contains(s.position)));
         if wanted {
             self.backward_pass(sections, &[]);
-            for (s, &y) in self.held.iter().zip(&self.backward).take(count) {
-                for w in &mut self.windows {
-                    w.push(s.position, s.force, y);
-                }
+            let held = std::mem::take(&mut self.held);
+            let backward = std::mem::take(&mut self.backward);
+            for (s, &y) in held.iter().zip(&backward).take(count) {
+                self.give(s.position, s.force, y);
             }
+            self.held = held;
+            self.backward = backward;
+        } else {
+            self.given += count as u64;
         }
         self.held.drain(..count);
     }
@@ -504,10 +550,14 @@ impl ContactForceStream {
             // Shorter than the reflection: all of it is still here.
             let force: Vec<f64> = self.held.iter().map(|s| s.force).collect();
             let filtered = lowpass_zero_phase(&force, self.filter_hz, self.sample_rate_hz);
-            for (s, y) in self.held.iter().zip(filtered) {
-                for w in &mut self.windows {
-                    w.push(s.position, s.force, y);
-                }
+            let out: Vec<(f64, f64, f64)> = self
+                .held
+                .iter()
+                .zip(filtered)
+                .map(|(s, y)| (s.position, s.force, y))
+                .collect();
+            for (position, force, y) in out {
+                self.give(position, force, y);
             }
         } else {
             let n = self.held.len();
@@ -519,10 +569,14 @@ impl ContactForceStream {
                 })
                 .collect();
             self.backward_pass(&sections, &end);
-            for (s, &y) in self.held.iter().zip(&self.backward) {
-                for w in &mut self.windows {
-                    w.push(s.position, s.force, y);
-                }
+            let out: Vec<(f64, f64, f64)> = self
+                .held
+                .iter()
+                .zip(&self.backward)
+                .map(|(s, &y)| (s.position, s.force, y))
+                .collect();
+            for (position, force, y) in out {
+                self.give(position, force, y);
             }
         }
         self.held.clear();

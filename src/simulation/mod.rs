@@ -18,7 +18,7 @@ pub use frame::{
     BaseMotion, CatenaryAt, CatenarySnapshot, Frame, ModalSnapshot, PantographState, Scene,
     SceneCatenary, ScenePantograph, Snapshot, TrackSnapshot, UnitPose, WheelRail, WirePoint,
 };
-pub use observer::{ObservedCatenary, Observer};
+pub use observer::{ObservedCatenary, Observer, PantographTraces, Trace};
 pub use pipeline::{HEAD_START_BYTES, HEAD_START_MAX_STEPS, TRACK_AHEAD, TRACK_BATCH};
 
 use crate::catenary::{
@@ -581,6 +581,13 @@ impl Simulation {
     /// ([`Observer::with_window`]; before the first step).
     pub fn with_statistics_window(mut self, from: f64, to: f64) -> Self {
         self.observer = self.observer.with_window(from, to);
+        self
+    }
+
+    /// Keeps the traces of `ctsim study`'s comparison recording, a sample every `every` steps
+    /// ([`Observer::with_traces`]; before the first step).
+    pub fn with_traces(mut self, every: u64) -> Self {
+        self.observer = self.observer.with_traces(every);
         self
     }
 

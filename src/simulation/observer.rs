@@ -58,6 +58,50 @@ pub struct Observer {
     pantograph_acceleration: Vec<[BandStream; 2]>,
     unconverged_steps: u64,
     max_dropper_iterations: usize,
+    /// Every how many steps the traces keep a sample (0: no traces, [`Self::with_traces`]).
+    trace_every: u64,
+    /// Each pantograph's base-motion trace: W [mm], W' [m/s], W'' [m/s²].
+    base_traces: Vec<[Trace; 3]>,
+}
+
+/// Samples of one quantity kept for `ctsim study`'s comparison recording: at every n-th step
+/// while the pantograph's contact point is in the evaluation window.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    /// The step of each sample.
+    pub step: Vec<u64>,
+    /// The pantograph's contact point along the track [m].
+    pub position_m: Vec<f64>,
+    /// The values.
+    pub values: Vec<f64>,
+}
+
+impl Trace {
+    fn push(&mut self, step: u64, position_m: f64, value: f64) {
+        self.step.push(step);
+        self.position_m.push(position_m);
+        self.values.push(value);
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether it has no sample.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+}
+
+/// One pantograph's traces ([`Observer::traces`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PantographTraces {
+    /// The contact force, 20 Hz low-pass filtered as the statistics read it [N].
+    pub contact_force: Trace,
+    /// The base motion: W [mm], W' [m/s], W'' [m/s²] (as the recording's
+    /// `plots/pantograph_base/…` series).
+    pub base: [Trace; 3],
 }
 
 fn update_peaks(peaks: &mut [BaseSummary], frame: &Frame) {
@@ -104,6 +148,8 @@ impl Observer {
             pantograph_acceleration,
             unconverged_steps: 0,
             max_dropper_iterations: 0,
+            trace_every: 0,
+            base_traces: Vec::new(),
         };
         if let Some(c) = &observer.catenary {
             let (from, to) = (c.start + c.evaluation.0, c.start + c.evaluation.1);
@@ -131,6 +177,46 @@ impl Observer {
         self
     }
 
+    /// Also keeps, at every `every`-th step (steps `every`, `2·every`, …) while a pantograph's
+    /// contact point is in the evaluation window, its filtered contact force (the values the
+    /// statistics read) and its base motion ([`Self::traces`]); without subsystem (A) nothing.
+    /// Before the first frame.
+    pub fn with_traces(mut self, every: u64) -> Self {
+        if self.catenary.is_none() || every == 0 {
+            return self;
+        }
+        self.trace_every = every;
+        self.contact = self
+            .contact
+            .into_iter()
+            .map(|s| s.with_trace(every))
+            .collect();
+        self.base_traces = vec![Default::default(); self.contact.len()];
+        self
+    }
+
+    /// The traces of [`Self::with_traces`], one per pantograph (empty without).
+    pub fn traces(&self) -> Vec<PantographTraces> {
+        if self.trace_every == 0 {
+            return Vec::new();
+        }
+        let start = self.catenary.as_ref().map_or(0.0, |c| c.start);
+        self.contact
+            .iter()
+            .zip(&self.base_traces)
+            .map(|(s, base)| {
+                let mut force = Trace::default();
+                for (step, x, f) in s.trace() {
+                    force.push(step, x + start, f);
+                }
+                PantographTraces {
+                    contact_force: force,
+                    base: base.clone(),
+                }
+            })
+            .collect()
+    }
+
     /// Takes no accelerations of wire points from the frames (their summary lists no point):
     /// [`super::Simulation::without_wire_accelerations`]. Before the first frame.
     pub fn leave_out_wire_accelerations(&mut self) {
@@ -152,6 +238,27 @@ impl Observer {
         update_peaks(&mut self.base_peaks, frame);
         for (s, c) in self.contact.iter_mut().zip(&frame.contact) {
             s.push(c.position, c.contact_force);
+        }
+        if self.trace_every > 0 && frame.step % self.trace_every == 0 {
+            // The window as the contact-force streams hold it (catenary coordinates).
+            let start = self.catenary.as_ref().map_or(0.0, |c| c.start);
+            let (from, to) = self
+                .windows
+                .first()
+                .map_or((0.0, -1.0), |&(a, b)| (a - start, b - start));
+            for ((t, c), b) in self
+                .base_traces
+                .iter_mut()
+                .zip(&frame.contact)
+                .zip(&frame.pantographs)
+            {
+                if c.position >= from && c.position <= to {
+                    let x = c.position + start;
+                    t[0].push(frame.step, x, b.displacement * 1e3);
+                    t[1].push(frame.step, x, b.velocity);
+                    t[2].push(frame.step, x, b.acceleration);
+                }
+            }
         }
         self.uplift.update(&frame.uplift);
         if let Some(lead) = frame.contact.first() {
