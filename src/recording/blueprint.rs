@@ -214,6 +214,8 @@ enum Node {
         children: Vec<Node>,
         column_shares: Option<Vec<f32>>,
         row_shares: Option<Vec<f32>>,
+        /// The title shown on its tab (none: Rerun's "… container").
+        title: Option<String>,
     },
     View(View),
 }
@@ -226,6 +228,7 @@ impl Node {
             children,
             column_shares: None,
             row_shares: None,
+            title: None,
         }
     }
 
@@ -280,6 +283,7 @@ impl Node {
                 children,
                 column_shares,
                 row_shares,
+                title,
                 ..
             } => {
                 for child in children {
@@ -296,6 +300,9 @@ impl Node {
                 }
                 if let Some(shares) = row_shares {
                     arch = arch.with_row_shares(shares.clone());
+                }
+                if let Some(title) = title {
+                    arch = arch.with_display_name(title.as_str());
                 }
                 rec.log(self.path(), &arch)?;
             }
@@ -413,6 +420,7 @@ fn layout_tree(layout: &PlotLayout) -> (Node, Node) {
             children: vec![scene.clone(), texts],
             column_shares: None,
             row_shares: Some(vec![3.0, 1.0]),
+            title: None,
         }
     };
 
@@ -472,6 +480,7 @@ fn layout_tree(layout: &PlotLayout) -> (Node, Node) {
                 vec![3.0, 2.0]
             }),
             row_shares: None,
+            title: None,
         }
     };
     (root, scene)
@@ -652,6 +661,8 @@ pub(crate) struct LayoutNode {
     node: Node,
     /// Views whose legend is hidden (their blueprint paths).
     hidden_legends: Vec<String>,
+    /// Time series views, which open on the whole of their timeline (their blueprint paths).
+    time_series: Vec<String>,
 }
 
 impl LayoutNode {
@@ -663,9 +674,16 @@ impl LayoutNode {
         origin: &str,
         contents: impl IntoIterator<Item = String>,
     ) -> Self {
+        let node = Node::view(class, title, origin, contents);
+        let time_series = if class == "TimeSeries" {
+            vec![node.path()]
+        } else {
+            Vec::new()
+        };
         Self {
-            node: Node::view(class, title, origin, contents),
+            node,
             hidden_legends: Vec::new(),
+            time_series,
         }
     }
 
@@ -676,7 +694,7 @@ impl LayoutNode {
     }
 
     /// A container of `kind` (tabs, grid, horizontal, vertical) with a role unique in the
-    /// layout.
+    /// layout, which is also its title (on its tab).
     pub(crate) fn container(
         role: impl Into<String>,
         kind: ContainerKind,
@@ -686,10 +704,32 @@ impl LayoutNode {
             .iter()
             .flat_map(|c| c.hidden_legends.iter().cloned())
             .collect();
-        Self {
-            node: Node::container(role, kind, children.into_iter().map(|c| c.node).collect()),
-            hidden_legends,
+        let time_series = children
+            .iter()
+            .flat_map(|c| c.time_series.iter().cloned())
+            .collect();
+        let role = role.into();
+        let mut node = Node::container(
+            role.clone(),
+            kind,
+            children.into_iter().map(|c| c.node).collect(),
+        );
+        if let Node::Container { title, .. } = &mut node {
+            *title = Some(role);
         }
+        Self {
+            node,
+            hidden_legends,
+            time_series,
+        }
+    }
+
+    /// The same container with `title` on its tab instead of its role.
+    pub(crate) fn with_title(mut self, new: impl Into<String>) -> Self {
+        if let Node::Container { title, .. } = &mut self.node {
+            *title = Some(new.into());
+        }
+        self
     }
 
     /// The same container with the shares of its columns (horizontal) or rows (vertical).
@@ -728,6 +768,17 @@ pub(crate) fn layout_messages(
     rec.set_log_time_enabled(false);
     rec.set_time_sequence("blueprint", 0);
     root.node.log(&rec)?;
+    // Without a range a plot opens on a few units of its timeline around the time cursor.
+    for path in &root.time_series {
+        rec.log(
+            format!("{path}/TimeAxis"),
+            &rerun::external::re_sdk_types::blueprint::archetypes::TimeAxis::new().with_view_range(
+                rerun::external::re_sdk_types::blueprint::components::TimeRange(
+                    rerun::datatypes::TimeRange::EVERYTHING,
+                ),
+            ),
+        )?;
+    }
     for path in &root.hidden_legends {
         rec.log(
             format!("{path}/PlotLegend"),

@@ -889,27 +889,30 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
             let diff: Vec<String> = (0..pantographs)
                 .map(|p| difference_entity(&c.name, p).to_string())
                 .collect();
-            case_tabs.push(LayoutNode::container(
-                format!("case {}", c.name),
-                Vertical,
-                vec![
-                    LayoutNode::view(
-                        "TimeSeries",
-                        format!(
-                            "{}: filtered contact force [N], and its reference's",
-                            c.name
+            case_tabs.push(
+                LayoutNode::container(
+                    format!("case: {}", c.name),
+                    Vertical,
+                    vec![
+                        LayoutNode::view(
+                            "TimeSeries",
+                            format!(
+                                "{}: filtered contact force [N], and its reference's",
+                                c.name
+                            ),
+                            "/",
+                            contents,
                         ),
-                        "/",
-                        contents,
-                    ),
-                    LayoutNode::view(
-                        "TimeSeries",
-                        format!("{}: coupled − reference [N]", c.name),
-                        "/",
-                        diff,
-                    ),
-                ],
-            ));
+                        LayoutNode::view(
+                            "TimeSeries",
+                            format!("{}: coupled − reference [N]", c.name),
+                            "/",
+                            diff,
+                        ),
+                    ],
+                )
+                .with_title(c.name.clone()),
+            );
         }
     } else if !coupled.is_empty() {
         case_tabs.push(LayoutNode::container(
@@ -937,9 +940,9 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
         .into_iter()
         .map(|q| {
             let title = match q {
-                BaseQuantity::Displacement => "pantograph base W [mm] of every coupled case",
-                BaseQuantity::Velocity => "W′ [m/s]",
-                BaseQuantity::Acceleration => "W″ [m/s²]",
+                BaseQuantity::Displacement => "base W [mm]",
+                BaseQuantity::Velocity => "base W′ [m/s]",
+                BaseQuantity::Acceleration => "base W″ [m/s²]",
             };
             let origin = format!("{BASE}/{}", q.name());
             let v = LayoutNode::view("TimeSeries", title, &origin, [format!("{origin}/**")]);
@@ -969,9 +972,13 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
         "/",
         [format!("/{}", paths::SUMMARY)],
     );
-    let mut right = vec![LayoutNode::container("base motion", Vertical, base)];
+    let mut right = base;
     if !ratio_views.is_empty() {
-        right.push(LayoutNode::container("ratios", Grid, ratio_views));
+        right.push(LayoutNode::container(
+            "ratios coupled / reference",
+            Grid,
+            ratio_views,
+        ));
     }
     right.push(summary);
     let comparison = if case_tabs.is_empty() {
