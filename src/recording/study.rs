@@ -36,7 +36,6 @@ use std::path::{Path, PathBuf};
 
 use rerun::blueprint::components::ContainerKind;
 use rerun::components::{Scalar, Text};
-use rerun::external::re_log_types::TimelineName;
 use rerun::{
     AnyValues, BarChart, ComponentIdentifier, EntityPath, EntityPathPart, RecordingStream, Scalars,
     SeriesLines, TextDocument, TimeColumn,
@@ -210,6 +209,31 @@ pub struct TableRow {
     pub values: Vec<toml::Value>,
     /// The row, compared with its reference.
     pub row: StudyRow,
+    /// Its numeric columns by name.
+    numbers: BTreeMap<String, f64>,
+}
+
+impl TableRow {
+    /// The row `row` with the axis values `values`.
+    pub fn new(values: Vec<toml::Value>, row: StudyRow) -> Self {
+        let numbers = match serde_json::to_value(&row) {
+            Ok(serde_json::Value::Object(m)) => m
+                .into_iter()
+                .filter_map(|(k, v)| Some((k, v.as_f64()?)))
+                .collect(),
+            _ => BTreeMap::new(),
+        };
+        Self {
+            values,
+            row,
+            numbers,
+        }
+    }
+
+    /// The value of a numeric column.
+    pub fn number(&self, column: &str) -> Option<f64> {
+        self.numbers.get(column).copied()
+    }
 }
 
 /// Everything of the recording but the traces.
@@ -324,10 +348,6 @@ const MAIN_COLUMNS: [&str; 9] = [
     "max_abs_acceleration_m_s2",
     "acc_window_rms_20hz_m_s2",
 ];
-
-fn column_value(row: &StudyRow, column: &str) -> Option<f64> {
-    serde_json::to_value(row).ok()?.get(column)?.as_f64()
-}
 
 /// The entity path `root/<part>/<part>…` with each part escaped as Rerun needs.
 fn entity(root: &str, parts: &[&str]) -> EntityPath {
@@ -625,12 +645,11 @@ impl StudyRecorder {
 
 /// The bar charts of the ratios: per ratio column with a value, the compared rows in order.
 fn send_ratios(rec: &RecordingStream, content: &StudyContent) -> Result<(), RecordingError> {
-    let compared: Vec<(usize, &StudyRow)> = content
+    let compared: Vec<(usize, &TableRow)> = content
         .rows
         .iter()
-        .map(|r| &r.row)
         .enumerate()
-        .filter(|(_, r)| r.reference.is_some())
+        .filter(|(_, r)| r.row.reference.is_some())
         .collect();
     let multi = content
         .rows
@@ -639,7 +658,7 @@ fn send_ratios(rec: &RecordingStream, content: &StudyContent) -> Result<(), Reco
     for column in ratio_columns() {
         let bars: Vec<(f64, &StudyRow)> = compared
             .iter()
-            .filter_map(|(_, r)| Some((column_value(r, column)?, *r)))
+            .filter_map(|(_, r)| Some((r.number(column)?, &r.row)))
             .collect();
         if bars.is_empty() {
             continue;
@@ -764,7 +783,7 @@ fn send_sweep(
                             row.get(k)
                                 .copied()
                                 .flatten()
-                                .and_then(|i| column_value(&rows[i].row, column))
+                                .and_then(|i| rows[i].number(column))
                                 .unwrap_or(f64::NAN)
                         })
                         .collect()
@@ -959,7 +978,7 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
             content
                 .rows
                 .iter()
-                .any(|r| r.row.reference.is_some() && column_value(&r.row, c).is_some())
+                .any(|r| r.row.reference.is_some() && r.number(c).is_some())
         })
         .map(|c| {
             let origin = entity(RATIOS, &[c]).to_string();
@@ -1011,7 +1030,7 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
                     .values()
                     .flatten()
                     .flatten()
-                    .any(|&i| column_value(&content.rows[i].row, c).is_some())
+                    .any(|&i| content.rows[i].number(c).is_some())
             })
             .collect();
         let view = |c: &str| {
@@ -1082,10 +1101,7 @@ pub fn write_study(
             .collect(),
         rows: rows
             .iter()
-            .map(|r| TableRow {
-                values: Vec::new(),
-                row: r.clone(),
-            })
+            .map(|r| TableRow::new(Vec::new(), r.clone()))
             .collect(),
         spacing_m,
         tables,
@@ -1259,10 +1275,7 @@ pub fn write_sweep(
             .collect(),
         rows: rows
             .iter()
-            .map(|r| TableRow {
-                values: r.values.clone(),
-                row: r.row.clone(),
-            })
+            .map(|r| TableRow::new(r.values.clone(), r.row.clone()))
             .collect(),
         spacing_m,
         tables,
@@ -1540,7 +1553,6 @@ pub fn read(path: &Path) -> Result<StudyFile, ReadError> {
         s.values
             .extend(chunk.iter_slices::<f64>(scalars).map(|v| v.to_vec()));
     }
-    let _ = TimelineName::from(POSITION_MM);
     Ok(file)
 }
 
