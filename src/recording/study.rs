@@ -285,7 +285,7 @@ pub fn axis_timeline(axis: &SweepAxis, values: &[f64]) -> (String, Vec<i64>) {
         let f = 10f64.powi(d);
         values
             .iter()
-            .all(|v| ((v * f) - (v * f).round()).abs() <= 1e-6 * f.max(1.0))
+            .all(|v| ((v * f) - (v * f).round()).abs() <= 1e-9 * (v * f).abs().max(1.0))
     };
     let d = (0..=6).find(|&d| exact(d)).unwrap_or(3);
     let f = 10f64.powi(d);
@@ -335,6 +335,9 @@ fn ratio_columns() -> Vec<&'static str> {
         .filter(|c| c.ends_with("_ratio"))
         .collect()
 }
+
+/// Up to this many series a sweep's plot shows its legend.
+pub const LEGEND_UP_TO: usize = 4;
 
 /// The columns plotted first against each axis of a sweep.
 const MAIN_COLUMNS: [&str; 9] = [
@@ -729,6 +732,7 @@ fn sweep_plot(axes: &[SweepAxis], a: usize, rows: &[TableRow]) -> Option<SweepPl
                 let short = axis.key.rsplit('.').next().unwrap_or(&axis.key);
                 let v = match v {
                     toml::Value::String(s) => s.clone(),
+                    toml::Value::Float(x) => super::text::format_number(*x),
                     other => other.to_string(),
                 };
                 format!("{short}={v}")
@@ -1041,7 +1045,8 @@ fn layout(content: &StudyContent) -> (LayoutNode, String) {
                 &path,
                 [path.clone()],
             );
-            if plot.series.len() > 12 {
+            // A legend of more than a few series covers the plot (the names show on hover).
+            if plot.series.len() > LEGEND_UP_TO {
                 v.without_legend()
             } else {
                 v
@@ -1708,6 +1713,11 @@ mod tests {
             key: "track.ratio".into(),
             log: true,
         };
+        // Rounded to 12 digits, not a short decimal: thousandths.
+        assert_eq!(
+            axis_timeline(&lin, &[50.0, 52.9166666667]),
+            ("train.speed_m_s ×1000".to_owned(), vec![50000, 52917])
+        );
         assert_eq!(
             axis_timeline(&log, &[1.0, 10.0, 100.0]),
             ("log10(track.ratio) ×1000".to_owned(), vec![0, 1000, 2000])
