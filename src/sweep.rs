@@ -2006,6 +2006,7 @@ mod tests {
                 label: label.into(),
                 assigned: recs.iter().map(|r| r.index).collect(),
                 recordings: false,
+                trace_spacing_m: None,
                 case: recs,
             },
         )

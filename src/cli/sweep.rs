@@ -378,7 +378,7 @@ pub fn study_sweep_command(args: &StudyArgs) -> anyhow::Result<ExitCode> {
             &rows,
             tables.clone(),
             spacing,
-            &[traces_path.clone()],
+            std::slice::from_ref(&traces_path),
         )
         .with_context(|| format!("cannot write {}", rrd.display()))?;
         rrd_line = Some(comparison_line(&rrd, started.elapsed().as_secs_f64()));

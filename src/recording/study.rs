@@ -70,11 +70,12 @@ pub const SWEEP: &str = "sweep";
 /// recording stays within the 25 MB of `--max-file-mb` with the rest (tables, sweep plots).
 pub const SERIES_BUDGET_BYTES: f64 = 18.0e6;
 /// Bytes a sample of a per-case series takes in the file (its value, its `position_mm` and
-/// `step`, compressed, and the chunks' share), measured on the paper's study
-/// (docs/recording.md).
-pub const BYTES_PER_SAMPLE: f64 = 20.0;
+/// `step`, compressed, and the chunks' share), measured on the paper's study: 3.41 MB for its
+/// 42 series of 2400 samples, 31 bytes a sample (docs/recording.md).
+pub const BYTES_PER_SAMPLE: f64 = 32.0;
 /// The same for a study of more than [`TABS_PER_CASE_UP_TO`] coupled cases, whose series are
-/// grouped ([`StudyRecorder::add_group`]): the value only, the timelines shared by the group.
+/// grouped ([`StudyRecorder::add_group`]): the value only, the timelines shared by the group;
+/// measured on the envelope: 0.66 MB for one speed's 401 series of 200 samples, 8.2 bytes.
 pub const GROUPED_BYTES_PER_SAMPLE: f64 = 9.0;
 /// The finest spacing of the traces along the track [m]: a 20 Hz-filtered force at 60 m/s has
 /// its shortest wavelength at 3 m, drawn here by 30 samples.
@@ -396,7 +397,7 @@ fn series_name(case: &str, p: usize, n: usize) -> String {
 /// A distinct colour for series `i` of `n` (hues around the circle, alternately lighter).
 fn colour(i: usize, n: usize) -> [u8; 3] {
     let h = i as f64 / n.max(1) as f64 * 6.0;
-    let (s, v) = (0.75, if i % 2 == 0 { 0.95 } else { 0.75 });
+    let (s, v) = (0.75, if i.is_multiple_of(2) { 0.95 } else { 0.75 });
     let c = v * s;
     let x = c * (1.0 - (h % 2.0 - 1.0).abs());
     let (r, g, b) = match h as usize {

@@ -447,7 +447,7 @@ impl ContactForceStream {
             w.push(position, force, filtered);
         }
         if self.trace_every > 0
-            && self.given % self.trace_every == 0
+            && self.given.is_multiple_of(self.trace_every)
             && self.windows.first().is_some_and(|w| w.contains(position))
         {
             self.trace.push((self.given, position, filtered));

@@ -239,7 +239,7 @@ impl Observer {
         for (s, c) in self.contact.iter_mut().zip(&frame.contact) {
             s.push(c.position, c.contact_force);
         }
-        if self.trace_every > 0 && frame.step % self.trace_every == 0 {
+        if self.trace_every > 0 && frame.step.is_multiple_of(self.trace_every) {
             // The window as the contact-force streams hold it (catenary coordinates).
             let start = self.catenary.as_ref().map_or(0.0, |c| c.start);
             let (from, to) = self
