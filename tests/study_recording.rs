@@ -196,7 +196,8 @@ values = [80]
     let o = ctsim(&["info", "out/study.rrd"], &dir);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(
-        text(&o).contains("the comparison recording of a study"),
+        text(&o).contains("the comparison recording of a study")
+            && text(&o).contains("series       2 contact force, 1 differences, 3 base motion"),
         "{}",
         text(&o)
     );

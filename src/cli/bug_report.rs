@@ -488,7 +488,10 @@ fn study_info(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let kind = text("kind").first().cloned().unwrap_or_default();
     let name = text("name").first().cloned().unwrap_or_default();
     let not_recorded = text("not_recorded");
-    let count = |root: &str| file.series.keys().filter(|e| e.starts_with(root)).count();
+    let count = |root: &str| {
+        let root = format!("{root}/");
+        file.series.keys().filter(|e| e.starts_with(&root)).count()
+    };
     let timelines: std::collections::BTreeSet<&String> = file
         .series
         .values()
