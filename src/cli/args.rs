@@ -136,7 +136,8 @@ pub struct StudyArgs {
     /// Folder of the recordings and of `study.csv`, `study.json` (created if missing).
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub out: PathBuf,
-    /// Do not save the recordings (the table is still written).
+    /// Do not save the cases' recordings (the table and the comparison recording study.rrd
+    /// are still written).
     #[arg(long)]
     pub no_recording: bool,
     /// Print nothing but the errors (no progress lines, no table).
@@ -232,7 +233,7 @@ pub struct SweepSlurmArgs {
     /// Further `#SBATCH` options for both jobs, e.g. --sbatch=--qos=short (repeatable).
     #[arg(long = "sbatch", value_name = "OPTION")]
     pub sbatch: Vec<String>,
-    /// Run the cases without recordings (the tables only).
+    /// Run the cases without their recordings (the tables and study.rrd only).
     #[arg(long)]
     pub no_recording: bool,
     /// The ctsim the jobs run (default: this one).
