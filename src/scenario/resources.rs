@@ -76,14 +76,14 @@ pub const CATENARY_BUILD_S_PER_N3: f64 = 2.9e-11;
 /// measured (only the droppers near the pantographs are judged in every step).
 pub const CATENARY_STEP_S: f64 = 8.0e-6 / (1200.0 * 46.0);
 
-/// The FE catenary's step per coordinate (both wires) [s]: 40.5 µs for 20 spans of the
-/// EN 50318 catenary at 0.25 m (9579 coordinates, two pantographs; docs/performance.md,
-/// `cargo bench --bench scaling -- fe_step`), linear in the coordinates.
-pub const FE_STEP_S_PER_COORDINATE: f64 = 40.5e-6 / 9579.0;
+/// The FE catenary's step per coordinate (both wires) [s]: 44.3 µs for 20 spans of the
+/// EN 50318 catenary at 0.25 m (9579 coordinates, two pantographs, the band damping;
+/// docs/performance.md, `cargo bench --bench scaling -- fe_step`), linear in the coordinates.
+pub const FE_STEP_S_PER_COORDINATE: f64 = 44.3e-6 / 9579.0;
 
-/// The FE catenary's build per coordinate [s]: 32.0 ms for the same section (`cargo bench
+/// The FE catenary's build per coordinate [s]: 36.5 ms for the same section (`cargo bench
 /// --bench scaling -- build/fe`), linear.
-pub const FE_BUILD_S_PER_COORDINATE: f64 = 32.0e-3 / 9579.0;
+pub const FE_BUILD_S_PER_COORDINATE: f64 = 36.5e-3 / 9579.0;
 
 /// The track build: 0.34 s for 10 km of 0.25 m elements (79 998 DOFs), linear in the length
 /// (docs/performance.md) [s per DOF], at the solve window of the paper's track; the columns
