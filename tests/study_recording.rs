@@ -254,6 +254,19 @@ fn a_study_with_a_failed_case_records_the_others_and_names_it() {
         Some(reader::Value::Texts(t)) => assert_eq!(t, &["missing.toml (invalid)"]),
         other => panic!("{other:?}"),
     }
+    // `ctsim info study.rrd | head`: a reader gone before the output ends it quietly, exit 0
+    // (the reading end is closed before the child writes, so its write meets a closed pipe).
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ctsim"))
+        .args(["info", "out/study.rrd"])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(!text(&o).contains("panicked"), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -84,6 +84,17 @@ fn unreadable(e: &ReadError) -> ExitCode {
     ExitCode::from(2)
 }
 
+/// Writes `text` to standard output; a reader that has gone (`ctsim info FILE | head`) ends
+/// the output quietly instead of the panic of `print!`.
+fn print_out(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r,
+    }
+}
+
 /// `ctsim info FILE [--json]`: what the recording holds. Exit code 2 when it cannot be read.
 pub fn info_command(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     let file = match reader::read(&args.file) {
@@ -92,9 +103,12 @@ pub fn info_command(args: &InfoArgs) -> anyhow::Result<ExitCode> {
         Err(e) => return Ok(unreadable(&e)),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&info_json(&file))?);
+        print_out(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&info_json(&file))?
+        ))?;
     } else {
-        print!("{}", format_info(&file));
+        print_out(&format_info(&file))?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -272,7 +286,7 @@ pub fn compare_command(args: &CompareArgs) -> anyhow::Result<ExitCode> {
         Err(e) => return Ok(unreadable(&e)),
     };
     let c = compare::compare(&a, &b, args.tolerance);
-    print!("{}", format_comparison(&a, &b, &c));
+    print_out(&format_comparison(&a, &b, &c))?;
     Ok(if c.equal() {
         ExitCode::SUCCESS
     } else {
@@ -512,7 +526,7 @@ fn study_info(args: &InfoArgs) -> anyhow::Result<ExitCode> {
             "series": file.series.iter().map(|(e, s)| (e.clone(), s.values.len())).collect::<std::collections::BTreeMap<_, _>>(),
             "entities": file.entities,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        print_out(&format!("{}\n", serde_json::to_string_pretty(&v)?))?;
         return Ok(ExitCode::SUCCESS);
     }
     let mut o = String::new();
@@ -558,7 +572,7 @@ fn study_info(args: &InfoArgs) -> anyhow::Result<ExitCode> {
     if let Some(doc) = &file.summary_document {
         let _ = writeln!(o, "\n{doc}");
     }
-    print!("{o}");
+    print_out(&o)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -624,7 +638,7 @@ fn study_compare(args: &CompareArgs, study_a: bool, study_b: bool) -> anyhow::Re
         "result       {}",
         if c.equal() { "equal" } else { "different" }
     );
-    print!("{o}");
+    print_out(&o)?;
     Ok(if c.equal() {
         ExitCode::SUCCESS
     } else {
