@@ -121,7 +121,10 @@ fn viewer_that_goes_away_mid_run_is_reported_and_stops_the_run() {
     let json = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("ctsim-viewer-gone.json");
     std::fs::remove_file(&json).ok();
     let mut child = Command::new(env!("CARGO_BIN_EXE_ctsim"))
-        .args(["run", "default", "--no-progress"])
+        // The paper's case at 60 m/s: 5.02 s simulated, long enough after the shut-down for
+        // the recorder to find the connection closed before the run's end on a quiet machine
+        // (the default's 3.01 s ended first there once: a batch in flight hid the closing).
+        .args(["run", "paper_type1_v60_primary_only", "--no-progress"])
         .arg(format!("--connect={}", server.url()))
         .arg("--summary-json")
         .arg(&json)
@@ -161,7 +164,7 @@ fn viewer_that_goes_away_mid_run_is_reported_and_stops_the_run() {
         "exit code\nstdout:\n{stdout}\nstderr:\n{stderr}"
     );
 
-    // The warning names the simulated time; it lies inside the run (3.0125 s in all).
+    // The warning names the simulated time; it lies inside the run (5.0209 s in all).
     let warning = stderr
         .lines()
         .find(|l| l.starts_with("warning: the viewer went away at t = "))
@@ -171,7 +174,7 @@ fn viewer_that_goes_away_mid_run_is_reported_and_stops_the_run() {
         .next()
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no time in {warning}"));
-    assert!(t > 0.0 && t < 3.0, "t = {t} is not mid-run: {warning}");
+    assert!(t > 0.0 && t < 5.0, "t = {t} is not mid-run: {warning}");
     assert!(warning.contains("the stream is incomplete"), "{warning}");
     assert_eq!(
         stderr.lines().last(),
@@ -197,7 +200,7 @@ fn viewer_that_goes_away_mid_run_is_reported_and_stops_the_run() {
         .expect("simulated time");
     match summary["stop_reason"].as_str() {
         Some("recorder_gone") => {
-            assert!(simulated >= t && simulated < 3.0125, "{simulated} {t}");
+            assert!(simulated >= t && simulated < 5.0209, "{simulated} {t}");
             assert!(warning.contains("the run was stopped at t = "), "{warning}");
         }
         Some("completed") => assert!(warning.contains("the run itself completed"), "{warning}"),
