@@ -27,10 +27,11 @@
 //! **The step.** `C` is not banded (`(K + t²M)⁻¹` couples the whole section), so it is not in the
 //! effective matrix: the banded part `α·M` is (with the Newmark step, exactly), and the rest,
 //! the force `b·M·(v − t²·(K + t²·M)⁻¹·M·v)`, is applied explicitly from the predicted velocity
-//! `v* = v_n + Δt·a_n` (exact to `O(Δt²)` per step; the force's rate `b` is at most 2 s⁻¹ with
-//! the defaults, so `b·Δt ≈ 2e-4`: far inside the explicit stability bound). It costs one
-//! product with `M` and one split banded solve of `K + t²M` (factored once, the EA term by
-//! Sherman–Morrison) per step.
+//! `v* = q̇ + (Δt/2)·q̈` (read off the step's histories). Its rates are at most `α + b` ≈ 1.84 s⁻¹
+//! with the defaults (`(α + b)·Δt` ≈ 1.8e-4: far inside the explicit stability bound). It costs
+//! one product with `M` and one split banded solve of `K + t²M` (factored once, the EA term by
+//! Sherman–Morrison), computed every `k ≤ 4` steps and held between while its lag stays small
+//! ([`REFRESH_LAG`]: no mode's frequency moves by more than 2.5e-4).
 //!
 //! With different ratios for the two wires, the operator is `D·C₀·D` with `D` the diagonal of
 //! `√(ζ_wire/ζ_max)` per coordinate and `C₀` the operator above fitted for `ζ_max`: a mode gets
@@ -321,7 +322,7 @@ mod tests {
 
     #[test]
     fn the_force_is_held_only_while_its_lag_stays_below_the_bound() {
-        // The defaults: α + b ≈ 1.7 s⁻¹ at dt = 1e-4 s allow 5 steps; at most 4 are taken.
+        // The defaults: α + b ≈ 1.84 s⁻¹ at dt = 1e-4 s allow 5 steps; at most 4 are taken.
         assert_eq!(refresh_interval(1.7, 1e-4), MAX_REFRESH);
         assert_eq!(refresh_interval(4.0, 1e-4), 2);
         // Heavy damping or a long step: every step.
