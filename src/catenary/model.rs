@@ -29,6 +29,7 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
+use super::fe::damping::HeldForce;
 use super::fe::{FeWires, FreeResponse, NodalRow};
 use super::output::{CatenaryStep, PantographState};
 use super::pantograph::PantographMatrices;
@@ -125,10 +126,8 @@ struct Scratch {
     /// for [`crate::solver::BandPair`] (written by each Newmark update).
     pa: Vec<f64>,
     pv: Vec<f64>,
-    /// FE, band damping: the response to the predicted velocity and the force held
-    /// (docs/model.md §3.8), and the steps since the force was computed (0: compute it).
-    dy: Vec<f64>,
-    band_age: u64,
+    /// FE, band damping: the force held between its computations (docs/model.md §3.8).
+    held: HeldForce,
 }
 
 #[derive(Debug, Clone)]
@@ -589,8 +588,8 @@ impl CatenaryPantographs {
             .collect();
         let (n, nd, np) = (model.n, model.n0.len(), pantographs.len());
         let (modal, padded, band) = match &model.wires {
-            Wires::Ritz(_) => (n, 0, 0),
-            Wires::Fe(f) => (0, f.padded_len(), f.band_scratch_len()),
+            Wires::Ritz(_) => (n, 0, HeldForce::default()),
+            Wires::Fe(f) => (0, f.padded_len(), f.held_force()),
         };
         let scratch = Scratch {
             g: vec![vec![0.0; modal]; np],
@@ -602,8 +601,7 @@ impl CatenaryPantographs {
             rows: [NodalRow::default(); MAX_PANTOGRAPHS],
             pa: vec![0.0; padded],
             pv: vec![0.0; padded],
-            dy: vec![0.0; band],
-            band_age: 0,
+            held: band,
         };
         let mut run = Self {
             state: initial_state(&model, np, offset),
@@ -658,11 +656,7 @@ impl CatenaryPantographs {
         let mut free = FreeResponse::default();
         if let Wires::Fe(f) = &self.model.wires {
             let sc = &mut self.scratch;
-            let fresh = sc.band_age == 0;
-            if let Some(band) = f.band_damping() {
-                sc.band_age = (sc.band_age + 1) % band.refresh;
-            }
-            free = f.free_response(&mut sc.pa, &sc.pv, &mut sc.dy, fresh, &mut rhist);
+            free = f.free_response(&mut sc.pa, &sc.pv, &mut sc.held, &mut rhist);
         }
         let rp_hist = self.pantograph_history(base);
         let check = self.judged_droppers(&xs[..np]);
@@ -1216,7 +1210,7 @@ impl CatenaryPantographs {
 
     fn refresh_history(&mut self) {
         // A new state: the band damping's held force is computed again at the next step.
-        self.scratch.band_age = 0;
+        self.scratch.held.reset();
         let kn = self.model.newmark_constants();
         let st = &self.state;
         match &self.model.wires {

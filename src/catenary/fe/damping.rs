@@ -144,6 +144,31 @@ pub fn refresh_interval(rate: f64, dt: f64) -> u64 {
     }
 }
 
+/// A run's state of the held force: the force `e` last computed, the solve's scratch `y`, and
+/// the steps since `e` was computed (0: compute it at the next step).
+#[derive(Debug, Clone, Default)]
+pub struct HeldForce {
+    y: Vec<f64>,
+    e: Vec<f64>,
+    age: u64,
+}
+
+impl HeldForce {
+    /// For `n` coordinates (0 without the band convention's explicit part).
+    pub fn new(n: usize) -> Self {
+        Self {
+            y: vec![0.0; n],
+            e: vec![0.0; n],
+            age: 0,
+        }
+    }
+
+    /// A new state of the run: the force is computed again at the next step.
+    pub fn reset(&mut self) {
+        self.age = 0;
+    }
+}
+
 /// The non-banded part of the band convention, `b·K·(K + t²M)⁻¹·M` (scaled by `D` on both sides
 /// when the wires' ratios differ), applied explicitly each step.
 #[derive(Debug, Clone)]
@@ -222,18 +247,12 @@ impl BandDamping {
     /// a3·q̈`, `pv = a1·q + a4·q̇ + a5·q̈` (Newmark average acceleration: `v* = (Δt/2)·pa − pv =
     /// q̇ + (Δt/2)·q̈`), added to `pa` as the vector `e` with `−f = M·e`: `f = b·D·M·(v′ −
     /// t²·y)`, `v′ = D·v*`, `y = (K + t²M)⁻¹·M·v′`, `e = b·D·(t²·y − v′)` (`D` commutes with
-    /// the mass matrix, which couples no coordinates of different wires). When `fresh`, `e` is
-    /// computed and kept; else the kept `e` is added (the force held for [`Self::refresh`]
-    /// steps). `y`: scratch of N; `g`: the EA functional.
-    pub fn add_force(
-        &self,
-        g: &[f64],
-        pa: &mut [f64],
-        pv: &[f64],
-        y: &mut [f64],
-        e: &mut [f64],
-        fresh: bool,
-    ) {
+    /// the mass matrix, which couples no coordinates of different wires). `e` is computed every
+    /// [`Self::refresh`] steps and held between (`held`); `g` is the EA functional.
+    pub fn add_force(&self, g: &[f64], pa: &mut [f64], pv: &[f64], held: &mut HeldForce) {
+        let fresh = held.age == 0;
+        held.age = (held.age + 1) % self.refresh;
+        let HeldForce { y, e, .. } = held;
         if !fresh {
             let pad = self.pair.pad();
             for (a, ei) in pa[pad..pad + e.len()].iter_mut().zip(e.iter()) {
@@ -284,9 +303,7 @@ impl BandDamping {
             *a = xi / self.half_dt;
         }
         let pv = vec![0.0; self.pair.padded_len()];
-        let mut s = vec![0.0; n];
-        let mut e = vec![0.0; n];
-        self.add_force(g, &mut pa, &pv, &mut s, &mut e, true);
+        self.add_force(g, &mut pa, &pv, &mut HeldForce::new(n));
         let e: Vec<f64> = pa[pad..pad + n]
             .iter()
             .zip(x)

@@ -591,10 +591,10 @@ impl FeWires {
         self.rayleigh
     }
 
-    /// Length of the scratch vector of [`Self::free_response`] (0 without the band
-    /// convention's explicit part).
-    pub fn band_scratch_len(&self) -> usize {
-        self.band.as_ref().map_or(0, |_| 2 * self.mesh.n)
+    /// A run's state of the band convention's held force ([`Self::free_response`]; empty
+    /// without its explicit part).
+    pub fn held_force(&self) -> damping::HeldForce {
+        damping::HeldForce::new(self.band.as_ref().map_or(0, |_| self.mesh.n))
     }
 
     /// The band convention's explicit part (`None` with Rayleigh damping or undamped wires).
@@ -650,22 +650,20 @@ impl FeWires {
     /// C_band·p_v)`; the EA term's damping `c·g` (`C = C_band + β_m·s·g gᵀ`) and the EA
     /// correction are kept as the scalars of [`FreeResponse`] (`B⁻¹(c·g) = c·w`), so that
     /// neither costs a pass of its own. With the band convention its explicit force of the
-    /// predicted velocity `q̇ + (Δt/2)·q̈` is added to `p_a` first (`−f = M·e`), computed again
-    /// when `fresh` (every [`damping::BandDamping::refresh`] steps) and else the one kept in
-    /// `scratch` ([`Self::band_scratch_len`] values).
+    /// predicted velocity `q̇ + (Δt/2)·q̈` is added to `p_a` first (`−f = M·e`), computed every
+    /// [`damping::BandDamping::refresh`] steps and held between (`held`, from
+    /// [`Self::held_force`]).
     pub fn free_response(
         &self,
         pa: &mut [f64],
         pv: &[f64],
-        scratch: &mut [f64],
-        fresh: bool,
+        held: &mut damping::HeldForce,
         r: &mut [f64],
     ) -> FreeResponse {
         let pad = self.pad();
         let n = self.dofs();
         if let Some(band) = &self.band {
-            let (y, e) = scratch.split_at_mut(n);
-            band.add_force(&self.ea_g, pa, pv, y, e, fresh);
+            band.add_force(&self.ea_g, pa, pv, held);
         }
         self.history.apply(pa, pv, r);
         let c = self.ea_beta * self.ea_s * kernels::dot(&self.ea_g, &pv[pad..pad + n]);
