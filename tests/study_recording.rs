@@ -13,7 +13,7 @@
 //! `ctsim compare` refuses a study's against a run's.
 
 mod common;
-use common::ctsim;
+use common::{ctsim, SMALL_SWEEP as SMALL};
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -37,32 +37,6 @@ fn tmp(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
-
-/// A sweep of 4 coupled cases (2 speeds × 2 suspensions) and their 2 references, each a tenth
-/// of a second on a small catenary, the contact force evaluated over the first metres (the
-/// sweep of `tests/sweep.rs`).
-const SMALL: &str = r#"
-name = "small"
-base = "default"
-reference = true
-unset = ["train.primary_only_stiffness_factor"]
-
-[set]
-"run.end" = "duration"
-"run.duration_s" = 0.1
-"train.units" = 1
-"catenary.terms_per_span" = 20
-"catenary.evaluation_from_m" = 0
-"catenary.evaluation_to_m" = 4
-
-[[axis]]
-key = "train.speed_m_s"
-values = [60, 100]
-
-[[axis]]
-key = "train.suspension"
-values = ["two_stage", "primary_only"]
-"#;
 
 fn study_file(p: &Path) -> StudyFile {
     study_recording::read(p).unwrap_or_else(|e| panic!("{e}"))

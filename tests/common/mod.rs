@@ -418,3 +418,29 @@ pub fn bare_wires(terms_per_span: usize) -> ctsim::catenary::CatenaryParams {
         ..CatenaryParams::default()
     }
 }
+
+/// A sweep of 4 coupled cases (2 speeds × 2 suspensions) and their 2 references, each a tenth
+/// of a second on a small catenary, the contact force evaluated over the first metres
+/// (`tests/sweep.rs`, `tests/study_recording.rs`).
+pub const SMALL_SWEEP: &str = r#"
+name = "small"
+base = "default"
+reference = true
+unset = ["train.primary_only_stiffness_factor"]
+
+[set]
+"run.end" = "duration"
+"run.duration_s" = 0.1
+"train.units" = 1
+"catenary.terms_per_span" = 20
+"catenary.evaluation_from_m" = 0
+"catenary.evaluation_to_m" = 4
+
+[[axis]]
+key = "train.speed_m_s"
+values = [60, 100]
+
+[[axis]]
+key = "train.suspension"
+values = ["two_stage", "primary_only"]
+"#;
