@@ -89,6 +89,7 @@ fn acceleration_of_a_taut_string_under_a_harmonic_point_load_matches_the_series(
                 wire: WireName::ContactWire,
                 place: PointPlace::MidSpan,
                 x,
+                section: None,
             })
             .collect(),
     );

@@ -537,6 +537,28 @@ impl CatenaryModel {
         }
     }
 
+    /// The nodal rows of a line's points: point i of `points` on the wire of section
+    /// `sections[i]` (an overlap has two wires at one x), in the run's coordinates. On a model
+    /// that is not a line, the rows of [`Self::point_rows`] (the sections ignored).
+    pub fn section_point_rows(&self, sections: &[usize], points: &[(WireName, f64)]) -> PointRows {
+        let Wires::Line(l) = &self.wires else {
+            return self.point_rows(points, false);
+        };
+        PointRows::Nodal(
+            sections
+                .iter()
+                .zip(points)
+                .map(|(&s, &(wire, x))| {
+                    let sec = &l.sections[s];
+                    sec.global(match wire {
+                        WireName::ContactWire => sec.layout.mesh.contact_row(x),
+                        WireName::Messenger => sec.layout.mesh.messenger_row(x),
+                    })
+                })
+                .collect(),
+        )
+    }
+
     /// The wire's displacement at x from the coordinates `q` (Ritz coordinates of the sine
     /// series, or the FE model's nodal ones).
     fn wire_value(&self, wire: WireName, q: &[f64], x: f64) -> f64 {

@@ -68,6 +68,10 @@ pub struct WirePoint {
     pub place: PointPlace,
     /// Position along the section (catenary coordinates) [m].
     pub x: f64,
+    /// On a line of tension sections, the section whose wire it is (0-based; an overlap has
+    /// a point of each of its two sections at the same x): the point moves only while its
+    /// section is stepped (docs/model.md §3.10). `None` for the one section.
+    pub section: Option<usize>,
 }
 
 /// The points of the evaluation window `from..=to` (catenary coordinates) [m] of the catenary
@@ -76,8 +80,21 @@ pub struct WirePoint {
 /// the messenger is held by its support: its Ritz series is zero there by construction,
 /// `ritz.rs`).
 pub fn window_points(params: &CatenaryParams, from: f64, to: f64) -> Vec<WirePoint> {
+    if !params.line.is_empty() {
+        return params
+            .line
+            .iter()
+            .enumerate()
+            .flat_map(|(s, g)| section_points(s, &g.supports, from, to))
+            .collect();
+    }
     let inside = |x: f64| x >= from - 1e-9 && x <= to + 1e-9;
-    let point = |wire, place, x| WirePoint { wire, place, x };
+    let point = |wire, place, x| WirePoint {
+        wire,
+        place,
+        x,
+        section: None,
+    };
     let mids: Vec<f64> = (0..params.spans)
         .map(|s| (s as f64 + 0.5) * params.span_length)
         .filter(|&x| inside(x))
@@ -85,6 +102,59 @@ pub fn window_points(params: &CatenaryParams, from: f64, to: f64) -> Vec<WirePoi
     let mut points: Vec<WirePoint> = params
         .support_positions()
         .into_iter()
+        .filter(|&x| inside(x))
+        .map(|x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
+        .chain(
+            mids.iter()
+                .map(|&x| point(WireName::ContactWire, PointPlace::MidSpan, x)),
+        )
+        .collect();
+    points.sort_by(|a, b| a.x.total_cmp(&b.x));
+    points.extend(
+        mids.iter()
+            .map(|&x| point(WireName::Messenger, PointPlace::MidSpan, x)),
+    );
+    points
+}
+
+/// The most points of [`window_points`] a run holds statistics streams for at one time: all
+/// of them for one section; on a line, those of the sections it steps at once when its
+/// pantographs span `spread` metres ([`super::section::most_stepped_at_once`]: a line point's
+/// stream lives while its section is stepped).
+pub fn most_moving_points(params: &CatenaryParams, from: f64, to: f64, spread: f64) -> usize {
+    if params.line.is_empty() {
+        return window_points(params, from, to).len();
+    }
+    let each: Vec<usize> = params
+        .line
+        .iter()
+        .enumerate()
+        .map(|(s, g)| section_points(s, &g.supports, from, to).len())
+        .collect();
+    super::section::most_stepped_at_once(&params.line, spread, &each)
+}
+
+/// The points of section `section` of a line whose supports are `supports` (catenary
+/// coordinates) in the window `from..=to`, ordered as [`window_points`] orders them: the
+/// contact wire at its interior supports (each has a steady arm) and the middles of its spans
+/// in order along the section, then the messenger at the same middles. The spans may differ.
+fn section_points(section: usize, supports: &[f64], from: f64, to: f64) -> Vec<WirePoint> {
+    let inside = |x: f64| x >= from - 1e-9 && x <= to + 1e-9;
+    let point = |wire, place, x| WirePoint {
+        wire,
+        place,
+        x,
+        section: Some(section),
+    };
+    let n = supports.len();
+    let mids: Vec<f64> = supports
+        .windows(2)
+        .map(|w| 0.5 * (w[0] + w[1]))
+        .filter(|&x| inside(x))
+        .collect();
+    let mut points: Vec<WirePoint> = supports[1..n.saturating_sub(1).max(1)]
+        .iter()
+        .copied()
         .filter(|&x| inside(x))
         .map(|x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
         .chain(
@@ -113,7 +183,12 @@ impl WirePoints {
     /// The rows of `points` on `model` ([`CatenaryModel::point_rows`]).
     pub fn new(model: &CatenaryModel, points: Vec<WirePoint>) -> Self {
         let at: Vec<(WireName, f64)> = points.iter().map(|p| (p.wire, p.x)).collect();
-        let rows = model.point_rows(&at, false);
+        let sections: Vec<usize> = points.iter().filter_map(|p| p.section).collect();
+        let rows = if sections.len() == points.len() && !points.is_empty() {
+            model.section_point_rows(&sections, &at)
+        } else {
+            model.point_rows(&at, false)
+        };
         Self { points, rows }
     }
 

@@ -134,6 +134,26 @@ impl SectionGeometry {
     }
 }
 
+/// The most of `weight` (one value per section of `line`) carried by the sections a run steps
+/// at one time, when its pantographs' contact points span `spread` metres (the leading one's
+/// position minus the last one's). A section is stepped while the leading head is past its
+/// start and the last has not passed its end (docs/model.md §3.10): with the leading head at
+/// x, the sections with `start < x < end + spread`. The set grows only where x passes a
+/// section's start, so the most is found just past one.
+pub fn most_stepped_at_once(line: &[SectionGeometry], spread: f64, weight: &[usize]) -> usize {
+    line.iter()
+        .map(|g| g.start())
+        .map(|x| {
+            line.iter()
+                .zip(weight)
+                .filter(|(g, _)| g.start() <= x && x < g.end() + spread)
+                .map(|(_, &w)| w)
+                .sum()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,5 +167,30 @@ mod tests {
         assert_eq!(s.dropper_count(), p.dropper_positions().len());
         assert_eq!(s.arms.len(), p.spans - 1);
         assert!(s.uniform());
+    }
+
+    /// Three sections of 24 spans of 60 m overlapping over 3 spans (as `line_s25`): with the
+    /// pantographs 200 m apart two sections are stepped at most (the first is left at 1640 m,
+    /// before the leading head reaches the third at 2520 m); spread over 1300 m all three are.
+    #[test]
+    fn the_sections_stepped_at_once_are_those_between_the_heads() {
+        let p = CatenaryParams {
+            spans: 24,
+            ..CatenaryParams::default()
+        };
+        let line: Vec<SectionGeometry> = [0.0, 1260.0, 2520.0]
+            .iter()
+            .map(|&start| {
+                let mut s = SectionGeometry::from_params(&p);
+                for x in &mut s.supports {
+                    *x += start;
+                }
+                s
+            })
+            .collect();
+        assert_eq!(most_stepped_at_once(&line, 200.0, &[1, 1, 1]), 2);
+        assert_eq!(most_stepped_at_once(&line, 200.0, &[1, 10, 100]), 110);
+        assert_eq!(most_stepped_at_once(&line, 1300.0, &[1, 1, 1]), 3);
+        assert_eq!(most_stepped_at_once(&line, 0.0, &[5, 7, 9]), 16);
     }
 }

@@ -288,10 +288,15 @@ pub fn overlap_force(pantograph: usize, overlap: usize, section: usize) -> Strin
 
 /// `plots/acceleration/<wire>/<place>_<x>m` [m/s²]: the acceleration of a wire at a fixed
 /// point, `<wire>` `contact_wire` or `messenger`, `<place>` `steady_arm` or `mid_span`, x the
-/// point's position along the track [m] rounded to whole metres.
+/// point's position along the track [m] rounded to whole metres. On a line of tension
+/// sections, `plots/acceleration/section_<s>/<wire>/<place>_<x>m` (an overlap has a point of
+/// each section at one x).
 pub fn wire_acceleration(point: &crate::catenary::WirePoint) -> String {
+    let section = point
+        .section
+        .map_or_else(String::new, |s| format!("section_{}/", s + 1));
     format!(
-        "{PLOTS_ACCELERATION}/{}/{}_{}m",
+        "{PLOTS_ACCELERATION}/{section}{}/{}_{}m",
         point.wire.name(),
         point.place.name(),
         point.x.round() as i64
@@ -357,7 +362,14 @@ mod tests {
             "plots/uplift/steady_arm_180m"
         );
         use crate::catenary::{PointPlace, WireName, WirePoint};
-        let point = |wire, place, x| wire_acceleration(&WirePoint { wire, place, x });
+        let point = |wire, place, x| {
+            wire_acceleration(&WirePoint {
+                wire,
+                place,
+                x,
+                section: None,
+            })
+        };
         assert_eq!(
             point(WireName::ContactWire, PointPlace::SteadyArm, 179.9999),
             "plots/acceleration/contact_wire/steady_arm_180m"

@@ -134,7 +134,9 @@ pub fn summary_markdown(summary: &Summary) -> String {
         for p in &a.points {
             row(
                 format!(
-                    "{}, {} {} m",
+                    "{}{}, {} {} m",
+                    p.section
+                        .map_or_else(String::new, |s| format!("section {s}, ")),
                     p.wire.replace('_', " "),
                     p.place.replace('_', " "),
                     format_number(p.x_m)

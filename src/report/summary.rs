@@ -39,6 +39,10 @@ pub struct PointAcceleration {
     pub place: &'static str,
     /// Position along the track [m].
     pub x_m: f64,
+    /// On a line of tension sections, the section (1-based) whose wire it is; its statistics
+    /// are over the steps its section moved (docs/model.md §3.10). Absent for one section.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub section: Option<usize>,
     /// Peak and RMS in each band of [`AccelerationSummary::bands_hz`].
     pub bands: Vec<BandStatistics>,
 }
@@ -323,7 +327,10 @@ impl Summary {
         for p in &a.points {
             let wire = p.wire.replace('_', " ");
             let place = p.place.replace('_', " ");
-            line(o, format!("{wire}, {place} {} m", p.x_m), &p.bands);
+            let section = p
+                .section
+                .map_or_else(String::new, |s| format!("section {s}, "));
+            line(o, format!("{section}{wire}, {place} {} m", p.x_m), &p.bands);
         }
         for p in &a.pantographs {
             line(o, format!("pantograph {} head", p.id), &p.head);
@@ -573,6 +580,7 @@ mod tests {
                 wire: "contact_wire",
                 place: "steady_arm",
                 x_m: 180.0,
+                section: None,
                 bands: vec![band(20.0, 1.5, 0.25), band(200.0, 12.0, 2.125)],
             }],
             pantographs: vec![PantographAcceleration {

@@ -43,7 +43,7 @@
 
 use std::mem::size_of;
 
-use crate::catenary::points::window_points;
+use crate::catenary::points::most_moving_points;
 use crate::catenary::PantographState;
 use crate::recording::{CHANNEL_CAPACITY, FRAME_BATCH};
 use crate::report::statistics::{BandStream, ContactForceStream, ACCELERATION_BANDS_HZ, FILTER_HZ};
@@ -301,6 +301,13 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
     let n = TrackMesh::dof_count(elements, track.ends);
     let h = track.length / elements as f64;
     let pantographs = tt.train.pantographs.len();
+    // How far the contact points spread along the line (the leading one's position minus the
+    // last one's) [m].
+    let starts =
+        crate::train_track::geometry::TrainGeometry::ten_dof(&tt.train).pantograph_starts();
+    let spread = starts.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - starts.iter().copied().fold(f64::INFINITY, f64::min);
+    let spread = if spread.is_finite() { spread } else { 0.0 };
     let (beam_dofs, k, track_bytes, track_build_bytes) = if p.track_dynamics {
         let k = inverse_half_width(p);
         let n64 = n as u64;
@@ -321,7 +328,8 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         Some(c) if c.params.fe().is_some() => {
             let cp = &c.params;
             let fe = cp.fe().expect("checked");
-            let n = cp.coordinates();
+            // A line holds the matrices of the sections near the train only.
+            let n = crate::catenary::fe::stepped_coordinates(cp, fe.element_length, spread);
             let band = if fe.contact_wire_bending_stiffness > 0.0 {
                 4
             } else {
@@ -377,7 +385,7 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
         Some(c) => {
             // The contact force of each pantograph; the band-limited accelerations of each
             // point of the window and of each pantograph's head and frame.
-            let points = window_points(&c.params, c.evaluation.0, c.evaluation.1).len();
+            let points = most_moving_points(&c.params, c.evaluation.0, c.evaluation.1, spread);
             pantographs as u64 * ContactForceStream::new(tt.dt, FILTER_HZ).memory_bytes()
                 + (points + 2 * pantographs) as u64
                     * BandStream::memory_bytes(tt.dt, &ACCELERATION_BANDS_HZ)

@@ -136,6 +136,10 @@ pub struct Frame {
     /// Vertical acceleration of each pantograph's head and frame, upward [m/s²] (empty when
     /// (A) is off).
     pub pantograph_acceleration: Vec<[f64; 2]>,
+    /// On a line of tension sections, whether each section was stepped in this step (a head
+    /// had reached it and not every head had left it, docs/model.md §3.10): the others are at
+    /// rest or left behind. Empty for one section.
+    pub sections_stepped: Vec<bool>,
     /// The spatial snapshot, on display-rate steps.
     pub snapshot: Option<Snapshot>,
 }

@@ -957,6 +957,11 @@ impl Simulation {
                 .catenary
                 .as_ref()
                 .map_or_else(Vec::new, |c| c.model.head_and_frame_accelerations()),
+            sections_stepped: self
+                .catenary
+                .as_ref()
+                .and_then(|c| c.model.line_stepped())
+                .map_or_else(Vec::new, <[bool]>::to_vec),
             snapshot,
         }
     }

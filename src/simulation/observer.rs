@@ -15,8 +15,8 @@
 
 use super::frame::{Frame, WirePoint};
 use crate::report::statistics::{
-    BandStream, ContactForceStatistics, ContactForceStream, SteadyArmUplift, UpliftTracker,
-    ACCELERATION_BANDS_HZ, FILTER_HZ,
+    BandStatistics, BandStream, ContactForceStatistics, ContactForceStream, SteadyArmUplift,
+    UpliftTracker, ACCELERATION_BANDS_HZ, FILTER_HZ,
 };
 use crate::report::{AccelerationSummary, BaseSummary, PantographAcceleration, PointAcceleration};
 
@@ -51,9 +51,11 @@ pub struct Observer {
     uplift: UpliftTracker,
     /// The bands of the acceleration statistics [Hz].
     bands: Vec<f64>,
+    /// The time step [s].
+    dt: f64,
     /// The band-limited accelerations of each wire point (judged by the leading pantograph's
-    /// contact point in the evaluation window).
-    wire_acceleration: Vec<BandStream>,
+    /// contact point in the evaluation window), while the point moves.
+    wire_acceleration: Vec<PointStream>,
     /// Each pantograph's head and frame accelerations (judged by its own contact point).
     pantograph_acceleration: Vec<[BandStream; 2]>,
     unconverged_steps: u64,
@@ -62,6 +64,34 @@ pub struct Observer {
     trace_every: u64,
     /// Each pantograph's base-motion trace: W [mm], W' [m/s], W'' [m/s²].
     base_traces: Vec<[Trace; 3]>,
+}
+
+/// The band-limited acceleration of one wire point. A point of the one section moves from the
+/// first step to the last. A point of a line's section moves only while its section is stepped
+/// (docs/model.md §3.10): before, it is at rest (its acceleration exactly zero) and holds no
+/// stream; after the last head has left the section, its statistics are kept and its stream
+/// (25 cut-off periods of samples) is dropped. So the memory held for the points is that of
+/// the sections near the train, not of the line, and a line point's peak and RMS are over the
+/// steps its section moves while the leading pantograph is in the evaluation window.
+#[derive(Debug, Clone)]
+enum PointStream {
+    /// Its section not yet stepped.
+    AtRest,
+    /// Its section stepped.
+    Moving(BandStream),
+    /// Its section left behind: the statistics of the steps it moved.
+    Left(Option<Vec<BandStatistics>>),
+}
+
+impl PointStream {
+    /// The statistics so far (as if the signal ended here).
+    fn statistics(&self) -> Option<Vec<BandStatistics>> {
+        match self {
+            Self::AtRest => None,
+            Self::Moving(s) => s.statistics(),
+            Self::Left(st) => st.clone(),
+        }
+    }
 }
 
 /// Samples of one quantity kept for `ctsim study`'s comparison recording: at every n-th step
@@ -127,7 +157,10 @@ impl Observer {
             Some(c) => (
                 c.acceleration_points
                     .iter()
-                    .map(|_| band_stream(c))
+                    .map(|p| match p.section {
+                        None => PointStream::Moving(band_stream(c)),
+                        Some(_) => PointStream::AtRest,
+                    })
                     .collect(),
                 (0..pantographs)
                     .map(|_| [band_stream(c), band_stream(c)])
@@ -144,6 +177,7 @@ impl Observer {
             contact: vec![ContactForceStream::new(dt, FILTER_HZ); series],
             uplift: UpliftTracker::new(arms),
             bands,
+            dt,
             wire_acceleration,
             pantograph_acceleration,
             unconverged_steps: 0,
@@ -261,13 +295,30 @@ impl Observer {
             }
         }
         self.uplift.update(&frame.uplift);
-        if let Some(lead) = frame.contact.first() {
-            for (s, &a) in self
+        if let (Some(lead), Some(c)) = (frame.contact.first(), &self.catenary) {
+            for ((s, &a), p) in self
                 .wire_acceleration
                 .iter_mut()
                 .zip(&frame.wire_acceleration)
+                .zip(&c.acceleration_points)
             {
-                s.push(lead.position, a);
+                let moving = p
+                    .section
+                    .is_none_or(|k| frame.sections_stepped.get(k).copied().unwrap_or(false));
+                match (moving, &mut *s) {
+                    (true, PointStream::Moving(b)) => b.push(lead.position, a),
+                    (true, PointStream::AtRest) => {
+                        let mut b =
+                            BandStream::new(self.dt, &self.bands, c.evaluation.0, c.evaluation.1);
+                        b.push(lead.position, a);
+                        *s = PointStream::Moving(b);
+                    }
+                    (false, PointStream::Moving(b)) => *s = PointStream::Left(b.statistics()),
+                    // At rest still, or left behind: a line's section is stepped once, from
+                    // when the leading head reaches it until the last has left it (the train
+                    // runs one way).
+                    (false, _) | (true, PointStream::Left(_)) => {}
+                }
             }
         }
         for ((s, a), c) in self
@@ -289,15 +340,16 @@ impl Observer {
             .acceleration_points
             .iter()
             .zip(&self.wire_acceleration)
-            .map(|(p, s)| {
+            .filter_map(|(p, s)| {
                 Some(PointAcceleration {
                     wire: p.wire.name(),
                     place: p.place.name(),
                     x_m: p.x,
+                    section: p.section.map(|s| s + 1),
                     bands: s.statistics()?,
                 })
             })
-            .collect::<Option<Vec<_>>>()?;
+            .collect();
         let pantographs = self
             .pantograph_acceleration
             .iter()
@@ -436,6 +488,7 @@ mod tests {
             uplift: vec![1e-3 * base],
             wire_acceleration: vec![2.0 * base],
             pantograph_acceleration: vec![[4.0 * base, -base]],
+            sections_stepped: Vec::new(),
             snapshot: None,
         }
     }
@@ -452,6 +505,7 @@ mod tests {
                     wire: crate::catenary::WireName::ContactWire,
                     place: crate::catenary::PointPlace::SteadyArm,
                     x: start + 2.0,
+                    section: None,
                 }],
             }),
         )
@@ -492,6 +546,7 @@ mod tests {
                     wire: crate::catenary::WireName::ContactWire,
                     place: crate::catenary::PointPlace::SteadyArm,
                     x: 12.0,
+                    section: None,
                 }],
             }),
         );
@@ -514,6 +569,67 @@ mod tests {
         assert!((wire.rms_m_s2 - rms).abs() < 1e-12, "{wire:?}");
         assert!((a.pantographs[0].head[0].peak_m_s2 - 16.0).abs() < 1e-12);
         assert!((a.pantographs[0].frame[0].peak_m_s2 - 4.0).abs() < 1e-12);
+    }
+
+    /// A line's point takes its samples only while its section is stepped: the point of
+    /// section 1 (stepped at steps 1–3) and that of section 2 (stepped from step 3) each give
+    /// the statistics of their own steps in the window (the leading contact at x = s − 1: the
+    /// window 1–3 m holds steps 2, 3, 4), and the first keeps its statistics after its section
+    /// was left (its stream dropped). dt = 0.05 s: the values pass the 20 Hz band unfiltered.
+    #[test]
+    fn a_line_point_is_evaluated_while_its_section_is_stepped() {
+        let dt = 0.05;
+        let point = |section, x| WirePoint {
+            wire: crate::catenary::WireName::ContactWire,
+            place: crate::catenary::PointPlace::MidSpan,
+            x,
+            section: Some(section),
+        };
+        let mut o = Observer::new(
+            1,
+            dt,
+            Some(ObservedCatenary {
+                start: 0.0,
+                evaluation: (1.0, 3.0),
+                steady_arm_x: vec![],
+                acceleration_points: vec![point(0, 1.0), point(1, 2.0)],
+            }),
+        );
+        let stepped = [
+            [false, false],
+            [true, false],
+            [true, false],
+            [true, true],
+            [false, true],
+            [false, true],
+        ];
+        // The frames' accelerations: section 1's point 10·s, section 2's 100·s while stepped
+        // (a left section's coordinates keep their last values: they must not count).
+        for (s, on) in stepped.iter().enumerate() {
+            let mut f = frame(s as u64, dt, s as f64 - 1.0, 120.0, 0.0);
+            f.sections_stepped = on.to_vec();
+            f.wire_acceleration = vec![10.0 * s as f64, 100.0 * s as f64];
+            o.observe(&f);
+            if s == 4 {
+                assert!(matches!(o.wire_acceleration[0], PointStream::Left(_)));
+            }
+        }
+        let a = o.accelerations().unwrap();
+        assert_eq!(a.points.len(), 2);
+        assert_eq!(
+            (a.points[0].section, a.points[1].section),
+            (Some(1), Some(2))
+        );
+        // Section 1: steps 2 and 3 in the window (step 4 no longer stepped): 20, 30.
+        let first = a.points[0].bands[0];
+        assert!((first.peak_m_s2 - 30.0).abs() < 1e-12, "{first:?}");
+        let rms = ((400.0f64 + 900.0) / 2.0).sqrt();
+        assert!((first.rms_m_s2 - rms).abs() < 1e-12, "{first:?}");
+        // Section 2: steps 3 and 4 in the window: 300, 400.
+        let second = a.points[1].bands[0];
+        assert!((second.peak_m_s2 - 400.0).abs() < 1e-12, "{second:?}");
+        let rms = ((90_000.0f64 + 160_000.0) / 2.0).sqrt();
+        assert!((second.rms_m_s2 - rms).abs() < 1e-12, "{second:?}");
     }
 
     #[test]

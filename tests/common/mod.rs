@@ -131,7 +131,12 @@ pub fn scene_with_catenary(name: &str, size: Size) -> Scene {
         .map(|i| size.track_length * i as f64 / samples as f64)
         .collect();
     let mids: Vec<f64> = (0..spans).map(|s| (s as f64 + 0.5) * SPAN).collect();
-    let point = |wire, place, x| WirePoint { wire, place, x };
+    let point = |wire, place, x| WirePoint {
+        wire,
+        place,
+        x,
+        section: None,
+    };
     let mut acceleration_points: Vec<WirePoint> = supports[1..spans]
         .iter()
         .map(|&x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
@@ -304,6 +309,7 @@ pub fn frame(scene: &Scene, step: u64) -> Frame {
         uplift,
         wire_acceleration,
         pantograph_acceleration,
+        sections_stepped: Vec::new(),
         snapshot,
     }
 }
@@ -380,6 +386,7 @@ pub fn summary(scene: &Scene, steps: u64) -> Summary {
                         wire: p.wire.name(),
                         place: p.place.name(),
                         x_m: p.x,
+                        section: p.section.map(|s| s + 1),
                         bands: band(12.5, 2.5),
                     })
                     .collect(),

@@ -1082,6 +1082,21 @@ pub fn coordinates(params: &CatenaryParams, h: f64) -> usize {
         .sum()
 }
 
+/// The coordinates a run of `params` holds matrices for at most: all of them for one section;
+/// for a line, those of the sections it steps at once when its pantographs span `spread`
+/// metres ([`super::section::most_stepped_at_once`]).
+pub fn stepped_coordinates(params: &CatenaryParams, h: f64, spread: f64) -> usize {
+    if params.line.is_empty() {
+        return coordinates(params, h);
+    }
+    let each: Vec<usize> = params
+        .line
+        .iter()
+        .map(|s| FeMesh::new(s, &CatenaryStatics::from_section(s), h).n)
+        .collect();
+    super::section::most_stepped_at_once(&params.line, spread, &each)
+}
+
 /// The half-width [coordinates] of the band of the effective matrix's inverse that
 /// [`InverseBand`] keeps, estimated from each wire's decay per element: with the diagonal
 /// `d = a0·5ρa/6 + 2T/a` and the neighbour coupling `o = a0·ρa/12 − T/a` of a string's
