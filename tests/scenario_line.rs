@@ -748,6 +748,52 @@ fn heights_that_make_a_dropper_negative_name_the_section_span_dropper_and_key() 
     assert_eq!(c.params.line[0].contact_height[2], -0.3);
 }
 
+/// A dropper under `MIN_DROPPER_LENGTH` (0.5 m, the Norwegian design rules' shortest dropper,
+/// docs/line-parameters.md) is warned about with its section and place; the default system
+/// height (1.2 m over a sag of about 0.64 m) gives none. At 0.9 m the shortest dropper, the one
+/// nearest the middle of a span, is 0.9 m less about the whole sag: under 0.5 m, above 0.
+#[test]
+fn an_implausibly_short_dropper_is_warned_about_with_its_section() {
+    use ctsim::scenario::{Warning, MIN_DROPPER_LENGTH};
+    let short = |s: &scenario::Scenario| -> Vec<(Option<String>, f64, f64)> {
+        s.warnings
+            .iter()
+            .filter_map(|w| match w {
+                Warning::ShortDropper { section, x, length } => {
+                    Some((section.clone(), *x, *length))
+                }
+                _ => None,
+            })
+            .collect()
+    };
+    let t = format!("[track]\nlength_m = 400\n{}", two("", ""));
+    assert!(short(&parse(&t).unwrap()).is_empty());
+    let t = format!(
+        "[track]\nlength_m = 400\n{}",
+        two("system_height_m = 0.9", "")
+    );
+    let s = parse(&t).unwrap();
+    let warned = short(&s);
+    assert_eq!(warned.len(), 1, "{:?}", s.warnings);
+    let (section, x, length) = warned[0].clone();
+    assert_eq!(section.as_deref(), Some("section 1"));
+    // The shortest of the section's droppers, from its statics.
+    let c = s.params.catenary.as_ref().unwrap();
+    let st = ctsim::catenary::CatenaryStatics::from_section(&c.params.line[0]);
+    let lengths = st.dropper_lengths();
+    let (i, min) = lengths
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    assert_eq!(length, *min);
+    assert_eq!(x, st.dropper_x[i] + c.start);
+    assert!(length > 0.0 && length < MIN_DROPPER_LENGTH, "{length}");
+    let text = s.warnings.iter().map(|w| w.to_string()).collect::<String>();
+    assert!(text.contains("section 1: the shortest dropper"), "{text}");
+    assert!(text.contains("500 mm"), "{text}");
+}
+
 /// The example of docs/scenario-format.md ("Lines: tension sections and overlaps") is the line
 /// the tests above check.
 #[test]

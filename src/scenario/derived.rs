@@ -16,6 +16,13 @@ use crate::train_track::vehicle::{SPRUNG_DOFS, WHEELSETS};
 /// the Doppler amplification of the wave ahead of the pantograph grows sharply).
 pub const MAX_WAVE_SPEED_RATIO: f64 = 0.7;
 
+/// Shortest dropper length before `check` warns [m]: the Norwegian design rules' "shortest
+/// dropper ≥ 500 mm" (terminals included; Bane NOR TRV:00693, and the English text of the rules
+/// for 160–200 km/h; their System 25 for 250 km/h asks 600 mm: docs/line-parameters.md). A
+/// shorter dropper leaves no room for its terminals, and the messenger and the contact wire
+/// meet under an uplift of the same order (the built-ins' uplifts reach 0.1 m).
+pub const MIN_DROPPER_LENGTH: f64 = 0.5;
+
 /// Largest element length, as a fraction of the smallest characteristic length, before `check`
 /// warns. The deflection of a beam on a Winkler foundation oscillates with wavelength `2πL`;
 /// docs/model.md §2 states that 0.25 m elements on `L = 0.83 m` (`h/L = 0.30`) keep the moving-load
@@ -203,6 +210,15 @@ pub enum Warning {
         /// Contact wire wave speed \[m/s\].
         wave_speed: f64,
     },
+    /// A dropper is shorter than [`MIN_DROPPER_LENGTH`] (the shortest of its section named).
+    ShortDropper {
+        /// The section's name on a line (`None`: the one section).
+        section: Option<String>,
+        /// Where the dropper hangs, along the track \[m\].
+        x: f64,
+        /// Its length \[m\].
+        length: f64,
+    },
     /// The display rate is not a whole number of steps; the effective rate is used.
     DisplayRateRounded {
         /// Requested rate \[Hz\].
@@ -239,6 +255,15 @@ impl std::fmt::Display for Warning {
                  100 m/s: 240 Ritz terms per span or FE elements of 0.125 m for σ of the contact \
                  force within 1 %; 120 terms leave it 2 % high, 0.25 m 2.4 % low)",
                 speed / wave_speed
+            ),
+            Self::ShortDropper { section, x, length } => write!(
+                f,
+                "{}the shortest dropper, at {x:.2} m along the track, is {:.0} mm long: under \
+                 the {:.0} mm design rules ask (terminals included; docs/line-parameters.md), \
+                 implausibly short; raise the system height or lower the sag",
+                section.as_ref().map_or_else(String::new, |n| format!("{n}: ")),
+                length * 1e3,
+                MIN_DROPPER_LENGTH * 1e3
             ),
             Self::DisplayRateRounded { requested, effective } => write!(
                 f,
@@ -309,6 +334,20 @@ fn catenary_info(p: &SimulationParams, warnings: &mut Vec<Warning>) -> Option<Ca
             range(cp.line.iter().map(|s| wave(&s.messenger))).0,
         )
     };
+    for (i, st) in statics.iter().enumerate() {
+        let shortest = st
+            .dropper_x
+            .iter()
+            .zip(st.dropper_lengths())
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((&x, length)) = shortest.filter(|(_, l)| *l < MIN_DROPPER_LENGTH) {
+            warnings.push(Warning::ShortDropper {
+                section: cp.line.get(i).map(|s| s.name.clone()),
+                x: x + c.start,
+                length,
+            });
+        }
+    }
     let speed = p.train_track.train.speed;
     let wave_speed_ratio = speed / contact_wave_speed;
     if wave_speed_ratio > MAX_WAVE_SPEED_RATIO {

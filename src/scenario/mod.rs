@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 pub use builtin::{Builtin, BUILTINS};
 pub use derived::{
     derive, CatenaryInfo, Derived, SectionInfo, SegmentInfo, Warning, MAX_WAVE_SPEED_RATIO,
+    MIN_DROPPER_LENGTH,
 };
 pub use resources::{estimate, ResourceEstimate};
 pub use validate::{
