@@ -833,3 +833,47 @@ fn the_derived_quantities_of_a_line_cover_every_section() {
         [50.0, 100.0, 150.0, 200.0, 250.0, 305.0, 365.0, 425.0, 485.0]
     );
 }
+
+/// One tension section written as a `[[catenary.section]]` is the section of the `[catenary]`
+/// keys: `default_20spans_fe` (20 spans of 60 m, FE, coupled) with its spans moved into one
+/// section (`ends = "fixed"`, the `[catenary]` section's ends) resolves to the same catenary
+/// and runs to the same summary, bit for bit (0.6 s: the pantograph into the evaluation window and
+/// the train over the track; every number of the summary JSON but the wall time).
+#[test]
+fn one_section_in_the_line_format_is_the_catenary_keys_bit_for_bit() {
+    let original = ctsim::scenario::builtin::find("default_20spans_fe")
+        .unwrap()
+        .text;
+    let moved = original
+        .replace("preset = \"paper\"", "")
+        .replace("spans = 20\n", "")
+        .replace("span_length_m = 60.0\n", "")
+        + "\n[[catenary.section]]\nspans = 20\nspan_length_m = 60.0\nends = \"fixed\"\n";
+    let load = |text: &str| {
+        scenario::parse(text, Source::File(FILE.into()), "default_20spans_fe")
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (a, b) = (load(original), load(&moved));
+    let (ca, cb) = (
+        a.params.catenary.as_ref().unwrap(),
+        b.params.catenary.as_ref().unwrap(),
+    );
+    assert!(ca.params.line.is_empty());
+    assert_eq!(cb.params.line.len(), 1);
+    assert_eq!(SectionGeometry::from_params(&ca.params), cb.params.line[0]);
+    let summary = |s: &scenario::Scenario| {
+        let mut p = s.params.clone();
+        p.end = ctsim::simulation::EndCondition::Duration(0.6);
+        let mut sim = ctsim::simulation::Simulation::new(&p).unwrap();
+        while !sim.is_finished() {
+            sim.step().unwrap();
+        }
+        let mut json =
+            serde_json::to_value(sim.summary(ctsim::report::StopReason::Completed, 0.0)).unwrap();
+        json["scenario"] = serde_json::Value::Null;
+        json
+    };
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert!(sa["pantographs"][0]["contact_force"].is_object(), "{sa}");
+    assert_eq!(sa, sb);
+}
