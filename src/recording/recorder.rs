@@ -348,6 +348,7 @@ fn record_into(
         Ok(finished) => recorder.close().map(|()| finished),
         Err(err) => {
             // Keep what was buffered; the first error is the one reported.
+            recorder.close_blocks();
             recorder.flush().ok();
             Err(err)
         }
@@ -491,6 +492,7 @@ impl Recorder<'_> {
                     }
                 }
                 RecorderMsg::Finish(summary) => {
+                    self.close_blocks();
                     self.flush()?;
                     self.log_summary(&summary)?;
                     self.send_plot_ranges()?;
@@ -501,6 +503,7 @@ impl Recorder<'_> {
                 return Ok(false);
             }
         }
+        self.close_blocks();
         self.flush()?;
         send_static(
             &self.rec,
@@ -586,10 +589,30 @@ impl Recorder<'_> {
             .with_component::<Text>("record", [self.config.content.name()]);
         // The end condition as the run ran it (a `--duration-s` included): `ctsim run FILE.rrd`
         // reads it back.
-        let inputs = match scene.end {
+        let mut inputs = match scene.end {
             EndCondition::Duration(d) => inputs.with_component::<Scalar>("duration_s", [d]),
             EndCondition::PantographLeavesSection => inputs,
         };
+        // The series kept by their peaks (a budgeted recording, docs/recording.md): the steps
+        // of each block; absent when every sample is kept.
+        let rates = &self.config.series_rates;
+        for (key, every, block) in [
+            (
+                "contact_force_block_steps",
+                rates.contact_force,
+                rates.contact_force_block,
+            ),
+            (
+                "wheel_rail_force_block_steps",
+                rates.wheel_rail_force,
+                rates.wheel_rail_force_block,
+            ),
+            ("uplift_block_steps", rates.uplift, rates.uplift_block),
+        ] {
+            if block > 1 {
+                inputs = inputs.with_component::<Scalar>(key, [(every.max(1) * block) as f64]);
+            }
+        }
         send_property(&self.rec, paths::PROPERTY_INPUTS, &inputs)?;
         send_property(
             &self.rec,
@@ -849,6 +872,14 @@ impl Recorder<'_> {
             plot_range_messages(&layout, follow.as_deref(), self.live, &self.ranges)?;
         self.rec.send_blueprint(messages, activation);
         Ok(())
+    }
+
+    /// Ends the open blocks of the series kept by their peaks (the last frame has come), so
+    /// that the next [`Self::flush`] sends them.
+    fn close_blocks(&mut self) {
+        if let Some(series) = self.series.as_mut() {
+            series.close_blocks();
+        }
     }
 
     /// Sends every buffered series row, snapshot row and event.

@@ -123,6 +123,24 @@ pub struct SeriesRates {
     /// through every 5th step the messenger's depart from every step by up to 2.7 % of their
     /// range, so they are recorded only when asked for.
     pub acceleration: u64,
+    /// The contact force (`plots/contact_force/pantograph_<p>` and a line's per-wire forces
+    /// `…/overlap_<k>/section_<s>`) kept by its peaks: 1 ([`SeriesRates::DEFAULT`]) records
+    /// every sample at its rate; m > 1, of every block of m consecutive samples at its rate
+    /// (the steps `[k·m·rate, (k + 1)·m·rate)`), the two holding the block's minimum and its
+    /// maximum, at their own steps and in time order (one if they are the same sample): every
+    /// row is an exact sample, no extreme is lost (a contact loss, force ≤ 0, is a minimum),
+    /// and the series takes at most 2 rows per block. `ctsim run`'s file-size budget sets it
+    /// only when the series at the lowest rates tried do not fit
+    /// ([`crate::scenario::file_size::within`]).
+    pub contact_force_block: u64,
+    /// `plots/wheel_rail/unit_<u>_axle_<a>/contact_force` kept by its peaks, as
+    /// [`Self::contact_force_block`]: the wheels' loading and unloading (a Hertz contact's
+    /// losses are its minima at 0).
+    pub wheel_rail_force_block: u64,
+    /// The steady arms' uplift (`plots/uplift/...`) kept by its peaks, as
+    /// [`Self::contact_force_block`]: the largest uplift at a steady arm is a design limit of
+    /// the catenary (a line's uplift keeps no row that repeats the last one, bit for bit).
+    pub uplift_block: u64,
 }
 
 /// Every how many steps `ctsim run --accelerations` records the accelerations: every 5th
@@ -141,6 +159,9 @@ impl SeriesRates {
         wheel_rail_force: 1,
         rail_deflection: 5,
         acceleration: 0,
+        contact_force_block: 1,
+        wheel_rail_force_block: 1,
+        uplift_block: 1,
     };
 
     /// Every series at every step.
@@ -158,6 +179,9 @@ impl SeriesRates {
             wheel_rail_force: n,
             rail_deflection: n,
             acceleration: n,
+            contact_force_block: 1,
+            wheel_rail_force_block: 1,
+            uplift_block: 1,
         }
     }
 }
@@ -199,6 +223,24 @@ impl SeriesRates {
         } else {
             None
         }
+    }
+
+    /// The block of the series at the contract path `path` kept by its peaks (in samples at
+    /// its rate; 1: every sample): [`Self::contact_force_block`],
+    /// [`Self::wheel_rail_force_block`], [`Self::uplift_block`]; 1 for the other series,
+    /// `None` for a path that is not a time series of the contract.
+    pub fn block_of(&self, path: &str) -> Option<u64> {
+        self.of(path)?;
+        let last = path.rsplit('/').next()?;
+        Some(if path.starts_with(paths::PLOTS_CONTACT_FORCE) {
+            self.contact_force_block
+        } else if path.starts_with(paths::PLOTS_UPLIFT) {
+            self.uplift_block
+        } else if path.starts_with(paths::PLOTS_WHEEL_RAIL) && last == "contact_force" {
+            self.wheel_rail_force_block
+        } else {
+            1
+        })
     }
 }
 
@@ -376,6 +418,9 @@ struct OverlapGroup {
     positions: Vec<i64>,
     values: [Vec<f64>; 2],
     rows_sent: u64,
+    /// Kept by their peaks ([`SeriesRates::contact_force_block`] > 1): each wire's force by its
+    /// own extremes (so the two no longer share steps with each other or with the total).
+    peaks: Option<[Extremes; 2]>,
 }
 
 impl OverlapGroup {
@@ -387,6 +432,22 @@ impl OverlapGroup {
         let Some(c) = frame.contact.get(self.pantograph) else {
             return;
         };
+        let under = match c.wires {
+            [Some(a), Some(b)] if a.section == self.overlap && b.section == self.overlap + 1 => {
+                Some((a.force, b.force))
+            }
+            _ => None,
+        };
+        if let Some(peaks) = &mut self.peaks {
+            for (i, e) in peaks.iter_mut().enumerate() {
+                match under {
+                    Some(f) => e.take(frame, if i == 0 { f.0 } else { f.1 }),
+                    // The head has left the overlap: its last block ends here.
+                    None => e.close(),
+                }
+            }
+            return;
+        }
         if let [Some(a), Some(b)] = c.wires {
             if a.section == self.overlap && b.section == self.overlap + 1 {
                 self.steps
@@ -399,7 +460,27 @@ impl OverlapGroup {
         }
     }
 
+    /// Rows waiting to be sent.
+    fn buffered(&self) -> usize {
+        self.peaks.as_ref().map_or(self.steps.len(), |p| {
+            p.iter().map(Extremes::buffered).max().unwrap_or(0)
+        })
+    }
+
+    /// Rows sent of each wire's series.
+    fn rows_sent(&self) -> [u64; 2] {
+        self.peaks
+            .as_ref()
+            .map_or([self.rows_sent; 2], |p| [p[0].rows_sent, p[1].rows_sent])
+    }
+
     fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
+        if let Some(peaks) = &mut self.peaks {
+            for e in peaks {
+                e.send(rec)?;
+            }
+            return Ok(());
+        }
         if self.steps.is_empty() {
             return Ok(());
         }
@@ -436,6 +517,9 @@ struct ChangedSeries {
     /// The bits of the last value taken.
     last: Option<u64>,
     rows_sent: u64,
+    /// Kept by its peaks ([`SeriesRates::uplift_block`] > 1): the rows are those of these
+    /// extremes, repeats left out.
+    peaks: Option<Extremes>,
 }
 
 impl ChangedSeries {
@@ -444,6 +528,10 @@ impl ChangedSeries {
             return;
         }
         let v = frame.uplift[self.index] * 1e3;
+        if let Some(e) = &mut self.peaks {
+            e.take(frame, v);
+            return;
+        }
         if self.last == Some(v.to_bits()) {
             return;
         }
@@ -455,6 +543,156 @@ impl ChangedSeries {
         self.values.push(v);
     }
 
+    /// Rows waiting to be sent.
+    fn buffered(&self) -> usize {
+        self.peaks
+            .as_ref()
+            .map_or(self.steps.len(), Extremes::buffered)
+    }
+
+    fn rows_sent(&self) -> u64 {
+        self.peaks.as_ref().map_or(self.rows_sent, |e| e.rows_sent)
+    }
+
+    fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
+        if let Some(e) = &mut self.peaks {
+            return e.send(rec);
+        }
+        if self.steps.is_empty() {
+            return Ok(());
+        }
+        let times = [
+            TimeColumn::new_sequence(paths::STEP, self.steps.drain(..)),
+            TimeColumn::new_duration_nanos(paths::SIM_TIME, self.nanos.drain(..)),
+            TimeColumn::new_sequence(paths::POSITION, self.positions.drain(..)),
+        ];
+        let n = self.values.len() as u64;
+        let columns = Scalars::new(self.values.drain(..)).columns_of_unit_batches()?;
+        rec.send_columns(self.path.as_str(), times, columns)?;
+        self.rows_sent += n;
+        Ok(())
+    }
+}
+
+/// One sample of a series: its step, time, position and value.
+#[derive(Debug, Clone, Copy)]
+struct Sample {
+    step: u64,
+    time: f64,
+    position: f64,
+    value: f64,
+}
+
+/// A series kept by its peaks ([`SeriesRates::contact_force_block`]): of every block of
+/// `block` consecutive samples at its rate `every` (the steps `[k·n, (k + 1)·n)`, n = every ×
+/// block), the samples holding the block's minimum and its maximum (the first of equal ones;
+/// [`f64::total_cmp`], so a NaN is kept too), in time order, one row if they are the same
+/// sample. A block is closed at its last sample, at a sample of a later block, or by
+/// [`Self::close`] (the series pauses, as a force per wire when the head leaves the overlap,
+/// or the run ends).
+struct Extremes {
+    path: String,
+    every: u64,
+    block: u64,
+    /// Whether a row that repeats the last row's value (bit for bit) is left out (a line's
+    /// uplift, [`ChangedSeries`]).
+    skip_repeats: bool,
+    /// The open block: its index and (minimum, maximum).
+    open: Option<(u64, Sample, Sample)>,
+    last: Option<u64>,
+    steps: Vec<i64>,
+    nanos: Vec<i64>,
+    positions: Vec<i64>,
+    values: Vec<f64>,
+    rows_sent: u64,
+    /// Whether the step being pushed is one of the series' rate.
+    active: bool,
+}
+
+impl Extremes {
+    fn new(path: String, every: u64, block: u64, skip_repeats: bool) -> Self {
+        Self {
+            path,
+            every: every.max(1),
+            block: block.max(1),
+            skip_repeats,
+            open: None,
+            last: None,
+            steps: Vec::new(),
+            nanos: Vec::new(),
+            positions: Vec::new(),
+            values: Vec::new(),
+            rows_sent: 0,
+            active: false,
+        }
+    }
+
+    /// Whether `step` is one of the series' rate (the caller takes a sample only then).
+    fn takes(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
+    /// Takes the sample of `frame` with value `value` (at a step of the series' rate).
+    fn take(&mut self, frame: &Frame, value: f64) {
+        let s = Sample {
+            step: frame.step,
+            time: frame.time,
+            position: frame.position,
+            value,
+        };
+        let index = s.step / self.every / self.block;
+        match &mut self.open {
+            Some((k, lo, hi)) if *k == index => {
+                if s.value.total_cmp(&lo.value).is_lt() {
+                    *lo = s;
+                }
+                if s.value.total_cmp(&hi.value).is_gt() {
+                    *hi = s;
+                }
+            }
+            _ => {
+                self.close();
+                self.open = Some((index, s, s));
+            }
+        }
+        if (s.step / self.every + 1).is_multiple_of(self.block) {
+            self.close();
+        }
+    }
+
+    /// Closes the open block: its minimum and maximum become rows.
+    fn close(&mut self) {
+        let Some((_, lo, hi)) = self.open.take() else {
+            return;
+        };
+        let (a, b) = if lo.step <= hi.step {
+            (lo, hi)
+        } else {
+            (hi, lo)
+        };
+        self.row(a);
+        if b.step != a.step {
+            self.row(b);
+        }
+    }
+
+    fn row(&mut self, s: Sample) {
+        if self.skip_repeats && self.last == Some(s.value.to_bits()) {
+            return;
+        }
+        self.last = Some(s.value.to_bits());
+        self.steps.push(i64::try_from(s.step).unwrap_or(i64::MAX));
+        self.nanos.push(sim_time_nanos(s.time));
+        self.positions.push(position_mm(s.position));
+        self.values.push(s.value);
+    }
+
+    /// Rows waiting to be sent.
+    fn buffered(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// Sends the rows of the closed blocks (the open one stays open).
     fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
         if self.steps.is_empty() {
             return Ok(());
@@ -480,9 +718,30 @@ pub(crate) struct SeriesBuffer {
     groups: Vec<Group>,
     /// A line's forces per wire in its overlaps.
     overlaps: Vec<OverlapGroup>,
-    /// (group, index in the group) of each value of a frame, in the order of [`Self::push`].
-    slots: Vec<(usize, usize)>,
+    /// The series kept by their peaks ([`SeriesRates::contact_force_block`]).
+    peaks: Vec<Extremes>,
+    /// Where each value of a frame goes, in the order of [`Self::push`].
+    slots: Vec<Slot>,
     block: usize,
+}
+
+/// Where a value of a frame goes: (group, index in the group), or a series kept by its peaks.
+#[derive(Debug, Clone, Copy)]
+enum Slot {
+    Group(usize, usize),
+    Peaks(usize),
+}
+
+/// The legend of a series kept by its peaks: its name and how it is sampled.
+fn peaks_name(name: String, every: u64, block: u64) -> String {
+    if block > 1 {
+        format!(
+            "{name} (minimum and maximum of every {} steps)",
+            every.max(1) * block
+        )
+    } else {
+        name
+    }
 }
 
 impl SeriesBuffer {
@@ -521,6 +780,7 @@ impl SeriesBuffer {
             layout: layout.clone(),
             groups: Vec::new(),
             overlaps: Vec::new(),
+            peaks: Vec::new(),
             slots: Vec::new(),
             block: block.max(1),
         };
@@ -531,6 +791,7 @@ impl SeriesBuffer {
                 format!("pantograph {}: contact force [N]", p + 1),
                 p,
                 rates.contact_force,
+                rates.contact_force_block,
             )?;
         }
         for p in 0..layout.contacts {
@@ -541,15 +802,24 @@ impl SeriesBuffer {
                         rec,
                         path.as_str(),
                         &SeriesLines::new()
-                            .with_names([format!(
-                                "pantograph {}: on section {}'s wire in overlap {} [N]",
-                                p + 1,
-                                k + i + 1,
-                                k + 1
+                            .with_names([peaks_name(
+                                format!(
+                                    "pantograph {}: on section {}'s wire in overlap {} [N]",
+                                    p + 1,
+                                    k + i + 1,
+                                    k + 1
+                                ),
+                                rates.contact_force,
+                                rates.contact_force_block,
                             )])
                             .with_colors([PALETTE[(2 + 2 * p + i) % PALETTE.len()]]),
                     )?;
                 }
+                let peaks = (rates.contact_force_block > 1).then(|| {
+                    paths.clone().map(|path| {
+                        Extremes::new(path, rates.contact_force, rates.contact_force_block, false)
+                    })
+                });
                 buffer.overlaps.push(OverlapGroup {
                     pantograph: p,
                     overlap: k,
@@ -560,6 +830,7 @@ impl SeriesBuffer {
                     positions: Vec::new(),
                     values: [Vec::new(), Vec::new()],
                     rows_sent: 0,
+                    peaks,
                 });
             }
         }
@@ -574,6 +845,7 @@ impl SeriesBuffer {
                     ),
                     i,
                     rates.uplift,
+                    rates.uplift_block,
                 )?;
                 continue;
             };
@@ -582,13 +854,19 @@ impl SeriesBuffer {
                 rec,
                 path.as_str(),
                 &SeriesLines::new()
-                    .with_names([format!(
-                        "section {}: steady arm at {} m: uplift [mm]",
-                        s + 1,
-                        super::text::format_number(x)
+                    .with_names([peaks_name(
+                        format!(
+                            "section {}: steady arm at {} m: uplift [mm]",
+                            s + 1,
+                            super::text::format_number(x)
+                        ),
+                        rates.uplift,
+                        rates.uplift_block,
                     )])
                     .with_colors([PALETTE[i % PALETTE.len()]]),
             )?;
+            let peaks = (rates.uplift_block > 1)
+                .then(|| Extremes::new(path.clone(), rates.uplift, rates.uplift_block, true));
             buffer.changed.push(ChangedSeries {
                 path,
                 index: i,
@@ -599,6 +877,7 @@ impl SeriesBuffer {
                 values: Vec::new(),
                 last: None,
                 rows_sent: 0,
+                peaks,
             });
         }
         for p in 0..layout.pantographs {
@@ -614,15 +893,20 @@ impl SeriesBuffer {
                     format!("pantograph {}: {symbol} [{}]", p + 1, q.unit()),
                     p,
                     every,
+                    1,
                 )?;
             }
         }
         for (i, &(u, a)) in layout.wheel_rail.iter().enumerate() {
             for q in WheelRailQuantity::ALL {
-                let (what, every) = match q {
-                    WheelRailQuantity::ContactForce => ("contact force", rates.wheel_rail_force),
+                let (what, every, block) = match q {
+                    WheelRailQuantity::ContactForce => (
+                        "contact force",
+                        rates.wheel_rail_force,
+                        rates.wheel_rail_force_block,
+                    ),
                     WheelRailQuantity::RailDeflection => {
-                        ("rail deflection (down)", rates.rail_deflection)
+                        ("rail deflection (down)", rates.rail_deflection, 1)
                     }
                 };
                 buffer.add(
@@ -631,6 +915,7 @@ impl SeriesBuffer {
                     format!("unit {} axle {}: {what} [{}]", u + 1, a + 1, q.unit()),
                     i,
                     every,
+                    block,
                 )?;
             }
         }
@@ -647,6 +932,7 @@ impl SeriesBuffer {
                     format!("pantograph {}: {what} displacement [mm]", p + 1),
                     p * 3 + i,
                     rates.mass_displacement,
+                    1,
                 )?;
             }
         }
@@ -669,6 +955,7 @@ impl SeriesBuffer {
                 ),
                 i,
                 rates.acceleration,
+                1,
             )?;
         }
         let pantographs = if rates.acceleration == 0 {
@@ -684,6 +971,7 @@ impl SeriesBuffer {
                     format!("pantograph {}: {} acceleration [m/s²]", p + 1, m.name()),
                     p,
                     rates.acceleration,
+                    1,
                 )?;
             }
         }
@@ -691,7 +979,7 @@ impl SeriesBuffer {
     }
 
     /// Adds a series: its static `SeriesLines` (name with unit, colour of index `colour`) and
-    /// its slot in the group of its rate.
+    /// its slot in the group of its rate, or with `block` > 1 kept by its peaks ([`Extremes`]).
     fn add(
         &mut self,
         rec: &RecordingStream,
@@ -699,14 +987,20 @@ impl SeriesBuffer {
         name: String,
         colour: usize,
         every: u64,
+        block: u64,
     ) -> Result<(), RecordingError> {
         send_static(
             rec,
             path.as_str(),
             &SeriesLines::new()
-                .with_names([name])
+                .with_names([peaks_name(name, every, block)])
                 .with_colors([PALETTE[colour % PALETTE.len()]]),
         )?;
+        if block > 1 {
+            self.slots.push(Slot::Peaks(self.peaks.len()));
+            self.peaks.push(Extremes::new(path, every, block, false));
+            return Ok(());
+        }
         let every = every.max(1);
         let g = match self.groups.iter().position(|g| g.every == every) {
             Some(g) => g,
@@ -723,7 +1017,7 @@ impl SeriesBuffer {
                 self.groups.len() - 1
             }
         };
-        self.slots.push((g, self.groups[g].series.len()));
+        self.slots.push(Slot::Group(g, self.groups[g].series.len()));
         self.groups[g].series.push((path, Vec::new()));
         Ok(())
     }
@@ -735,20 +1029,29 @@ impl SeriesBuffer {
 
     /// Rows sent so far, per series at every step (the largest count of any series).
     pub(crate) fn rows_sent(&self) -> u64 {
-        self.groups.iter().map(|g| g.rows_sent).max().unwrap_or(0)
+        self.groups
+            .iter()
+            .map(|g| g.rows_sent)
+            .chain(self.peaks.iter().map(|e| e.rows_sent))
+            .max()
+            .unwrap_or(0)
     }
 
     /// (entity, rows sent) of every series.
     pub(crate) fn rows_sent_per_series(&self) -> Vec<(String, u64)> {
         self.slots
             .iter()
-            .map(|&(g, i)| (self.groups[g].series[i].0.clone(), self.groups[g].rows_sent))
-            .chain(
-                self.overlaps
+            .map(|&slot| match slot {
+                Slot::Group(g, i) => (self.groups[g].series[i].0.clone(), self.groups[g].rows_sent),
+                Slot::Peaks(k) => (self.peaks[k].path.clone(), self.peaks[k].rows_sent),
+            })
+            .chain(self.overlaps.iter().flat_map(|o| {
+                o.paths
                     .iter()
-                    .flat_map(|o| o.paths.iter().map(|p| (p.clone(), o.rows_sent))),
-            )
-            .chain(self.changed.iter().map(|c| (c.path.clone(), c.rows_sent)))
+                    .zip(o.rows_sent())
+                    .map(|(p, n)| (p.clone(), n))
+            }))
+            .chain(self.changed.iter().map(|c| (c.path.clone(), c.rows_sent())))
             .collect()
     }
 
@@ -768,13 +1071,13 @@ impl SeriesBuffer {
         }
         for o in &mut self.overlaps {
             o.push(frame);
-            if o.steps.len() >= self.block {
+            if o.buffered() >= self.block {
                 o.send(rec)?;
             }
         }
         for c in &mut self.changed {
             c.push(frame);
-            if c.steps.len() >= self.block {
+            if c.buffered() >= self.block {
                 c.send(rec)?;
             }
         }
@@ -789,25 +1092,62 @@ impl SeriesBuffer {
                 any = true;
             }
         }
+        for e in &mut self.peaks {
+            e.active = e.takes(step);
+            any |= e.active;
+        }
         if !any {
             return Ok(());
         }
         let groups = &mut self.groups;
+        let peaks = &mut self.peaks;
         let mut slots = self.slots.iter();
-        values(frame, self.changed.is_empty(), |v| {
-            if let Some(&(g, i)) = slots.next() {
+        values(frame, self.changed.is_empty(), |v| match slots.next() {
+            Some(&Slot::Group(g, i)) => {
                 let group = &mut groups[g];
                 if group.active {
                     group.series[i].1.push(v);
                 }
             }
+            Some(&Slot::Peaks(k)) => {
+                let e = &mut peaks[k];
+                if e.active {
+                    e.take(frame, v);
+                }
+            }
+            None => {}
         });
         for g in &mut self.groups {
             if g.steps.len() >= self.block {
                 g.send(rec)?;
             }
         }
+        for e in &mut self.peaks {
+            if e.buffered() >= self.block {
+                e.send(rec)?;
+            }
+        }
         Ok(())
+    }
+
+    /// Closes the open block of every series kept by its peaks (the run has ended), so that
+    /// the next [`Self::flush`] sends its extremes; nothing for the other series.
+    pub(crate) fn close_blocks(&mut self) {
+        for e in &mut self.peaks {
+            e.close();
+        }
+        for o in &mut self.overlaps {
+            if let Some(p) = &mut o.peaks {
+                for e in p {
+                    e.close();
+                }
+            }
+        }
+        for c in &mut self.changed {
+            if let Some(e) = &mut c.peaks {
+                e.close();
+            }
+        }
     }
 
     /// Sends the buffered rows of every series, one chunk each, and empties the buffers.
@@ -820,6 +1160,9 @@ impl SeriesBuffer {
         }
         for c in &mut self.changed {
             c.send(rec)?;
+        }
+        for e in &mut self.peaks {
+            e.send(rec)?;
         }
         Ok(())
     }
