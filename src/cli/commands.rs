@@ -427,18 +427,25 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<ExitCode> {
                         .full
                     ),
                     text_number(args.max_file_mb),
-                    budget_words(&b, dt),
+                    budget_words(&b, &s.params),
                     megabytes(b.size.full)
                 );
                 s.params.display_rate = 1.0 / (b.snapshot_every as f64 * dt);
                 recorder.series_rates = b.rates;
             }
-            Some(None) => eprintln!(
-                "note: the recording would exceed --max-file-mb {} even at the lowest rates \
-                 tried; it records the scenario's rates (--record plots or summary for a \
-                 smaller file)",
-                text_number(args.max_file_mb)
-            ),
+            Some(None) => {
+                let b = file_size::least(&s.params, &s.text, &recorder.series_rates);
+                eprintln!(
+                    "note: the recording would exceed --max-file-mb {} even at the lowest \
+                     rates tried: it records those, {} (≈ {}; --max-file-mb 0 keeps the \
+                     scenario's rates, --record plots or summary for a smaller file)",
+                    text_number(args.max_file_mb),
+                    budget_words(&b, &s.params),
+                    megabytes(b.size.full)
+                );
+                s.params.display_rate = 1.0 / (b.snapshot_every as f64 * dt);
+                recorder.series_rates = b.rates;
+            }
         }
     }
     let options = RunOptions {
@@ -935,16 +942,53 @@ fn file_budget(
     Some(file_size::within(&s.params, &s.text, rates, max_mb * 1e6))
 }
 
-/// What a budgeted full recording records, in words: the display rate and the factor on the
-/// series other than the contact force.
-fn budget_words(b: &file_size::Budgeted, dt: f64) -> String {
-    let hz = 1.0 / (b.snapshot_every as f64 * dt);
+/// What a budgeted full recording of `p` records, in words: the display rate, the factor on
+/// the series other than the contact force and the series kept by their peaks (those `p`
+/// records), e.g. "the 3D scene at 2 Hz and the series but the contact force at 1/20 of their
+/// rates, the contact force as the minimum and maximum of every 50 steps, the wheel–rail
+/// forces of every 1000 steps and the steady-arm uplift of every 800 steps".
+fn budget_words(b: &file_size::Budgeted, p: &SimulationParams) -> String {
+    let hz = 1.0 / (b.snapshot_every as f64 * p.train_track.dt);
     let mut words = format!("the 3D scene at {} Hz", text_number(hz));
     if b.series_factor > 1 {
         words += &format!(
             " and the series but the contact force at 1/{} of their rates",
             b.series_factor
         );
+    }
+    let r = &b.rates;
+    let catenary = p.catenary.is_some();
+    let peaks: Vec<String> = [
+        (
+            catenary,
+            "the contact force",
+            r.contact_force,
+            r.contact_force_block,
+        ),
+        (
+            p.track_dynamics,
+            "the wheel–rail forces",
+            r.wheel_rail_force,
+            r.wheel_rail_force_block,
+        ),
+        (catenary, "the steady-arm uplift", r.uplift, r.uplift_block),
+    ]
+    .into_iter()
+    .filter(|&(recorded, _, _, block)| recorded && block > 1)
+    .map(|(_, what, every, block)| (what, every.max(1) * block))
+    .enumerate()
+    .map(|(i, (what, steps))| {
+        if i == 0 {
+            format!("{what} as the minimum and maximum of every {steps} steps")
+        } else {
+            format!("{what} of every {steps} steps")
+        }
+    })
+    .collect();
+    match peaks.as_slice() {
+        [] => {}
+        [one] => words += &format!(", {one}"),
+        [init @ .., last] => words += &format!(", {} and {last}", init.join(", ")),
     }
     words
 }
@@ -980,15 +1024,21 @@ fn write_file_sizes(o: &mut String, s: &Scenario) -> std::fmt::Result {
             "  run        over {}: `ctsim run` records {} (≈ {}; --max-file-mb 0 keeps the \
              scenario's rates)",
             megabytes(DEFAULT_MAX_FILE_MB * 1e6),
-            budget_words(&b, p.train_track.dt),
+            budget_words(&b, p),
             megabytes(b.size.full)
         )?,
-        Some(None) => writeln!(
-            o,
-            "  run        over {} even at the lowest rates: `ctsim run` records it at the \
-             scenario's rates (--record plots or summary for a smaller file)",
-            megabytes(DEFAULT_MAX_FILE_MB * 1e6)
-        )?,
+        Some(None) => {
+            let b = file_size::least(p, &s.text, &SeriesRates::DEFAULT);
+            writeln!(
+                o,
+                "  run        over {} even at the lowest rates: `ctsim run` records {} (≈ {}; \
+                 --max-file-mb 0 keeps the scenario's rates, --record plots or summary for a \
+                 smaller file)",
+                megabytes(DEFAULT_MAX_FILE_MB * 1e6),
+                budget_words(&b, p),
+                megabytes(b.size.full)
+            )?
+        }
     }
     writeln!(o)
 }

@@ -89,6 +89,8 @@ pub fn estimate(
     let steps = p.steps_for(p.duration());
     // A rate of 0: the series is not recorded.
     let rows = |every: u64| steps.checked_div(every).map_or(0, |n| n + 1);
+    // A series kept by its peaks: at most two rows per block.
+    let peak_rows = |every: u64, block: u64| peak_rows(rows(every), block);
     let pantographs = tt.train.pantographs.len() as u64;
     let mut carriers: Vec<usize> = tt.train.pantographs.iter().map(|m| m.unit).collect();
     carriers.sort_unstable();
@@ -100,7 +102,9 @@ pub fn estimate(
             + rows(rates.base_acceleration));
     if p.track_dynamics {
         let axles = (carriers.len() * WHEELSETS) as u64;
-        series_rows += axles * (rows(rates.wheel_rail_force) + rows(rates.rail_deflection));
+        series_rows += axles
+            * (peak_rows(rates.wheel_rail_force, rates.wheel_rail_force_block)
+                + rows(rates.rail_deflection));
     }
     let mut arms = 0;
     let mut wire_points = 0.0;
@@ -119,7 +123,8 @@ pub fn estimate(
             .map(|i| i as f64 * cp.span_length)
             .filter(|&x| x >= from - 1e-9 && x <= to + 1e-9)
             .count();
-        series_rows += pantographs * rows(rates.contact_force) + arms as u64 * rows(rates.uplift);
+        series_rows += pantographs * peak_rows(rates.contact_force, rates.contact_force_block)
+            + arms as u64 * peak_rows(rates.uplift, rates.uplift_block);
         // Each pantograph's chain: one displacement series per mass.
         let masses: u64 = (0..tt.train.pantographs.len())
             .map(|i| c.pantograph_params(i).n_masses as u64)
@@ -157,6 +162,16 @@ pub fn estimate(
         summary,
         snapshots,
         series_rows,
+    }
+}
+
+/// Rows of a series of `samples` samples kept by its peaks in blocks of `block` samples: two
+/// per block at most ([`SeriesRates::contact_force_block`]); every sample for a block of 1.
+fn peak_rows(samples: u64, block: u64) -> u64 {
+    if block <= 1 {
+        samples
+    } else {
+        2 * samples.div_ceil(block)
     }
 }
 
@@ -212,11 +227,17 @@ fn line_estimate(
         let to = (b - last0).min(travel).max(0.0);
         ((to - from).max(0.0) / (v * dt)).min(steps as f64)
     };
+    // How long [steps] the pantograph starting at x is within [a, b] during the run.
+    let within_one = |x: f64, a: f64, b: f64| -> f64 {
+        let from = (a - x).max(0.0);
+        let to = (b - x).min(travel).max(0.0);
+        ((to - from).max(0.0) / (v * dt)).min(steps as f64)
+    };
     let spread = lead0 - last0;
     let (from, to) = c.evaluation;
     let mut e = LineEstimate {
         arms: 0,
-        series_rows: pantographs * rows(rates.contact_force),
+        series_rows: pantographs * peak_rows(rows(rates.contact_force), rates.contact_force_block),
         wire_points: 0.0,
         one_time_points: 0.0,
     };
@@ -235,12 +256,17 @@ fn line_estimate(
             .count();
         e.arms += arms;
         if let Some(n) = (stepped as u64).checked_div(rates.uplift) {
-            e.series_rows += arms as u64 * (n + 1);
+            e.series_rows += arms as u64 * peak_rows(n + 1, rates.uplift_block);
         }
         if let Some(next) = sections.get(k + 1) {
             if s.end() > next.start() && rates.contact_force > 0 {
-                let under = overlapping(next.start(), s.end(), 0.0);
-                e.series_rows += 2 * pantographs * (under as u64 / rates.contact_force);
+                // Each pantograph's two wires while it is under both (the leading one may
+                // pass an overlap that the last does not reach within the run).
+                for &x in &starts {
+                    let under = within_one(x, next.start(), s.end());
+                    let samples = under as u64 / rates.contact_force;
+                    e.series_rows += 2 * peak_rows(samples, rates.contact_force_block);
+                }
             }
         }
         // Points of a span: both wires' samples and the droppers' ends.
@@ -264,7 +290,8 @@ fn line_estimate(
 pub struct Budgeted {
     /// A snapshot every this many steps.
     pub snapshot_every: u64,
-    /// The series rates.
+    /// The series rates; with [`SeriesRates::contact_force_block`] > 1 the series kept by their
+    /// peaks ([`PEAK_BLOCKS`]).
     pub rates: SeriesRates,
     /// The series other than the contact force at every how many times their rate (1: as
     /// given).
@@ -281,39 +308,101 @@ pub const DISPLAY_RATES_HZ: [f64; 6] = [50.0, 40.0, 25.0, 20.0, 10.0, 5.0];
 /// rate is at its lowest (the contact force stays at its rate, every step by default).
 pub const SERIES_FACTORS: [u64; 7] = [1, 2, 3, 4, 5, 8, 10];
 
+/// The blocks tried, smallest first, when even the lowest display rate and the largest series
+/// factor above do not fit: the contact force (and a line's forces per wire) as the minimum
+/// and maximum of every m of its samples (m steps at the default rate: two rows per block at
+/// most, so 5 already halves it), and the wheel–rail forces as those of every m of their
+/// scaled samples ([`SeriesRates::contact_force_block`]). 500 steps are 50 ms at
+/// dt = 1e-4 s, 3.5 m at 250 km/h: the envelope of a whole line at one point per pixel.
+pub const PEAK_BLOCKS: [u64; 7] = [5, 10, 20, 50, 100, 200, 500];
+
+/// The factors tried with each of [`PEAK_BLOCKS`] on the series other than the contact force:
+/// [`SERIES_FACTORS`]'s largest, then twice that (the slowest series then still have about 2
+/// samples per period of their highest significant frequency, docs/recording.md, "Rates of the
+/// time series").
+pub const PEAK_SERIES_FACTORS: [u64; 2] = [10, 20];
+
+/// The display rates tried with each of [`PEAK_BLOCKS`] and [`PEAK_SERIES_FACTORS`], highest
+/// first [Hz]: [`DISPLAY_RATES_HZ`]'s lowest, then a 3D view that shows where the train is
+/// along a long line rather than its motion.
+pub const PEAK_DISPLAY_RATES_HZ: [f64; 3] = [5.0, 2.0, 1.0];
+
+/// The block of the steady arms' uplift once the series are kept by their peaks: its minimum
+/// and maximum of every two samples at its scaled rate, as many rows as one in two would
+/// take at most, none of its peaks lost (its f99.9 of 20 Hz is sampled at 50 Hz or less
+/// there).
+pub const UPLIFT_PEAK_BLOCK: u64 = 2;
+
 /// The highest display rate, then the smallest factor on the series other than the contact
-/// force, with which a full recording of `p` is estimated within `max_bytes`: the scenario's
-/// own rates if they fit; `None` if nothing tried fits.
+/// force, with which a full recording of `p` is estimated within `max_bytes`; when none fits,
+/// the smallest of [`PEAK_BLOCKS`] on the series kept by their peaks, then the smallest of
+/// [`PEAK_SERIES_FACTORS`], then the highest of [`PEAK_DISPLAY_RATES_HZ`]. The scenario's own
+/// rates if they fit; `None` if nothing tried fits ([`least`] is the last tried).
 pub fn within(
     p: &SimulationParams,
     scenario_text: &str,
     rates: &SeriesRates,
     max_bytes: f64,
 ) -> Option<Budgeted> {
+    candidates(p, rates)
+        .into_iter()
+        .map(|(every, rates, factor)| Budgeted {
+            snapshot_every: every,
+            rates,
+            series_factor: factor,
+            size: estimate(p, scenario_text, &rates, every),
+        })
+        .find(|b| b.size.full <= max_bytes)
+}
+
+/// The smallest recording [`within`] tries: the largest block, series factor and the lowest
+/// display rate.
+pub fn least(p: &SimulationParams, scenario_text: &str, rates: &SeriesRates) -> Budgeted {
+    let (every, rates, factor) = candidates(p, rates)
+        .pop()
+        .expect("the budget tries at least the scenario's rates");
+    Budgeted {
+        snapshot_every: every,
+        rates,
+        series_factor: factor,
+        size: estimate(p, scenario_text, &rates, every),
+    }
+}
+
+/// The (snapshot every, rates, series factor) that [`within`] tries, in its order.
+fn candidates(p: &SimulationParams, rates: &SeriesRates) -> Vec<(u64, SeriesRates, u64)> {
     let dt = p.train_track.dt;
     let own = p.snapshot_every().max(1);
-    let mut everies = vec![own];
-    for hz in DISPLAY_RATES_HZ {
-        let every = ((1.0 / (hz * dt)).round() as u64).max(1);
-        if every > *everies.last().unwrap_or(&own) {
-            everies.push(every);
-        }
-    }
-    for factor in SERIES_FACTORS {
-        let scaled = scale(rates, factor);
-        for &every in &everies {
-            let size = estimate(p, scenario_text, &scaled, every);
-            if size.full <= max_bytes {
-                return Some(Budgeted {
-                    snapshot_every: every,
-                    rates: scaled,
-                    series_factor: factor,
-                    size,
-                });
+    let everies = |rates_hz: &[f64], from: u64| {
+        let mut everies = vec![from];
+        for &hz in rates_hz {
+            let every = ((1.0 / (hz * dt)).round() as u64).max(1);
+            if every > *everies.last().unwrap_or(&from) {
+                everies.push(every);
             }
         }
+        everies
+    };
+    let first = everies(&DISPLAY_RATES_HZ, own);
+    let mut out = Vec::new();
+    for factor in SERIES_FACTORS {
+        let scaled = scale(rates, factor);
+        out.extend(first.iter().map(|&every| (every, scaled, factor)));
     }
-    None
+    let lowest = *first.last().unwrap_or(&own);
+    let second = everies(&PEAK_DISPLAY_RATES_HZ, lowest);
+    for block in PEAK_BLOCKS {
+        for factor in PEAK_SERIES_FACTORS {
+            let peaks = SeriesRates {
+                contact_force_block: block,
+                wheel_rail_force_block: block,
+                uplift_block: UPLIFT_PEAK_BLOCK,
+                ..scale(rates, factor)
+            };
+            out.extend(second.iter().map(|&every| (every, peaks, factor)));
+        }
+    }
+    out
 }
 
 /// `rates` with every series but the contact force recorded `factor` times less often.
@@ -329,5 +418,6 @@ fn scale(rates: &SeriesRates, factor: u64) -> SeriesRates {
         rail_deflection: s(rates.rail_deflection),
         acceleration: s(rates.acceleration),
         mass_displacement: s(rates.mass_displacement),
+        ..*rates
     }
 }
