@@ -382,6 +382,7 @@ fn ten_km_line_recording_size() {
         wheel_rail_force: 10 * d.wheel_rail_force,
         rail_deflection: 10 * d.rail_deflection,
         acceleration: 0,
+        ..d
     };
     let e = ctsim::scenario::file_size::estimate(&p, "", &least, 2000);
     println!(

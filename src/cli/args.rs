@@ -310,8 +310,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "LEVEL", value_enum, default_value_t = RecordLevel::Full)]
     pub record: RecordLevel,
     /// The file size a `--record full` recording is kept within when it can [MB, 10⁶ bytes]:
-    /// when the estimate exceeds it, the 3D scene is recorded at a lower display rate (said
-    /// before the run). 0: no limit, the scenario's display rate.
+    /// when the estimate exceeds it, the 3D scene is recorded at a lower display rate, then the
+    /// series other than the contact force at lower rates, then the contact force, the
+    /// wheel–rail forces and the uplift as the minimum and maximum of every block of steps
+    /// (said before the run). 0: no limit, the scenario's rates.
     #[arg(long, value_name = "MB", default_value_t = DEFAULT_MAX_FILE_MB, value_parser = parse_file_mb)]
     pub max_file_mb: f64,
     /// With a live viewer (`--connect`, `--spawn`): how long the stream may stand still (the

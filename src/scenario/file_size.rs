@@ -51,6 +51,19 @@ pub const WIRE_POINT_BYTES: f64 = 8.9;
 /// the train's 200 m and this wake 21 kB).
 pub const RAIL_WAKE_M: f64 = 100.0;
 
+/// The factor on a snapshot's bytes when snapshots are more than [`SPARSE_SNAPSHOT_S`] apart:
+/// a chunk's consecutive snapshots are compressed together, and far apart in time they differ
+/// more. Measured on `line_10km` at 2 Hz (`ctsim run line_10km`, 142.9 s, 286 snapshots):
+/// 37.6 kB a snapshot (the catenary 18.7 kB, the rail 11.3 kB, the train 7.6 kB, each found by
+/// dropping its entities with `rerun rrd filter`) against 27.3 kB from the costs above; at
+/// 5 Hz and above those hold (`default_20spans_fe` at 5 Hz: 23.7 MB measured, 24 MB
+/// estimated).
+pub const SPARSE_SNAPSHOT_FACTOR: f64 = 1.38;
+
+/// The display interval above which [`SPARSE_SNAPSHOT_FACTOR`] applies [s]: below 5 Hz, the
+/// display rates only the budget's last resort tries ([`PEAK_DISPLAY_RATES_HZ`]).
+pub const SPARSE_SNAPSHOT_S: f64 = 0.2;
+
 /// The estimated size of a saved recording per level [bytes].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FileSize {
@@ -150,9 +163,15 @@ pub fn estimate(
     } else {
         0.0
     };
-    let snapshot = SNAPSHOT_BYTES_PER_UNIT * tt.train.units as f64
-        + RAIL_NODE_BYTES * rail_nodes
-        + WIRE_POINT_BYTES * wire_points;
+    let sparse = if snapshot_every as f64 * tt.dt > SPARSE_SNAPSHOT_S + 1e-9 {
+        SPARSE_SNAPSHOT_FACTOR
+    } else {
+        1.0
+    };
+    let snapshot = sparse
+        * (SNAPSHOT_BYTES_PER_UNIT * tt.train.units as f64
+            + RAIL_NODE_BYTES * rail_nodes
+            + WIRE_POINT_BYTES * wire_points);
     FileSize {
         full: plots
             + STATIC_SCENE_BYTES
