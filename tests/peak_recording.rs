@@ -418,3 +418,47 @@ fn the_budget_keeps_peaks_only_when_the_scaled_series_do_not_fit() {
     let own = file_size::estimate(&d.params, &d.text, &rates, d.params.snapshot_every());
     assert!(own.full <= budget);
 }
+
+/// (d) The default scenario's recording keeps every sample: each series has a row at every step
+/// of its rate (the contact force and the wheel–rail forces at every step), and the inputs name
+/// no block; its estimate fits the default budget, so `ctsim run` records it at its own rates.
+#[test]
+fn the_default_recording_keeps_every_sample() {
+    let s = scenario::load("default")
+        .unwrap()
+        .with_duration(0.5, "the test")
+        .unwrap();
+    let (path, _) = record(&s.params, SeriesRates::DEFAULT, "default");
+    let file = reader::read(&path).expect("reads");
+    let steps = s.params.steps_for(s.params.duration());
+    let mut series = 0;
+    for (name, f) in &file.series {
+        let Some(every) = SeriesRates::DEFAULT.of(name) else {
+            continue;
+        };
+        assert_eq!(SeriesRates::DEFAULT.block_of(name), Some(1), "{name}");
+        let expected: Vec<i64> = (0..=steps)
+            .step_by(every as usize)
+            .map(|k| k as i64)
+            .collect();
+        assert_eq!(f.step, expected, "{name}");
+        series += 1;
+    }
+    assert!(series >= 10, "{series} series");
+    for key in [
+        "contact_force_block_steps",
+        "wheel_rail_force_block_steps",
+        "uplift_block_steps",
+    ] {
+        assert_eq!(file.property_number("inputs", key), None, "{key}");
+    }
+    let d = scenario::load("default").unwrap();
+    let own = file_size::estimate(
+        &d.params,
+        &d.text,
+        &SeriesRates::DEFAULT,
+        d.params.snapshot_every(),
+    );
+    assert!(own.full <= 25e6);
+    std::fs::remove_file(&path).ok();
+}
