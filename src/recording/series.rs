@@ -634,12 +634,15 @@ impl Extremes {
 
     /// Takes the sample of `frame` with value `value` (at a step of the series' rate).
     fn take(&mut self, frame: &Frame, value: f64) {
-        let s = Sample {
+        self.take_sample(Sample {
             step: frame.step,
             time: frame.time,
             position: frame.position,
             value,
-        };
+        });
+    }
+
+    fn take_sample(&mut self, s: Sample) {
         let index = s.step / self.every / self.block;
         match &mut self.open {
             Some((k, lo, hi)) if *k == index => {
@@ -1180,6 +1183,80 @@ mod tests {
         assert_eq!(drawn_error(&x, 2), 1.0 / 16.0);
         assert_eq!(drawn_error(&x, 1), 0.0);
         assert_eq!(drawn_error(&[3.0; 5], 2), 0.0);
+    }
+
+    /// Blocks of 4 samples at every 2nd step (steps [0, 8), [8, 16), …): each keeps the first
+    /// sample of its minimum and of its maximum in time order, one row where they coincide (a
+    /// constant block), a NaN as a maximum; the last, partial block when closed; a series
+    /// leaving out repeats drops a row equal to the last one.
+    #[test]
+    fn extremes_keep_each_blocks_first_minimum_and_maximum_in_time_order() {
+        // Block 0: the maximum at step 4 after the minimum at step 2; block 1: the maximum at 8,
+        // the minimum at 14; block 2: constant, one row; block 3 (partial): the minimum at 24,
+        // a NaN at 26.
+        let values = [
+            3.0,
+            -1.0,
+            5.0,
+            -1.0,
+            9.0,
+            2.0,
+            2.0,
+            0.0,
+            7.0,
+            7.0,
+            7.0,
+            7.0,
+            1.0,
+            f64::NAN,
+        ];
+        let rows = |skip: bool| {
+            let mut e = Extremes::new("x".into(), 2, 4, skip);
+            for (i, &v) in values.iter().enumerate() {
+                let step = 2 * i as u64;
+                assert!(e.takes(step) && !e.takes(step + 1));
+                e.take_sample(Sample {
+                    step,
+                    time: step as f64 * 1e-4,
+                    position: 0.0,
+                    value: v,
+                });
+            }
+            e.close();
+            e.steps
+                .iter()
+                .copied()
+                .zip(e.values.iter().copied())
+                .collect::<Vec<_>>()
+        };
+        let got = rows(false);
+        let expected = [
+            (2, -1.0),
+            (4, 5.0),
+            (8, 9.0),
+            (14, 0.0),
+            (16, 7.0),
+            (24, 1.0),
+        ];
+        assert_eq!(got[..6], expected);
+        assert_eq!(got[6].0, 26);
+        assert!(got[6].1.is_nan());
+        assert_eq!(got.len(), 7);
+        // Repeats left out: 7.0 follows 0.0, so it stays; nothing here repeats.
+        assert_eq!(rows(true).len(), 7);
+        let mut e = Extremes::new("y".into(), 1, 2, true);
+        for (step, v) in [(0, 1.0), (1, 1.0), (2, 1.0), (3, 2.0)] {
+            e.take_sample(Sample {
+                step,
+                time: 0.0,
+                position: 0.0,
+                value: v,
+            });
+        }
+        e.close();
+        // Block 0 holds 1.0 (one row); block 1 holds 1.0 then 2.0: the repeated 1.0 left out.
+        assert_eq!(e.steps, [0, 3]);
+        assert_eq!(e.values, [1.0, 2.0]);
     }
 
     #[test]
