@@ -51,17 +51,18 @@ pub const WIRE_POINT_BYTES: f64 = 8.9;
 /// the train's 200 m and this wake 21 kB).
 pub const RAIL_WAKE_M: f64 = 100.0;
 
-/// The factor on a snapshot's bytes when snapshots are more than [`SPARSE_SNAPSHOT_S`] apart:
+/// The factor on a snapshot's bytes when snapshots are [`SPARSE_SNAPSHOT_S`] or more apart:
 /// a chunk's consecutive snapshots are compressed together, and far apart in time they differ
-/// more. Measured on `line_10km` at 2 Hz (`ctsim run line_10km`, 142.9 s, 286 snapshots):
-/// 37.6 kB a snapshot (the catenary 18.7 kB, the rail 11.3 kB, the train 7.6 kB, each found by
-/// dropping its entities with `rerun rrd filter`) against 27.3 kB from the costs above; at
-/// 5 Hz and above those hold (`default_20spans_fe` at 5 Hz: 23.7 MB measured, 24 MB
-/// estimated).
+/// more (the costs above were measured at 100 Hz). Measured on `line_10km` at 2 Hz (`ctsim
+/// run line_10km`, 142.9 s, 286 snapshots): 37.6 kB a snapshot (the catenary 18.7 kB, the rail
+/// 11.3 kB, the train 7.6 kB, each found by dropping its entities with `rerun rrd filter`)
+/// against 27.3 kB from the costs above; the rail and the train of its first 25 s at 100 Hz
+/// took 8.6 and 5.0 kB a snapshot, at 5 Hz on `line_s25` 11.6 and 7.9 kB. `default_20spans_fe`
+/// as budgeted (5 Hz): 24.4 MB estimated with it, 23.7 MB measured.
 pub const SPARSE_SNAPSHOT_FACTOR: f64 = 1.38;
 
-/// The display interval above which [`SPARSE_SNAPSHOT_FACTOR`] applies [s]: below 5 Hz, the
-/// display rates only the budget's last resort tries ([`PEAK_DISPLAY_RATES_HZ`]).
+/// The display interval from which [`SPARSE_SNAPSHOT_FACTOR`] applies [s]: 5 Hz and below, the
+/// lowest display rate of [`DISPLAY_RATES_HZ`] and those of [`PEAK_DISPLAY_RATES_HZ`].
 pub const SPARSE_SNAPSHOT_S: f64 = 0.2;
 
 /// The estimated size of a saved recording per level [bytes].
@@ -163,7 +164,7 @@ pub fn estimate(
     } else {
         0.0
     };
-    let sparse = if snapshot_every as f64 * tt.dt > SPARSE_SNAPSHOT_S + 1e-9 {
+    let sparse = if snapshot_every as f64 * tt.dt >= SPARSE_SNAPSHOT_S - 1e-9 {
         SPARSE_SNAPSHOT_FACTOR
     } else {
         1.0
