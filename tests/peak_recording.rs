@@ -112,6 +112,9 @@ fn record(
     (path, report)
 }
 
+/// A row of a series: (step, value).
+type Row = (i64, f64);
+
 /// The rows that keeping `full` (a series at every sample of its rate `every`) by its peaks in
 /// blocks of `block` samples gives: per block of steps `[k·n, (k + 1)·n)`, n = every × block,
 /// the first sample of its minimum and of its maximum, in time order, once if the same;
@@ -123,7 +126,8 @@ fn block_extremes(
     skip_repeats: bool,
 ) -> Vec<(i64, f64)> {
     let n = (every * block) as i64;
-    let mut blocks: BTreeMap<i64, ((i64, f64), (i64, f64))> = BTreeMap::new();
+    // Block index → (first sample of the minimum, first sample of the maximum).
+    let mut blocks: BTreeMap<i64, (Row, Row)> = BTreeMap::new();
     for &(step, v) in full {
         blocks
             .entry(step.div_euclid(n))
