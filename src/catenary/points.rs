@@ -88,33 +88,10 @@ pub fn window_points(params: &CatenaryParams, from: f64, to: f64) -> Vec<WirePoi
             .flat_map(|(s, g)| section_points(s, &g.supports, from, to))
             .collect();
     }
-    let inside = |x: f64| x >= from - 1e-9 && x <= to + 1e-9;
-    let point = |wire, place, x| WirePoint {
-        wire,
-        place,
-        x,
-        section: None,
-    };
     let mids: Vec<f64> = (0..params.spans)
         .map(|s| (s as f64 + 0.5) * params.span_length)
-        .filter(|&x| inside(x))
         .collect();
-    let mut points: Vec<WirePoint> = params
-        .support_positions()
-        .into_iter()
-        .filter(|&x| inside(x))
-        .map(|x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
-        .chain(
-            mids.iter()
-                .map(|&x| point(WireName::ContactWire, PointPlace::MidSpan, x)),
-        )
-        .collect();
-    points.sort_by(|a, b| a.x.total_cmp(&b.x));
-    points.extend(
-        mids.iter()
-            .map(|&x| point(WireName::Messenger, PointPlace::MidSpan, x)),
-    );
-    points
+    ordered_points(None, &params.support_positions(), &mids, from, to)
 }
 
 /// The most points of [`window_points`] a run holds statistics streams for at one time: all
@@ -135,27 +112,37 @@ pub fn most_moving_points(params: &CatenaryParams, from: f64, to: f64, spread: f
 }
 
 /// The points of section `section` of a line whose supports are `supports` (catenary
-/// coordinates) in the window `from..=to`, ordered as [`window_points`] orders them: the
-/// contact wire at its interior supports (each has a steady arm) and the middles of its spans
-/// in order along the section, then the messenger at the same middles. The spans may differ.
+/// coordinates) in the window `from..=to`: its interior supports (each has a steady arm) and
+/// the middles of its spans, which may differ ([`ordered_points`]).
 fn section_points(section: usize, supports: &[f64], from: f64, to: f64) -> Vec<WirePoint> {
-    let inside = |x: f64| x >= from - 1e-9 && x <= to + 1e-9;
+    let n = supports.len();
+    let mids: Vec<f64> = supports.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let arms = &supports[1..n.saturating_sub(1).max(1)];
+    ordered_points(Some(section), arms, &mids, from, to)
+}
+
+/// The points of one section in the window `from..=to` as [`window_points`] orders them: the
+/// contact wire at the steady arms `arms` and at the mid-spans `mids`, in order along the
+/// section, then the messenger at the same mid-spans.
+fn ordered_points(
+    section: Option<usize>,
+    arms: &[f64],
+    mids: &[f64],
+    from: f64,
+    to: f64,
+) -> Vec<WirePoint> {
+    let inside = |x: &f64| *x >= from - 1e-9 && *x <= to + 1e-9;
     let point = |wire, place, x| WirePoint {
         wire,
         place,
         x,
-        section: Some(section),
+        section,
     };
-    let n = supports.len();
-    let mids: Vec<f64> = supports
-        .windows(2)
-        .map(|w| 0.5 * (w[0] + w[1]))
-        .filter(|&x| inside(x))
-        .collect();
-    let mut points: Vec<WirePoint> = supports[1..n.saturating_sub(1).max(1)]
+    let mids: Vec<f64> = mids.iter().copied().filter(inside).collect();
+    let mut points: Vec<WirePoint> = arms
         .iter()
         .copied()
-        .filter(|&x| inside(x))
+        .filter(inside)
         .map(|x| point(WireName::ContactWire, PointPlace::SteadyArm, x))
         .chain(
             mids.iter()
