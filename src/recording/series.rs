@@ -405,172 +405,51 @@ impl Group {
 }
 
 /// A pantograph's forces on the two contact wires of one overlap of a line: rows only at the
-/// steps (of the contact force's rate) when its head is under both wires.
+/// steps (of the contact force's rate) when its head is under both wires. Each wire's force is
+/// an [`Extremes`]: every sample with a block of 1 ([`SeriesRates::DEFAULT`]), else kept by its
+/// own peaks (so the two no longer share steps with each other or with the total).
 struct OverlapGroup {
     pantograph: usize,
     /// The overlap: between sections `overlap` and `overlap + 1`.
     overlap: usize,
-    every: u64,
-    /// The entities of the forces on the first and the second section's wire.
-    paths: [String; 2],
-    steps: Vec<i64>,
-    nanos: Vec<i64>,
-    positions: Vec<i64>,
-    values: [Vec<f64>; 2],
-    rows_sent: u64,
-    /// Kept by their peaks ([`SeriesRates::contact_force_block`] > 1): each wire's force by its
-    /// own extremes (so the two no longer share steps with each other or with the total).
-    peaks: Option<[Extremes; 2]>,
+    /// The forces on the first and the second section's wire.
+    wires: [Extremes; 2],
 }
 
 impl OverlapGroup {
     /// Takes the step of `frame` if it is one of the group's.
     fn push(&mut self, frame: &Frame) {
-        if !frame.step.is_multiple_of(self.every) {
+        if !self.wires[0].takes(frame.step) {
             return;
         }
         let Some(c) = frame.contact.get(self.pantograph) else {
             return;
         };
-        let under = match c.wires {
+        match c.wires {
             [Some(a), Some(b)] if a.section == self.overlap && b.section == self.overlap + 1 => {
-                Some((a.force, b.force))
+                self.wires[0].take(frame, a.force);
+                self.wires[1].take(frame, b.force);
             }
-            _ => None,
-        };
-        if let Some(peaks) = &mut self.peaks {
-            for (i, e) in peaks.iter_mut().enumerate() {
-                match under {
-                    Some(f) => e.take(frame, if i == 0 { f.0 } else { f.1 }),
-                    // The head has left the overlap: its last block ends here.
-                    None => e.close(),
-                }
-            }
-            return;
+            // The head is not under both wires: a block under way ends here.
+            _ => self.wires.iter_mut().for_each(Extremes::close),
         }
-        if let [Some(a), Some(b)] = c.wires {
-            if a.section == self.overlap && b.section == self.overlap + 1 {
-                self.steps
-                    .push(i64::try_from(frame.step).unwrap_or(i64::MAX));
-                self.nanos.push(sim_time_nanos(frame.time));
-                self.positions.push(position_mm(frame.position));
-                self.values[0].push(a.force);
-                self.values[1].push(b.force);
-            }
-        }
-    }
-
-    /// Rows waiting to be sent.
-    fn buffered(&self) -> usize {
-        self.peaks.as_ref().map_or(self.steps.len(), |p| {
-            p.iter().map(Extremes::buffered).max().unwrap_or(0)
-        })
-    }
-
-    /// Rows sent of each wire's series.
-    fn rows_sent(&self) -> [u64; 2] {
-        self.peaks
-            .as_ref()
-            .map_or([self.rows_sent; 2], |p| [p[0].rows_sent, p[1].rows_sent])
-    }
-
-    fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
-        if let Some(peaks) = &mut self.peaks {
-            for e in peaks {
-                e.send(rec)?;
-            }
-            return Ok(());
-        }
-        if self.steps.is_empty() {
-            return Ok(());
-        }
-        for (entity, values) in self.paths.iter().zip(&mut self.values) {
-            let times = [
-                TimeColumn::new_sequence(paths::STEP, self.steps.iter().copied()),
-                TimeColumn::new_duration_nanos(paths::SIM_TIME, self.nanos.iter().copied()),
-                TimeColumn::new_sequence(paths::POSITION, self.positions.iter().copied()),
-            ];
-            let columns = Scalars::new(values.drain(..)).columns_of_unit_batches()?;
-            rec.send_columns(entity.as_str(), times, columns)?;
-        }
-        self.rows_sent += self.steps.len() as u64;
-        self.steps.clear();
-        self.nanos.clear();
-        self.positions.clear();
-        Ok(())
     }
 }
 
-/// A series with rows only at the steps (of its rate) where its value has changed since its
-/// last row, and at the first: a line's steady-arm uplift, which stands still, bit for bit,
-/// while its section is not stepped (before any pantograph has reached it, after every one has
-/// left it).
-struct ChangedSeries {
-    path: String,
+/// A line's steady-arm uplift: an [`Extremes`] (every sample with a block of 1) that leaves
+/// out the rows repeating the last value, bit for bit, as the uplift does while its section is
+/// not stepped (before any pantograph has reached it, after every one has left it).
+struct UpliftSeries {
     /// The value's index in `Frame::uplift`.
     index: usize,
-    every: u64,
-    steps: Vec<i64>,
-    nanos: Vec<i64>,
-    positions: Vec<i64>,
-    values: Vec<f64>,
-    /// The bits of the last value taken.
-    last: Option<u64>,
-    rows_sent: u64,
-    /// Kept by its peaks ([`SeriesRates::uplift_block`] > 1): the rows are those of these
-    /// extremes, repeats left out.
-    peaks: Option<Extremes>,
+    rows: Extremes,
 }
 
-impl ChangedSeries {
+impl UpliftSeries {
     fn push(&mut self, frame: &Frame) {
-        if !frame.step.is_multiple_of(self.every) {
-            return;
+        if self.rows.takes(frame.step) {
+            self.rows.take(frame, frame.uplift[self.index] * 1e3);
         }
-        let v = frame.uplift[self.index] * 1e3;
-        if let Some(e) = &mut self.peaks {
-            e.take(frame, v);
-            return;
-        }
-        if self.last == Some(v.to_bits()) {
-            return;
-        }
-        self.last = Some(v.to_bits());
-        self.steps
-            .push(i64::try_from(frame.step).unwrap_or(i64::MAX));
-        self.nanos.push(sim_time_nanos(frame.time));
-        self.positions.push(position_mm(frame.position));
-        self.values.push(v);
-    }
-
-    /// Rows waiting to be sent.
-    fn buffered(&self) -> usize {
-        self.peaks
-            .as_ref()
-            .map_or(self.steps.len(), Extremes::buffered)
-    }
-
-    fn rows_sent(&self) -> u64 {
-        self.peaks.as_ref().map_or(self.rows_sent, |e| e.rows_sent)
-    }
-
-    fn send(&mut self, rec: &RecordingStream) -> Result<(), RecordingError> {
-        if let Some(e) = &mut self.peaks {
-            return e.send(rec);
-        }
-        if self.steps.is_empty() {
-            return Ok(());
-        }
-        let times = [
-            TimeColumn::new_sequence(paths::STEP, self.steps.drain(..)),
-            TimeColumn::new_duration_nanos(paths::SIM_TIME, self.nanos.drain(..)),
-            TimeColumn::new_sequence(paths::POSITION, self.positions.drain(..)),
-        ];
-        let n = self.values.len() as u64;
-        let columns = Scalars::new(self.values.drain(..)).columns_of_unit_batches()?;
-        rec.send_columns(self.path.as_str(), times, columns)?;
-        self.rows_sent += n;
-        Ok(())
     }
 }
 
@@ -595,7 +474,7 @@ struct Extremes {
     every: u64,
     block: u64,
     /// Whether a row that repeats the last row's value (bit for bit) is left out (a line's
-    /// uplift, [`ChangedSeries`]).
+    /// uplift, [`UpliftSeries`]).
     skip_repeats: bool,
     /// The open block: its index and (minimum, maximum).
     open: Option<(u64, Sample, Sample)>,
@@ -716,7 +595,7 @@ impl Extremes {
 /// Column buffers of every series, grouped by rate and sent in blocks.
 pub(crate) struct SeriesBuffer {
     /// A line's steady-arm uplifts, each with rows only where it moves.
-    changed: Vec<ChangedSeries>,
+    changed: Vec<UpliftSeries>,
     layout: FrameLayout,
     groups: Vec<Group>,
     /// A line's forces per wire in its overlaps.
@@ -818,22 +697,12 @@ impl SeriesBuffer {
                             .with_colors([PALETTE[(2 + 2 * p + i) % PALETTE.len()]]),
                     )?;
                 }
-                let peaks = (rates.contact_force_block > 1).then(|| {
-                    paths.clone().map(|path| {
-                        Extremes::new(path, rates.contact_force, rates.contact_force_block, false)
-                    })
-                });
                 buffer.overlaps.push(OverlapGroup {
                     pantograph: p,
                     overlap: k,
-                    every: rates.contact_force.max(1),
-                    paths,
-                    steps: Vec::new(),
-                    nanos: Vec::new(),
-                    positions: Vec::new(),
-                    values: [Vec::new(), Vec::new()],
-                    rows_sent: 0,
-                    peaks,
+                    wires: paths.map(|path| {
+                        Extremes::new(path, rates.contact_force, rates.contact_force_block, false)
+                    }),
                 });
             }
         }
@@ -868,19 +737,9 @@ impl SeriesBuffer {
                     )])
                     .with_colors([PALETTE[i % PALETTE.len()]]),
             )?;
-            let peaks = (rates.uplift_block > 1)
-                .then(|| Extremes::new(path.clone(), rates.uplift, rates.uplift_block, true));
-            buffer.changed.push(ChangedSeries {
-                path,
+            buffer.changed.push(UpliftSeries {
                 index: i,
-                every: rates.uplift.max(1),
-                steps: Vec::new(),
-                nanos: Vec::new(),
-                positions: Vec::new(),
-                values: Vec::new(),
-                last: None,
-                rows_sent: 0,
-                peaks,
+                rows: Extremes::new(path, rates.uplift, rates.uplift_block, true),
             });
         }
         for p in 0..layout.pantographs {
@@ -1048,13 +907,13 @@ impl SeriesBuffer {
                 Slot::Group(g, i) => (self.groups[g].series[i].0.clone(), self.groups[g].rows_sent),
                 Slot::Peaks(k) => (self.peaks[k].path.clone(), self.peaks[k].rows_sent),
             })
-            .chain(self.overlaps.iter().flat_map(|o| {
-                o.paths
+            .chain(
+                self.overlaps
                     .iter()
-                    .zip(o.rows_sent())
-                    .map(|(p, n)| (p.clone(), n))
-            }))
-            .chain(self.changed.iter().map(|c| (c.path.clone(), c.rows_sent())))
+                    .flat_map(|o| &o.wires)
+                    .chain(self.changed.iter().map(|c| &c.rows))
+                    .map(|e| (e.path.clone(), e.rows_sent)),
+            )
             .collect()
     }
 
@@ -1074,14 +933,16 @@ impl SeriesBuffer {
         }
         for o in &mut self.overlaps {
             o.push(frame);
-            if o.buffered() >= self.block {
-                o.send(rec)?;
+            for e in &mut o.wires {
+                if e.buffered() >= self.block {
+                    e.send(rec)?;
+                }
             }
         }
         for c in &mut self.changed {
             c.push(frame);
-            if c.buffered() >= self.block {
-                c.send(rec)?;
+            if c.rows.buffered() >= self.block {
+                c.rows.send(rec)?;
             }
         }
         let step = frame.step;
@@ -1136,20 +997,10 @@ impl SeriesBuffer {
     /// Closes the open block of every series kept by its peaks (the run has ended), so that
     /// the next [`Self::flush`] sends its extremes; nothing for the other series.
     pub(crate) fn close_blocks(&mut self) {
-        for e in &mut self.peaks {
+        let overlaps = self.overlaps.iter_mut().flat_map(|o| &mut o.wires);
+        let uplifts = self.changed.iter_mut().map(|c| &mut c.rows);
+        for e in self.peaks.iter_mut().chain(overlaps).chain(uplifts) {
             e.close();
-        }
-        for o in &mut self.overlaps {
-            if let Some(p) = &mut o.peaks {
-                for e in p {
-                    e.close();
-                }
-            }
-        }
-        for c in &mut self.changed {
-            if let Some(e) = &mut c.peaks {
-                e.close();
-            }
         }
     }
 
@@ -1158,13 +1009,9 @@ impl SeriesBuffer {
         for g in &mut self.groups {
             g.send(rec)?;
         }
-        for o in &mut self.overlaps {
-            o.send(rec)?;
-        }
-        for c in &mut self.changed {
-            c.send(rec)?;
-        }
-        for e in &mut self.peaks {
+        let overlaps = self.overlaps.iter_mut().flat_map(|o| &mut o.wires);
+        let uplifts = self.changed.iter_mut().map(|c| &mut c.rows);
+        for e in self.peaks.iter_mut().chain(overlaps).chain(uplifts) {
             e.send(rec)?;
         }
         Ok(())
