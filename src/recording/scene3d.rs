@@ -519,22 +519,17 @@ fn log_static_line(
         // The first span carries the section's labels; every span's rows carry their own
         // radius and colour (a static style per span would cost a chunk per entity).
         if sec.support_samples.len() > 1 {
-            send_static(
-                rec,
-                paths::section_span(s, 0, SpanPart::ContactWire),
-                &LineStrips3D::update_fields().with_labels([format!(
-                    "section {}: contact wire (uplift {exaggerated})",
-                    s + 1
-                )]),
-            )?;
-            send_static(
-                rec,
-                paths::section_span(s, 0, SpanPart::Messenger),
-                &LineStrips3D::update_fields().with_labels([format!(
-                    "section {}: messenger (motion {exaggerated})",
-                    s + 1
-                )]),
-            )?;
+            for (part, what) in [
+                (SpanPart::ContactWire, "contact wire (uplift"),
+                (SpanPart::Messenger, "messenger (motion"),
+            ] {
+                send_static(
+                    rec,
+                    paths::section_span(s, 0, part),
+                    &LineStrips3D::update_fields()
+                        .with_labels([format!("section {}: {what} {exaggerated})", s + 1)]),
+                )?;
+            }
         }
         for (&x, &k) in sec.supports.iter().zip(&sec.support_samples) {
             let top = CONTACT_WIRE_HEIGHT + sec.messenger_static[k];

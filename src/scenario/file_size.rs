@@ -235,11 +235,7 @@ fn line_estimate(
         .into_iter()
         .map(|x| x - c.start)
         .collect();
-    let (lead0, last0) = starts
-        .iter()
-        .fold((f64::NEG_INFINITY, f64::INFINITY), |(a, b), &x| {
-            (a.max(x), b.min(x))
-        });
+    let last0 = starts.iter().copied().fold(f64::INFINITY, f64::min);
     let travel = v * dt * steps as f64;
     // How long [steps] the pantographs' stretch [last, lead] overlaps [a, b] during the run.
     let overlapping = |a: f64, b: f64, spread: f64| -> f64 {
@@ -253,7 +249,7 @@ fn line_estimate(
         let to = (b - x).min(travel).max(0.0);
         ((to - from).max(0.0) / (v * dt)).min(steps as f64)
     };
-    let spread = lead0 - last0;
+    let spread = p.geometry().pantograph_spread();
     let (from, to) = c.evaluation;
     let mut e = LineEstimate {
         arms: 0,

@@ -301,13 +301,8 @@ pub fn estimate(p: &SimulationParams, recording: bool, cores: usize) -> Resource
     let n = TrackMesh::dof_count(elements, track.ends);
     let h = track.length / elements as f64;
     let pantographs = tt.train.pantographs.len();
-    // How far the contact points spread along the line (the leading one's position minus the
-    // last one's) [m].
-    let starts =
-        crate::train_track::geometry::TrainGeometry::ten_dof(&tt.train).pantograph_starts();
-    let spread = starts.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-        - starts.iter().copied().fold(f64::INFINITY, f64::min);
-    let spread = if spread.is_finite() { spread } else { 0.0 };
+    // How far the contact points spread along the line [m].
+    let spread = p.geometry().pantograph_spread();
     let (beam_dofs, k, track_bytes, track_build_bytes) = if p.track_dynamics {
         let k = inverse_half_width(p);
         let n64 = n as u64;

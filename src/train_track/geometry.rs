@@ -69,6 +69,20 @@ impl TrainGeometry {
             .collect()
     }
 
+    /// How far the pantograph bases spread along the track: the leading one's position less the
+    /// last one's [m] (0 with one pantograph or none). The train moves rigidly, so it holds at
+    /// every time.
+    pub fn pantograph_spread(&self) -> f64 {
+        let starts = self.pantograph_starts();
+        let lead = starts.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let last = starts.iter().copied().fold(f64::INFINITY, f64::min);
+        if starts.is_empty() {
+            0.0
+        } else {
+            lead - last
+        }
+    }
+
     /// Position of the leading pantograph base at time `t` [m]; without pantographs, of the
     /// leading axle.
     pub fn leading_pantograph(&self, t: f64) -> f64 {
